@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.22)
+project(motortune VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "DC-motor identification, PID tuning and reports")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MOTORTUNE_BUILD_TESTS "Build the unit tests" ON)
+option(MOTORTUNE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(NLopt REQUIRED)
+
+# Warnings live on an interface target that every project target links, not in global flags.
+add_library(motortune_warnings INTERFACE)
+target_compile_options(motortune_warnings INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>)
+add_library(motortune_cxx INTERFACE)
+target_compile_features(motortune_cxx INTERFACE cxx_std_20)
+
+# Layer 1 — pure numerics: standard library and Eigen only.
+add_library(motortune_core STATIC
+  src/core/plant.cpp
+  src/core/pid.cpp
+  src/core/simulation.cpp
+  src/core/metrics.cpp
+  src/core/design.cpp)
+target_include_directories(motortune_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(motortune_core PUBLIC motortune_cxx Eigen3::Eigen PRIVATE motortune_warnings)
+
+# Layer 2 — file formats (CSV, JSON, signal specs).
+add_library(motortune_io STATIC
+  src/io/csv.cpp
+  src/io/files.cpp
+  src/io/json_files.cpp
+  src/io/signal_spec.cpp)
+target_link_libraries(motortune_io PUBLIC motortune_core nlohmann_json::nlohmann_json
+                      PRIVATE motortune_warnings)
+
+# Thin command-line layer.
+add_executable(motortune_cli
+  src/cli/main.cpp)
+set_target_properties(motortune_cli PROPERTIES OUTPUT_NAME motortune)
+target_link_libraries(motortune_cli PRIVATE motortune_io CLI11::CLI11 motortune_warnings)
+
+if(MOTORTUNE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MOTORTUNE_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,4 @@
+find_package(benchmark REQUIRED)
+
+add_executable(bench_simulation bench_simulation.cpp)
+target_link_libraries(bench_simulation PRIVATE motortune_core benchmark::benchmark motortune_warnings)

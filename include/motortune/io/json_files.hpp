@@ -1,0 +1,60 @@
+// motortune I/O — model.json and gains.json.
+//
+//   model.json  {"format": "motortune.model/1",
+//                "plant": {"K", "tau", "coulomb", "static", "offset", "delay", "u_max"},
+//                "units": {"input": "V", "output": "rad", "time": "s"}, ...}
+//               u_max null or absent = no saturation; "counts_per_unit" optional (0 = none).
+//   gains.json  {"format": "motortune.gains/1",
+//                "controller": {"kp", "ki", "kd", "Tf", "Ts", "u_max", "anti_windup",
+//                               "setpoint_weight", "derivative_on"}, ...}
+//               anti_windup "none" | "clamping" | "back-calculation"; derivative_on "measurement" |
+//               "error"; u_max null = no limit; "tracking_time" optional.
+// Later stages add keys (stddev, fit, metrics, …); readers ignore keys they do not know but reject an
+// unknown "format", missing fields, wrong types and non-finite numbers with a DataError naming the
+// file and the key (e.g. "model.json: plant.tau: must be a number > 0").
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "motortune/pid.hpp"
+#include "motortune/plant.hpp"
+
+namespace motortune::io {
+
+inline constexpr const char* kModelFormat = "motortune.model/1";
+inline constexpr const char* kGainsFormat = "motortune.gains/1";
+
+struct Units {
+  std::string input = "V";     ///< unit of the input column
+  std::string output = "rad";  ///< unit of the output column
+  std::string time = "s";      ///< unit of time
+};
+
+struct ModelDocument {
+  PlantModel plant;
+  Units units;
+  nlohmann::json document;  ///< the whole parsed file (extra keys for later stages)
+};
+
+struct GainsDocument {
+  PidGains controller;
+  nlohmann::json document;  ///< the whole parsed file
+};
+
+ModelDocument parse_model_json(std::string_view text, const std::string& source);
+ModelDocument read_model_file(const std::string& path);
+/// {"format", "plant", "units"}; callers add their own keys before writing.
+nlohmann::json model_to_json(const PlantModel& plant, const Units& units = {});
+
+GainsDocument parse_gains_json(std::string_view text, const std::string& source);
+GainsDocument read_gains_file(const std::string& path);
+/// {"format", "controller"}; callers add their own keys before writing.
+nlohmann::json gains_to_json(const PidGains& gains);
+
+/// Serializes a JSON value for files: 2-space indent, non-finite numbers as null, trailing newline.
+std::string dump_json(const nlohmann::json& value);
+
+}  // namespace motortune::io

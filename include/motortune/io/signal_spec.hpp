@@ -1,0 +1,19 @@
+// motortune I/O — the command-line language for signals (references and open-loop inputs).
+//
+//   step:amplitude=A[,time=T]
+//   staircase:levels=L1/L2/.../Ln,hold=H[,start=T]
+//   prbs:amplitude=A,period=P[,order=N][,seed=S][,start=T][,bias=B]
+//   chirp:amplitude=A,f0=F0,f1=F1,duration=D[,start=T][,bias=B]
+// Keys may come in any order; an unknown kind or key, a missing required key or a value that is not
+// a finite number throws InvalidArgument naming it.
+#pragma once
+
+#include <string>
+
+#include "motortune/simulation.hpp"
+
+namespace motortune::io {
+
+Signal parse_signal_spec(const std::string& spec);
+
+}  // namespace motortune::io

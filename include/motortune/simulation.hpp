@@ -1,0 +1,147 @@
+// motortune — closed- and open-loop simulation of the motor with its sampled controller.
+//
+// Timing (what a microcontroller loop does), with sample time Ts and t_k = k·Ts:
+//   1. at t_k the sensor is read: y_k = Q(θ(t_k) + n_k), n_k ~ N(0, σ²) seeded, Q rounding to the
+//      nearest count when counts_per_unit > 0;
+//   2. the controller computes u_k from r_k = r(t_k) and y_k (open loop: u_k = input(t_k));
+//   3. u_k is held until t_{k+1} (zero-order hold) and reaches the motor `delay` seconds later,
+//      saturated to ±u_max of the plant; the load disturbance d(t) is added at its own instant.
+// Delays that are not whole samples and a disturbance between samples split the hold interval, so the
+// integration stays exact (KarnoppMotor). Nothing allocates after construction.
+//
+// Signals (references, open-loop inputs) are piecewise-constant level lists, a PRBS or a chirp,
+// sampled at t_k.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "motortune/pid.hpp"
+#include "motortune/plant.hpp"
+
+namespace motortune {
+
+/// A time signal: a reference or an open-loop input.
+struct Signal {
+  enum class Kind { kPiecewise, kPrbs, kChirp };
+  Kind kind = Kind::kPiecewise;
+  // kPiecewise: value = levels[i] for times[i] ≤ t < times[i+1]; 0 before times[0].
+  std::vector<double> times;   ///< switching instants, strictly increasing [s]
+  std::vector<double> levels;  ///< value from each instant on [in or out]
+  // kPrbs: ±amplitude, one bit per bit_period from start_time, maximal-length LFSR of `order` bits.
+  // kChirp: amplitude·sin(2π(f0·τ + (f1 − f0)·τ²/(2·sweep_time))), τ = t − start_time ∈ [0, sweep_time].
+  double amplitude = 1.0;      ///< PRBS/chirp amplitude [in or out]
+  double bias = 0.0;           ///< constant added to PRBS/chirp [in or out]
+  double start_time = 0.0;     ///< PRBS/chirp start [s]; 0 before it
+  double bit_period = 0.05;    ///< PRBS bit length [s]
+  int order = 7;               ///< PRBS register length (2..31): period 2^order − 1 bits
+  std::uint64_t seed = 1;      ///< PRBS initial register state (non-zero after masking)
+  double f0 = 0.1;             ///< chirp start frequency [Hz]
+  double f1 = 10.0;            ///< chirp end frequency [Hz]
+  double sweep_time = 10.0;    ///< chirp sweep duration [s]
+  std::vector<std::int8_t> bits;  ///< PRBS bit sequence (filled by make_prbs)
+
+  /// Value at time t.
+  double at(double t) const;
+};
+
+/// A step of `amplitude` at `time`.
+Signal make_step(double amplitude, double time = 0.0);
+/// Levels held for `hold` seconds each, the first from `start_time`. Throws InvalidArgument.
+Signal make_staircase(const std::vector<double>& levels, double hold, double start_time = 0.0);
+/// PRBS (maximal-length LFSR). Throws InvalidArgument for order outside 2..31 or bit_period ≤ 0.
+Signal make_prbs(double amplitude, double bit_period, int order, std::uint64_t seed,
+                 double start_time = 0.0, double bias = 0.0);
+/// Linear chirp f0 → f1 over sweep_time. Throws InvalidArgument for non-positive frequencies or time.
+Signal make_chirp(double amplitude, double f0, double f1, double sweep_time, double start_time = 0.0,
+                  double bias = 0.0);
+
+/// A load-disturbance step, in input-equivalent units.
+struct LoadStep {
+  double time = std::numeric_limits<double>::infinity();  ///< instant of the step [s]; ∞ = none
+  double amplitude = 0.0;                                  ///< size [in]
+};
+
+/// Sensor model.
+struct Measurement {
+  double noise_stddev = 0.0;     ///< σ of additive white Gaussian noise [out]
+  double counts_per_unit = 0.0;  ///< quantization [counts/out]; 0 = use the plant model's value
+  std::uint64_t seed = 1;        ///< noise seed: the same seed gives the same noise on every platform
+};
+
+struct SimulationOptions {
+  double duration = 2.0;       ///< simulated time [s]; samples t_k = k·Ts for t_k < duration (+ t = duration)
+  LoadStep disturbance;        ///< optional load step
+  Measurement measurement;     ///< sensor noise and quantization
+  MotorState initial;          ///< initial position and velocity
+};
+
+/// Sampled result. `input` is the controller's (or profile's) output u_k as a log would record it.
+struct Trajectory {
+  std::vector<double> time;       ///< t_k [s]
+  std::vector<double> reference;  ///< r_k [out] (open loop: 0)
+  std::vector<double> input;      ///< u_k [in]
+  std::vector<double> output;     ///< measured y_k [out]
+  std::vector<double> velocity;   ///< true ω(t_k) [out/s]
+  std::size_t size() const { return time.size(); }
+};
+
+/// Gaussian noise from std::mt19937_64 (whose output the C++ standard fixes) by Box–Muller, so a seed
+/// reproduces the same sequence with any standard library.
+class NormalNoise {
+ public:
+  explicit NormalNoise(std::uint64_t seed) : engine_(seed) {}
+  double next();  ///< one N(0, 1) sample
+  double uniform();  ///< one U(0, 1) sample (never exactly 0)
+
+ private:
+  std::mt19937_64 engine_;
+  double spare_ = 0.0;
+  bool has_spare_ = false;
+};
+
+/// The motor, its sensor and its input path, advanced one controller sample at a time.
+/// Use it directly for online evaluation (tuning) without storing a trajectory.
+class SampledPlant {
+ public:
+  SampledPlant(const PlantModel& model, double Ts, const SimulationOptions& options);
+
+  /// Measurement y_k at the current sample instant (noise and quantization applied).
+  double measure();
+  /// Holds u_k over [t_k, t_{k+1}) (after the input delay) and advances to t_{k+1}.
+  void apply(double u);
+
+  double time() const { return static_cast<double>(k_) * Ts_; }  ///< t_k [s]
+  std::int64_t sample_index() const { return k_; }
+  const MotorState& state() const { return x_; }
+
+ private:
+  void hold(double v_input, double h, double decay_h);  // one sub-interval, splits at the disturbance
+
+  PlantModel model_;
+  KarnoppMotor motor_;
+  double Ts_;
+  SimulationOptions options_;
+  double counts_per_unit_;
+  std::vector<double> history_;  // delay line of commanded inputs (ring buffer, sized at construction)
+  std::size_t head_ = 0;         // slot of u_{k−n}
+  double frac_ = 0.0;            // fractional part of the delay [s]
+  double decay_full_, decay_first_, decay_second_;
+  MotorState x_;
+  std::int64_t k_ = 0;
+  double time_within_ = 0.0;     // position inside the current sample interval [s]
+  NormalNoise noise_;
+};
+
+/// Closed-loop run of `gains` on `model` tracking `reference`. The sample time is gains.Ts.
+/// Throws InvalidArgument for an invalid model, gains or options.
+Trajectory simulate_closed_loop(const PlantModel& model, const PidGains& gains, const Signal& reference,
+                                const SimulationOptions& options);
+
+/// Open-loop run of `input` on `model`, sampled every Ts seconds.
+Trajectory simulate_open_loop(const PlantModel& model, const Signal& input, double Ts,
+                              const SimulationOptions& options);
+
+}  // namespace motortune

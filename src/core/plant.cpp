@@ -1,0 +1,22 @@
+#include "motortune/plant.hpp"
+
+#include <cmath>
+
+namespace motortune {
+
+const char* plant_model_problem(const PlantModel& m) {
+  if (!std::isfinite(m.K) || m.K == 0.0) return "K must be finite and non-zero";
+  if (!std::isfinite(m.tau) || m.tau <= 0.0) return "tau must be finite and > 0";
+  if (!std::isfinite(m.coulomb) || m.coulomb < 0.0) return "coulomb must be finite and >= 0";
+  if (!std::isfinite(m.static_friction) || m.static_friction < 0.0)
+    return "static must be finite and >= 0";
+  if (m.static_friction < m.coulomb) return "static must be >= coulomb (Karnopp model: Vs >= Vc)";
+  if (!std::isfinite(m.offset)) return "offset must be finite";
+  if (!std::isfinite(m.delay) || m.delay < 0.0) return "delay must be finite and >= 0";
+  if (std::isnan(m.u_max) || m.u_max <= 0.0) return "u_max must be > 0 (or absent for no limit)";
+  if (!std::isfinite(m.counts_per_unit) || m.counts_per_unit < 0.0)
+    return "counts_per_unit must be finite and >= 0";
+  return "";
+}
+
+}  // namespace motortune
