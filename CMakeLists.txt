@@ -42,11 +42,28 @@ add_library(motortune_io STATIC
 target_link_libraries(motortune_io PUBLIC motortune_core nlohmann_json::nlohmann_json
                       PRIVATE motortune_warnings)
 
+# Layer 3a — identification: the only code that includes Ceres (kept to few translation units,
+# because Ceres headers compile slowly).
+add_library(motortune_identify STATIC
+  src/identify/identify.cpp)
+target_link_libraries(motortune_identify PUBLIC motortune_core PRIVATE Ceres::ceres motortune_warnings)
+
+# Layer 3b — tuning: the only code that includes NLopt.
+add_library(motortune_tune STATIC
+  src/tune/tune.cpp)
+target_link_libraries(motortune_tune PUBLIC motortune_core PRIVATE NLopt::nlopt motortune_warnings)
+
 # Thin command-line layer.
 add_executable(motortune_cli
-  src/cli/main.cpp)
+  src/cli/main.cpp
+  src/cli/cmd_design.cpp
+  src/cli/cmd_simulate.cpp
+  src/cli/cmd_metrics.cpp
+  src/cli/cmd_identify.cpp
+  src/cli/cmd_tune.cpp)
 set_target_properties(motortune_cli PROPERTIES OUTPUT_NAME motortune)
-target_link_libraries(motortune_cli PRIVATE motortune_io CLI11::CLI11 motortune_warnings)
+target_link_libraries(motortune_cli PRIVATE motortune_io motortune_identify motortune_tune
+                      CLI11::CLI11 motortune_warnings)
 
 if(MOTORTUNE_BUILD_TESTS)
   enable_testing()
@@ -54,4 +71,8 @@ if(MOTORTUNE_BUILD_TESTS)
 endif()
 if(MOTORTUNE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+option(MOTORTUNE_BUILD_EXPERIMENTS "Build the experiment programs in experiments/" ON)
+if(MOTORTUNE_BUILD_EXPERIMENTS)
+  add_subdirectory(experiments)
 endif()

@@ -1,0 +1,31 @@
+// motortune CLI — shared conventions of the thin command-line layer.
+//
+// Every subcommand lives in its own cmd_*.cpp and registers itself through an add_*_command()
+// function. Callbacks do their work by calling the library and printing; errors travel as the
+// library's exceptions and main() maps them to exit codes:
+//   0  success
+//   1  data or runtime error (unreadable/malformed file, failed computation)      DataError, Error
+//   2  usage error (unknown option, missing argument, a parameter out of its domain) CLI11, InvalidArgument
+//   3  tune: the specification cannot be met (best compromise written, "satisfied": false)
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace motortune::cli {
+
+enum ExitCode : int { kExitOk = 0, kExitDataError = 1, kExitUsage = 2, kExitInfeasible = 3 };
+
+/// State shared by the commands of one invocation.
+struct Context {
+  int exit_code = kExitOk;  ///< a command sets this for a non-error outcome such as kExitInfeasible
+};
+
+void add_design_command(CLI::App& app, Context& context);
+void add_simulate_command(CLI::App& app, Context& context);
+void add_metrics_command(CLI::App& app, Context& context);
+void add_identify_command(CLI::App& app, Context& context);
+void add_tune_command(CLI::App& app, Context& context);
+
+}  // namespace motortune::cli

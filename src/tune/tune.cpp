@@ -1,0 +1,1 @@
+// placeholder: tuning is being written
