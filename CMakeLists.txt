@@ -23,47 +23,41 @@ add_library(motortune_cxx INTERFACE)
 target_compile_features(motortune_cxx INTERFACE cxx_std_20)
 
 # Layer 1 — pure numerics: standard library and Eigen only.
-add_library(motortune_core STATIC
-  src/core/plant.cpp
-  src/core/pid.cpp
-  src/core/simulation.cpp
-  src/core/metrics.cpp
-  src/core/design.cpp)
+# Each layer is the .cpp files of its folder (CONFIGURE_DEPENDS: a new file is picked up on rebuild).
+file(GLOB core_sources CONFIGURE_DEPENDS src/core/*.cpp)
+file(GLOB io_sources CONFIGURE_DEPENDS src/io/*.cpp)
+file(GLOB identify_sources CONFIGURE_DEPENDS src/identify/*.cpp)
+file(GLOB tune_sources CONFIGURE_DEPENDS src/tune/*.cpp)
+file(GLOB cli_sources CONFIGURE_DEPENDS src/cli/*.cpp)
+
+add_library(motortune_core STATIC ${core_sources})
 target_include_directories(motortune_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(motortune_core PUBLIC motortune_cxx Eigen3::Eigen PRIVATE motortune_warnings)
 
 # Layer 2 — file formats (CSV, JSON, signal specs).
-add_library(motortune_io STATIC
-  src/io/csv.cpp
-  src/io/files.cpp
-  src/io/json_files.cpp
-  src/io/signal_spec.cpp)
+add_library(motortune_io STATIC ${io_sources})
 target_link_libraries(motortune_io PUBLIC motortune_core nlohmann_json::nlohmann_json
                       PRIVATE motortune_warnings)
 
 # Layer 3a — identification: the only code that includes Ceres (kept to few translation units,
 # because Ceres headers compile slowly).
-add_library(motortune_identify STATIC
-  src/identify/identify.cpp)
+add_library(motortune_identify STATIC ${identify_sources})
 target_link_libraries(motortune_identify PUBLIC motortune_core PRIVATE Ceres::ceres motortune_warnings)
 
 # Layer 3b — tuning: the only code that includes NLopt.
-add_library(motortune_tune STATIC
-  src/tune/tune.cpp)
+add_library(motortune_tune STATIC ${tune_sources})
 target_link_libraries(motortune_tune PUBLIC motortune_core PRIVATE NLopt::nlopt motortune_warnings)
 
 # Thin command-line layer.
-add_executable(motortune_cli
-  src/cli/main.cpp
-  src/cli/cmd_design.cpp
-  src/cli/cmd_simulate.cpp
-  src/cli/cmd_metrics.cpp
-  src/cli/cmd_identify.cpp
-  src/cli/cmd_tune.cpp)
+add_executable(motortune_cli ${cli_sources})
 set_target_properties(motortune_cli PROPERTIES OUTPUT_NAME motortune)
 target_link_libraries(motortune_cli PRIVATE motortune_io motortune_identify motortune_tune
                       CLI11::CLI11 motortune_warnings)
+
+# Everything of the library, for tests, benchmarks and experiments.
+add_library(motortune_all INTERFACE)
+target_link_libraries(motortune_all INTERFACE motortune_io motortune_identify motortune_tune)
 
 if(MOTORTUNE_BUILD_TESTS)
   enable_testing()
