@@ -12,6 +12,5 @@ foreach(source ${test_sources})
     MOTORTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MOTORTUNE_SHARED_DATASETS="${PROJECT_SOURCE_DIR}/../shared/datasets"
     MOTORTUNE_CLI="$<TARGET_FILE:motortune_cli>")
-  add_dependencies(${name} motortune_cli)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()

@@ -28,7 +28,7 @@
 //    stopped there exactly, the stick test above decides whether it stays at rest for the remainder of
 //    the hold interval or breaks away (possibly reversing). After a breakaway w has the sign of the
 //    motion, so one hold interval contains at most one crossing: the integration is exact to rounding,
-//    with no step-size parameter. e^{−h/τ} for the regular hold length is precomputed by the caller.
+//    with no step-size parameter. The exponentials of the regular hold length are precomputed (Hold).
 //
 // 2. smooth_advance — templated on the scalar (double or ceres::Jet) for derivative-based fitting.
 //    Friction is regularized:
@@ -82,14 +82,24 @@ class KarnoppMotor {
     assert(model.tau > 0.0);
   }
 
-  /// e^{−h/τ}, to be computed once per distinct hold length and passed to advance().
-  double decay(double h) const { return std::exp(-h / tau_); }
+  /// Constants of a hold interval of length h, computed once per distinct length (e^{−h/τ} and
+  /// τ(1 − e^{−h/τ})) so that the regular interval costs no exp().
+  struct Hold {
+    double length = 0.0;  ///< h [s]
+    double decay = 1.0;   ///< e^{−h/τ} [-]
+    double lag = 0.0;     ///< τ (1 − e^{−h/τ}) [s]
+  };
+  Hold hold(double h) const {
+    const double decay = std::exp(-h / tau_);
+    return {h, decay, tau_ * (1.0 - decay)};
+  }
 
-  /// Advances `x` over a hold interval of length h ≥ 0 with the net drive v = u_a + d − offset held
-  /// constant; `decay_h` must equal decay(h). Allocation-free, no exceptions; ≤ 3 loop passes.
-  MotorState advance(MotorState x, double v, double h, double decay_h) const {
-    double remaining = h;
-    double decay_remaining = decay_h;  // e^{−remaining/τ}; recomputed only after a crossing
+  /// Advances `x` over the hold interval `h` with the net drive v = u_a + d − offset held constant.
+  /// Allocation-free, no exceptions; at most 3 passes of the loop.
+  MotorState advance(MotorState x, double v, const Hold& h) const {
+    double remaining = h.length;
+    double decay = h.decay;  // e^{−remaining/τ}; recomputed only after a crossing
+    double lag = h.lag;      // τ(1 − e^{−remaining/τ})
     for (int pass = 0; pass < 3 && remaining > 0.0; ++pass) {
       double direction;
       if (x.velocity == 0.0) {
@@ -102,17 +112,18 @@ class KarnoppMotor {
       if (w * direction < 0.0) {
         // Decelerating towards a reversal: does ω reach zero within the interval?
         const double crossing_decay = w / (w - x.velocity);  // e^{−t*/τ} ∈ (0, 1)
-        if (crossing_decay > decay_remaining) {
+        if (crossing_decay > decay) {
           const double t_cross = -tau_ * std::log(crossing_decay);
           x.position += w * t_cross + tau_ * (x.velocity - w) * (1.0 - crossing_decay);
           x.velocity = 0.0;
           remaining -= t_cross;
-          decay_remaining = std::exp(-remaining / tau_);
+          decay = std::exp(-remaining / tau_);
+          lag = tau_ * (1.0 - decay);
           continue;  // stick test at the crossing instant
         }
       }
-      x.position += w * remaining + tau_ * (x.velocity - w) * (1.0 - decay_remaining);
-      x.velocity = w + (x.velocity - w) * decay_remaining;
+      x.position += w * remaining + (x.velocity - w) * lag;
+      x.velocity = w + (x.velocity - w) * decay;
       // Rounding may leave a velocity of the wrong sign after a grazing approach; never cross silently.
       if (x.velocity * direction < 0.0) x.velocity = 0.0;
       return x;
@@ -120,8 +131,8 @@ class KarnoppMotor {
     return x;
   }
 
-  /// Convenience overload that computes e^{−h/τ} itself.
-  MotorState advance(MotorState x, double v, double h) const { return advance(x, v, h, decay(h)); }
+  /// Convenience overload for a one-off interval length (computes the exponential itself).
+  MotorState advance(MotorState x, double v, double h) const { return advance(x, v, hold(h)); }
 
  private:
   double K_, tau_, coulomb_, static_;
@@ -157,9 +168,9 @@ namespace detail {
 // φ1(z) = (e^z − 1)/z and φ2(z) = (e^z − 1 − z)/z², evaluated without cancellation near z = 0.
 template <typename T>
 void phi12(const T& z, T& phi1, T& phi2) {
+  using std::abs;
   using std::exp;
-  using std::fabs;
-  if (fabs(z) < T(1e-4)) {
+  if (abs(z) < T(1e-4)) {
     phi1 = T(1.0) + z * (T(0.5) + z * T(1.0 / 6.0));
     phi2 = T(0.5) + z * (T(1.0 / 6.0) + z * T(1.0 / 24.0));
   } else {

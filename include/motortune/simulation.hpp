@@ -118,7 +118,7 @@ class SampledPlant {
   const MotorState& state() const { return x_; }
 
  private:
-  void hold(double v_input, double h, double decay_h);  // one sub-interval, splits at the disturbance
+  void hold(double u_delayed, const KarnoppMotor::Hold& h);  // one sub-interval, split at the disturbance
 
   PlantModel model_;
   KarnoppMotor motor_;
@@ -128,10 +128,12 @@ class SampledPlant {
   std::vector<double> history_;  // delay line of commanded inputs (ring buffer, sized at construction)
   std::size_t head_ = 0;         // slot of u_{k−n}
   double frac_ = 0.0;            // fractional part of the delay [s]
-  double decay_full_, decay_first_, decay_second_;
+  KarnoppMotor::Hold full_, first_, second_;  // the whole interval and the two parts of a split one
   MotorState x_;
   std::int64_t k_ = 0;
   double time_within_ = 0.0;     // position inside the current sample interval [s]
+  double load_minus_offset_ = 0.0;  // d − offset currently acting [in]
+  bool disturbance_pending_ = false;  // the load step is still to come
   NormalNoise noise_;
 };
 

@@ -1,5 +1,112 @@
-// placeholder: the simulate command is being written
+// motortune simulate — closed-loop (model + gains) or open-loop (model + input profile) runs to CSV.
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include "cli_common.hpp"
+#include "motortune/error.hpp"
+#include "motortune/io/csv.hpp"
+#include "motortune/io/files.hpp"
+#include "motortune/io/json_files.hpp"
+#include "motortune/io/signal_spec.hpp"
+#include "motortune/simulation.hpp"
+
 namespace motortune::cli {
-void add_simulate_command(CLI::App& app, Context& /*context*/) { app.add_subcommand("simulate", "(not yet available)"); }
+namespace {
+
+struct SimulateArgs {
+  std::string model_path;
+  std::string gains_path;
+  std::string input_spec;      // open loop when set
+  std::string reference_spec;  // closed loop: overrides --step
+  double step = 1.0;
+  double step_time = 0.0;
+  double duration = 2.0;
+  std::vector<double> disturbance;  // T,A
+  double noise = 0.0;
+  std::uint64_t seed = 1;
+  double counts_per_unit = 0.0;
+  double sample_time = std::numeric_limits<double>::quiet_NaN();
+  double initial_position = 0.0;
+  std::string output_path;
+};
+
+void run(const SimulateArgs& a) {
+  const io::ModelDocument model = io::read_model_file(a.model_path);
+  SimulationOptions options;
+  options.duration = a.duration;
+  options.measurement.noise_stddev = a.noise;
+  options.measurement.seed = a.seed;
+  options.measurement.counts_per_unit = a.counts_per_unit;
+  options.initial.position = a.initial_position;
+  if (!a.disturbance.empty()) {
+    if (a.disturbance.size() != 2) throw InvalidArgument("--disturbance takes TIME,AMPLITUDE");
+    options.disturbance.time = a.disturbance[0];
+    options.disturbance.amplitude = a.disturbance[1];
+    if (!std::isfinite(options.disturbance.time) || options.disturbance.time < 0.0)
+      throw InvalidArgument("--disturbance: time must be finite and >= 0");
+  }
+
+  Trajectory trajectory;
+  if (!a.input_spec.empty()) {
+    if (!a.gains_path.empty()) throw InvalidArgument("--input (open loop) and --gains (closed loop) exclude each other");
+    if (!(a.sample_time > 0.0) || !std::isfinite(a.sample_time))
+      throw InvalidArgument("--sample-time must be given and > 0 for an open-loop --input run");
+    trajectory = simulate_open_loop(model.plant, io::parse_signal_spec(a.input_spec), a.sample_time, options);
+  } else {
+    if (a.gains_path.empty()) throw InvalidArgument("give --gains G.json (closed loop) or --input SPEC (open loop)");
+    PidGains gains = io::read_gains_file(a.gains_path).controller;
+    if (std::isfinite(a.sample_time)) gains.Ts = a.sample_time;
+    const Signal reference = a.reference_spec.empty() ? make_step(a.step, a.step_time)
+                                                      : io::parse_signal_spec(a.reference_spec);
+    trajectory = simulate_closed_loop(model.plant, gains, reference, options);
+  }
+
+  const std::string csv = io::format_csv({"time", "reference", "input", "output", "velocity"},
+                                         {&trajectory.time, &trajectory.reference, &trajectory.input,
+                                          &trajectory.output, &trajectory.velocity});
+  if (a.output_path == "-") {
+    std::cout << csv;
+  } else {
+    io::write_file_atomic(a.output_path, csv);
+    std::cout << "wrote " << trajectory.size() << " samples (" << a.duration << " s) to " << a.output_path
+              << "\n";
+  }
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app, Context& /*context*/) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate",
+      "Simulate the model in closed loop with a controller (--gains) or open loop (--input) and write a CSV "
+      "log with columns time,reference,input,output,velocity.");
+  cmd->add_option("--model", args->model_path, "model.json (motortune.model/1)")->required();
+  cmd->add_option("--gains", args->gains_path, "gains.json (motortune.gains/1): closed loop");
+  cmd->add_option("--input", args->input_spec,
+                  "open-loop input: step:amplitude=A[,time=T] | staircase:levels=L1/L2/..,hold=H[,start=T] | "
+                  "prbs:amplitude=A,period=P[,order=N,seed=S,start=T,bias=B] | "
+                  "chirp:amplitude=A,f0=F,f1=F,duration=D[,start=T,bias=B]");
+  cmd->add_option("--reference", args->reference_spec, "closed-loop reference in the same language (overrides --step)");
+  cmd->add_option("--step", args->step, "reference step amplitude [output units]")->capture_default_str();
+  cmd->add_option("--step-time", args->step_time, "instant of the reference step [s]")->capture_default_str();
+  cmd->add_option("--duration", args->duration, "simulated time [s]")->capture_default_str();
+  cmd->add_option("--disturbance", args->disturbance, "load-disturbance step TIME,AMPLITUDE [s, input units]")
+      ->delimiter(',')
+      ->expected(2);
+  cmd->add_option("--noise", args->noise, "measurement noise standard deviation [output units]")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "noise seed")->capture_default_str();
+  cmd->add_option("--counts-per-unit", args->counts_per_unit,
+                  "quantize the measurement to 1/N output units (0: the model's value)")->capture_default_str();
+  cmd->add_option("--sample-time", args->sample_time,
+                  "sample time [s] (required for --input; overrides the gains' Ts)");
+  cmd->add_option("--initial-position", args->initial_position, "initial angle [output units]")->capture_default_str();
+  cmd->add_option("-o,--output", args->output_path, "output CSV ('-' for stdout)")->required();
+  cmd->callback([args] { run(*args); });
+}
+
 }  // namespace motortune::cli

@@ -185,10 +185,12 @@ SampledPlant::SampledPlant(const PlantModel& model, double Ts, const SimulationO
   if (frac_ < Ts * 1e-9) frac_ = 0.0;
   history_.assign(static_cast<std::size_t>(whole) + 2, 0.0);
   head_ = 0;
-  decay_full_ = motor_.decay(Ts);
-  decay_first_ = motor_.decay(frac_);
-  decay_second_ = motor_.decay(Ts - frac_);
+  full_ = motor_.hold(Ts);
+  first_ = motor_.hold(frac_);
+  second_ = motor_.hold(Ts - frac_);
   x_ = options.initial;
+  load_minus_offset_ = -model.offset;
+  disturbance_pending_ = std::isfinite(options.disturbance.time) && options.disturbance.amplitude != 0.0;
 }
 
 double SampledPlant::measure() {
@@ -198,38 +200,45 @@ double SampledPlant::measure() {
   return y;
 }
 
-void SampledPlant::hold(double u_delayed, double h, double decay_h) {
+void SampledPlant::hold(double u_delayed, const KarnoppMotor::Hold& h) {
   const double start = time_within_;
-  const double end = start + h;
-  const double drive = saturate(u_delayed, model_.u_max) - model_.offset;
+  time_within_ = start + h.length;
+  const double drive = saturate(u_delayed, model_.u_max);
+  if (!disturbance_pending_) {
+    x_ = motor_.advance(x_, drive + load_minus_offset_, h);
+    return;
+  }
   const LoadStep& d = options_.disturbance;
   const double t0 = time() + start;
-  const double t1 = time() + end;
-  if (d.time > t0 && d.time < t1) {
-    // The disturbance steps inside this interval: integrate both parts exactly.
-    const double first = d.time - t0;
-    x_ = motor_.advance(x_, drive, first);
-    x_ = motor_.advance(x_, drive + d.amplitude, h - first);
-  } else {
-    x_ = motor_.advance(x_, drive + (d.time <= t0 ? d.amplitude : 0.0), h, decay_h);
+  const double t1 = t0 + h.length;
+  if (d.time >= t1) {
+    x_ = motor_.advance(x_, drive + load_minus_offset_, h);
+    return;
   }
-  time_within_ = end;
+  // The disturbance steps inside this interval (or already has): integrate both parts exactly.
+  const double before = d.time > t0 ? d.time - t0 : 0.0;
+  if (before > 0.0) x_ = motor_.advance(x_, drive + load_minus_offset_, before);
+  disturbance_pending_ = false;
+  load_minus_offset_ = d.amplitude - model_.offset;
+  x_ = motor_.advance(x_, drive + load_minus_offset_, h.length - before);
 }
 
 void SampledPlant::apply(double u) {
+  // Ring buffer of n + 2 commands: head_ holds u_k, head_ − n holds u_{k−n}, head_ − n − 1 u_{k−n−1}.
+  // Indices wrap by comparison: an integer division per sample would cost more than the plant.
   const std::size_t size = history_.size();
-  const std::size_t n = size - 2;  // whole samples of delay
-  history_[head_] = u;             // u_k
-  const double current = history_[(head_ + size - n) % size];       // u_{k−n}
-  const double previous = history_[(head_ + size - n - 1) % size];   // u_{k−n−1}
+  const std::size_t n = size - 2;
+  history_[head_] = u;
+  const std::size_t current = head_ >= n ? head_ - n : head_ + size - n;
+  const std::size_t previous = current == 0 ? size - 1 : current - 1;
   time_within_ = 0.0;
   if (frac_ == 0.0) {
-    hold(current, Ts_, decay_full_);
+    hold(history_[current], full_);
   } else {
-    hold(previous, frac_, decay_first_);
-    hold(current, Ts_ - frac_, decay_second_);
+    hold(history_[previous], first_);
+    hold(history_[current], second_);
   }
-  head_ = (head_ + 1) % size;
+  if (++head_ == size) head_ = 0;
   ++k_;
 }
 
