@@ -36,7 +36,7 @@ struct Signal {
   double bias = 0.0;           ///< constant added to PRBS/chirp [in or out]
   double start_time = 0.0;     ///< PRBS/chirp start [s]; 0 before it
   double bit_period = 0.05;    ///< PRBS bit length [s]
-  int order = 7;               ///< PRBS register length (2..31): period 2^order − 1 bits
+  int order = 7;               ///< PRBS register length (2..20): period 2^order − 1 bits
   std::uint64_t seed = 1;      ///< PRBS initial register state (non-zero after masking)
   double f0 = 0.1;             ///< chirp start frequency [Hz]
   double f1 = 10.0;            ///< chirp end frequency [Hz]

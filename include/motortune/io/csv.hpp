@@ -2,7 +2,11 @@
 //
 // Accepted input:
 //   * an optional header row naming the columns (detected: a first row with a non-numeric field);
-//   * delimiter detected from the first data line: comma, semicolon, tab, or runs of spaces;
+//   * delimiter detected from the first non-comment line (the header when there is one): the most
+//     frequent of comma, semicolon and tab, else runs of spaces/tabs; spaces around fields are dropped
+//     and a field may be double-quoted ("a, b"; "" inside is one quote);
+//   * every data row has as many fields as the header (or the first data row): shorter and longer
+//     rows are rejected, a trailing delimiter counts as an extra empty field;
 //   * lines starting with '#' (after optional spaces) and empty lines are skipped;
 //   * numbers in C locale ("1.5e-3", "-2", "inf"/"nan" are rejected as non-finite);
 //   * CRLF line endings and a UTF-8 byte-order mark.

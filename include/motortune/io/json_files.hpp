@@ -9,6 +9,9 @@
 //                               "setpoint_weight", "derivative_on"}, ...}
 //               anti_windup "none" | "clamping" | "back-calculation"; derivative_on "measurement" |
 //               "error"; u_max null = no limit; "tracking_time" optional.
+// Required: plant.K, plant.tau; controller.kp, .ki, .kd, .Ts. Other keys default to the PlantModel /
+// PidGains defaults (no friction, offset, delay or limit; clamping, b = 1, derivative on measurement),
+// except plant.static, which defaults to plant.coulomb (pure Coulomb friction).
 // Later stages add keys (stddev, fit, metrics, …); readers ignore keys they do not know but reject an
 // unknown "format", missing fields, wrong types and non-finite numbers with a DataError naming the
 // file and the key (e.g. "model.json: plant.tau: must be a number > 0").

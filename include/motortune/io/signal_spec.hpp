@@ -4,8 +4,9 @@
 //   staircase:levels=L1/L2/.../Ln,hold=H[,start=T]
 //   prbs:amplitude=A,period=P[,order=N][,seed=S][,start=T][,bias=B]
 //   chirp:amplitude=A,f0=F0,f1=F1,duration=D[,start=T][,bias=B]
-// Keys may come in any order; an unknown kind or key, a missing required key or a value that is not
-// a finite number throws InvalidArgument naming it.
+// Defaults: time/start/bias 0, order 7, seed 1 (decimal or 0x hex). Keys may come in any order; an
+// unknown kind or key, a missing required key or a value that is not a finite number throws
+// InvalidArgument "signal spec '<spec>': ..." naming it.
 #pragma once
 
 #include <string>

@@ -1,0 +1,64 @@
+// motortune I/O — tuning files: spec.json in, gains.json with the tuning report out, and exports.
+//
+//   spec.json   {"format": "motortune.spec/1" (optional), and any of the TuneSpec fields under the
+//                names of the command-line flags, '-' or '_' alike:
+//                "step", "max_overshoot" [%], "max_rise_time" [s], "max_settling_time" [s],
+//                "max_steady_state_error" [out], "settling_band" [-], "horizon" [s], "sample_time" [s],
+//                "u_max" [in], "tf" [s] or "auto" (tuned), "anti_windup" ("none" | "clamping" |
+//                "back-calculation"), "disturbance": [T, A] or {"time", "amplitude"},
+//                "max_disturbance_peak" [out], "max_recovery_time" [s], "min_phase_margin" [deg],
+//                "max_sensitivity" [-], "hunting_threshold" [out], "weight_iae", "weight_itae",
+//                "weight_effort", "penalty_weight"}
+//               A limit may be null (= no limit). Unknown keys, wrong types and out-of-domain values
+//               are DataErrors naming the file and the key ("spec.json: max_overshoot: must be >= 0").
+//   gains.json  gains_to_json(controller) plus "satisfied", "status", "cost", "objective",
+//               "evaluations", "history", "metrics", "margins" {"gain_margin", "gain_margin_db",
+//               "phase_margin", "crossover", "phase_crossover", "ms"}, "requirements"
+//               [{"name", "unit", "limit", "achieved", "miss", "met"}], "baselines" [{"name", "kp",
+//               "ki", "kd", "metrics", "satisfied", "cost", "note"}], "spec", "search" and, when
+//               robust, "robust" {"plants", "fraction_satisfied", "correlated"}.
+//               Non-finite numbers (a figure that does not exist, an infinite margin) are null.
+//   model.json  uncertainty written by identify: "stddev": {"K": σ, …} (null = unavailable) and
+//               "correlation": {"names": [...], "matrix": [[...]]}.
+// Exports of the tuned controller: a C header for firmware, a ros2_control (control_toolbox 6.x)
+// YAML parameter block, or the controller JSON alone.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "motortune/tune.hpp"
+
+namespace motortune::io {
+
+inline constexpr const char* kSpecFormat = "motortune.spec/1";
+
+/// Parses spec.json on top of `base` (so defaults, file and command-line flags layer in that order).
+/// Throws DataError "SOURCE: key: …". The result is validated (validate_spec).
+TuneSpec parse_tune_spec_json(std::string_view text, const std::string& source, const TuneSpec& base = {});
+TuneSpec read_tune_spec_file(const std::string& path, const TuneSpec& base = {});
+
+/// Reads "stddev" (and "correlation" if present) of a model document. Returns false when the document
+/// has no "stddev". Parameters whose σ is null are left out; correlated is set to whether a
+/// correlation matrix was found. Throws DataError "SOURCE: stddev.K: …" for malformed entries.
+bool read_plant_uncertainty(const nlohmann::json& document, const std::string& source,
+                            PlantUncertainty& uncertainty, bool& correlated);
+
+nlohmann::json tune_metrics_to_json(const TuneMetrics& metrics);
+nlohmann::json margins_to_json(const LoopMargins& margins);
+nlohmann::json spec_to_json(const TuneSpec& spec);
+/// The whole gains.json document of a tuning run.
+nlohmann::json tune_result_to_json(const TuneResult& result, const TuneSpec& spec, const TuneOptions& options,
+                                   bool correlated = false);
+
+enum class ExportFormat { kCHeader, kRos2Yaml, kJson };
+/// "c-header", "ros2-yaml", "json"; false for another name.
+bool parse_export_format(const std::string& name, ExportFormat& format);
+/// The controller in the target's form. ros2-yaml maps anti-windup to control_toolbox's strategies
+/// (clamping → conditional_integration, back-calculation → back_calculation) and says in comments what
+/// the target cannot represent (derivative filter, derivative on measurement, set-point weight).
+std::string export_gains(const PidGains& gains, ExportFormat format);
+
+}  // namespace motortune::io
