@@ -20,6 +20,10 @@
 //     |L| = 1 (the smallest over all if several), peak sensitivity Ms = max_ω |1/(1 + L)|.
 //     `continuous` uses T_extra = delay; `sampled` adds the zero-order hold's Ts/2.
 //   Frequencies are found on a log grid from 1e-3 to 1e5 rad/s and refined by bisection.
+//   The phase is unwrapped by construction (sum of the factors' phases), so a loop that only touches
+//   −180° asymptotically (PID on the integrator: double pole at 0) has no phase crossover there.
+//   With several gain crossovers the smallest phase margin is reported (as MATLAB margin()).
+//   With kd = 0 the filter Tf is ignored (the controller then has no derivative state).
 #pragma once
 
 #include <complex>
@@ -35,7 +39,7 @@ namespace motortune {
 /// ωn ≤ 0, and when 2ζωnτ ≤ 1. Only kp and kd are set; other fields keep their defaults.
 PidGains design_pd(double K, double tau, double zeta, double wn);
 /// PID by pole placement with third pole p0 > 0. Throws InvalidArgument as design_pd, and when
-/// τ(2ζωn + p0) ≤ 1 (kd ≤ 0).
+/// τ(2ζωn + p0) ≤ 1 (kd ≤ 0) — this replaces the PD condition 2ζωnτ > 1, which PID does not need.
 PidGains design_pid(double K, double tau, double zeta, double wn, double p0);
 /// Standard (ideal ISA) form to parallel gains. Ti may be +∞ (no integral); Td ≥ 0.
 PidGains design_standard(double kp, double Ti, double Td);

@@ -18,6 +18,9 @@
 //   saturated_fraction fraction of samples with |u| ≥ u_max (NaN when u or u_max is not given).
 // A response that never rises (|Δ| ≤ 1e-9·max(1, |step|)) or never enters/settles in the band gives
 // NaN for the affected figures and a reason in `notes`, never an invented number.
+//   |step| is the larger of |r_final − y_init| and |r_final − r_0|. "Settled for good" needs the output
+//   inside the band over the whole final-value window: a response that still leaves the band within the
+//   last 5 % has not settled in this record (its settling time would only say where the log ends).
 #pragma once
 
 #include <limits>

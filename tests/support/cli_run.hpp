@@ -41,7 +41,8 @@ inline void write_text(const std::filesystem::path& path, const std::string& con
 inline CliRun run_cli(const std::string& arguments) {
   static int counter = 0;
   const std::filesystem::path err_file =
-      scratch_dir("cli_stderr") / ("stderr_" + std::to_string(counter++) + ".txt");
+      std::filesystem::temp_directory_path() /
+      ("motortune_stderr_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".txt");
   const std::string command =
       std::string("'") + MOTORTUNE_CLI + "' " + arguments + " 2>'" + err_file.string() + "' </dev/null";
   CliRun r;
