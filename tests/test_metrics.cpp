@@ -275,3 +275,24 @@ TEST(StepMetrics, MessageNamesTheProblem) {
 
 }  // namespace
 }  // namespace motortune
+
+namespace motortune {
+namespace {
+
+// A motor with friction stops for good at a value that is not a round number; averaging that constant
+// tail must give the value itself, so an output that stops at its peak has exactly zero overshoot.
+TEST(StepMetrics, OutputStuckAtItsPeakHasExactlyZeroOvershoot) {
+  std::vector<double> t, r, y;
+  const double stuck = 1.0124273489131;  // an arbitrary stopping point with no short binary form
+  for (int i = 0; i <= 1000; ++i) {
+    t.push_back(0.001 * i);
+    r.push_back(1.0);
+    y.push_back(std::min(stuck, stuck * 0.01 * i));
+  }
+  const StepMetrics m = step_metrics(t, r, y);
+  EXPECT_EQ(m.final_value, stuck);
+  EXPECT_EQ(m.overshoot_percent, 0.0);
+}
+
+}  // namespace
+}  // namespace motortune

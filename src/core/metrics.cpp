@@ -101,9 +101,12 @@ StepMetrics step_metrics(std::span<const double> time, std::span<const double> r
   const auto final_count = std::max<std::size_t>(
       1, static_cast<std::size_t>(std::floor(options.final_fraction * static_cast<double>(n) + 1e-9)));
   const std::size_t final_begin = n - final_count;
-  double final_sum = 0.0;
-  for (std::size_t i = final_begin; i < n; ++i) final_sum += output[i];
-  m.final_value = final_sum / static_cast<double>(final_count);
+  // Summed as deviations from the tail's first sample, so a motor stuck at one value (the usual end
+  // of a run with friction) has exactly that value as y_final and no rounding-noise overshoot.
+  const double anchor = output[final_begin];
+  double deviation_sum = 0.0;
+  for (std::size_t i = final_begin; i < n; ++i) deviation_sum += output[i] - anchor;
+  m.final_value = anchor + deviation_sum / static_cast<double>(final_count);
   m.steady_state_error = m.reference_final - m.final_value;
 
   // Error integrals over [t_s, t_end], trapezoidal rule on |e|, e² and (t − t_s)|e|.
