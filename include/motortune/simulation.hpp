@@ -13,6 +13,7 @@
 // sampled at t_k.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <random>
@@ -118,7 +119,8 @@ class SampledPlant {
   const MotorState& state() const { return x_; }
 
  private:
-  void hold(double u_delayed, const KarnoppMotor::Hold& h);  // one sub-interval, split at the disturbance
+  void hold(double u_delayed, const KarnoppMotor::Hold& h);  // one sub-interval
+  void hold_across_disturbance(double drive, double start, const KarnoppMotor::Hold& h);  // the rare case
 
   PlantModel model_;
   KarnoppMotor motor_;
@@ -126,6 +128,7 @@ class SampledPlant {
   SimulationOptions options_;
   double counts_per_unit_;
   std::vector<double> history_;  // delay line of commanded inputs (ring buffer, sized at construction)
+  std::size_t delay_samples_ = 0;  // whole samples of input delay, n
   std::size_t head_ = 0;         // slot of u_{k−n}
   double frac_ = 0.0;            // fractional part of the delay [s]
   KarnoppMotor::Hold full_, first_, second_;  // the whole interval and the two parts of a split one
@@ -136,6 +139,44 @@ class SampledPlant {
   bool disturbance_pending_ = false;  // the load step is still to come
   NormalNoise noise_;
 };
+
+// The per-sample methods are inline: they are the inner loop of tuning, called from other translation
+// units, and a call per sample would move the state through memory on the loop's critical path.
+inline double SampledPlant::measure() {
+  double y = x_.position;
+  if (options_.measurement.noise_stddev > 0.0) y += options_.measurement.noise_stddev * noise_.next();
+  if (counts_per_unit_ > 0.0) y = std::nearbyint(y * counts_per_unit_) / counts_per_unit_;
+  return y;
+}
+
+inline void SampledPlant::hold(double u_delayed, const KarnoppMotor::Hold& h) {
+  const double start = time_within_;
+  time_within_ = start + h.length;
+  const double drive = saturate(u_delayed, model_.u_max);
+  if (disturbance_pending_) {
+    hold_across_disturbance(drive, start, h);
+    return;
+  }
+  x_ = motor_.advance(x_, drive + load_minus_offset_, h);
+}
+
+inline void SampledPlant::apply(double u) {
+  // Ring buffer of n + 2 commands: head_ holds u_k, head_ − n holds u_{k−n}, head_ − n − 1 u_{k−n−1}.
+  // Indices wrap by comparison: an integer division per sample would cost more than the plant.
+  const std::size_t size = history_.size();
+  const std::size_t n = delay_samples_;
+  history_[head_] = u;
+  const std::size_t current = head_ >= n ? head_ - n : head_ + size - n;
+  time_within_ = 0.0;
+  if (frac_ == 0.0) {
+    hold(n == 0 ? u : history_[current], full_);
+  } else {
+    hold(history_[current == 0 ? size - 1 : current - 1], first_);
+    hold(n == 0 ? u : history_[current], second_);
+  }
+  if (++head_ == size) head_ = 0;
+  ++k_;
+}
 
 /// Closed-loop run of `gains` on `model` tracking `reference`. The sample time is gains.Ts.
 /// Throws InvalidArgument for an invalid model, gains or options.

@@ -183,7 +183,8 @@ SampledPlant::SampledPlant(const PlantModel& model, double Ts, const SimulationO
     frac_ = 0.0;
   }
   if (frac_ < Ts * 1e-9) frac_ = 0.0;
-  history_.assign(static_cast<std::size_t>(whole) + 2, 0.0);
+  delay_samples_ = static_cast<std::size_t>(whole);
+  history_.assign(delay_samples_ + 2, 0.0);
   head_ = 0;
   full_ = motor_.hold(Ts);
   first_ = motor_.hold(frac_);
@@ -193,21 +194,7 @@ SampledPlant::SampledPlant(const PlantModel& model, double Ts, const SimulationO
   disturbance_pending_ = std::isfinite(options.disturbance.time) && options.disturbance.amplitude != 0.0;
 }
 
-double SampledPlant::measure() {
-  double y = x_.position;
-  if (options_.measurement.noise_stddev > 0.0) y += options_.measurement.noise_stddev * noise_.next();
-  if (counts_per_unit_ > 0.0) y = std::nearbyint(y * counts_per_unit_) / counts_per_unit_;
-  return y;
-}
-
-void SampledPlant::hold(double u_delayed, const KarnoppMotor::Hold& h) {
-  const double start = time_within_;
-  time_within_ = start + h.length;
-  const double drive = saturate(u_delayed, model_.u_max);
-  if (!disturbance_pending_) {
-    x_ = motor_.advance(x_, drive + load_minus_offset_, h);
-    return;
-  }
+void SampledPlant::hold_across_disturbance(double drive, double start, const KarnoppMotor::Hold& h) {
   const LoadStep& d = options_.disturbance;
   const double t0 = time() + start;
   const double t1 = t0 + h.length;
@@ -221,25 +208,6 @@ void SampledPlant::hold(double u_delayed, const KarnoppMotor::Hold& h) {
   disturbance_pending_ = false;
   load_minus_offset_ = d.amplitude - model_.offset;
   x_ = motor_.advance(x_, drive + load_minus_offset_, h.length - before);
-}
-
-void SampledPlant::apply(double u) {
-  // Ring buffer of n + 2 commands: head_ holds u_k, head_ − n holds u_{k−n}, head_ − n − 1 u_{k−n−1}.
-  // Indices wrap by comparison: an integer division per sample would cost more than the plant.
-  const std::size_t size = history_.size();
-  const std::size_t n = size - 2;
-  history_[head_] = u;
-  const std::size_t current = head_ >= n ? head_ - n : head_ + size - n;
-  const std::size_t previous = current == 0 ? size - 1 : current - 1;
-  time_within_ = 0.0;
-  if (frac_ == 0.0) {
-    hold(history_[current], full_);
-  } else {
-    hold(history_[previous], first_);
-    hold(history_[current], second_);
-  }
-  if (++head_ == size) head_ = 0;
-  ++k_;
 }
 
 Trajectory simulate_closed_loop(const PlantModel& model, const PidGains& gains, const Signal& reference,
