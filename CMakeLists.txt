@@ -40,6 +40,11 @@ add_library(motortune_io STATIC ${io_sources})
 target_link_libraries(motortune_io PUBLIC motortune_core nlohmann_json::nlohmann_json
                       PRIVATE motortune_warnings)
 
+# Layer 2b — report rendering (SVG plots): standard library only, so the report needs nothing at run time.
+file(GLOB report_sources CONFIGURE_DEPENDS src/report/*.cpp)
+add_library(motortune_report STATIC ${report_sources})
+target_link_libraries(motortune_report PUBLIC motortune_core PRIVATE motortune_warnings)
+
 # Layer 3a — identification: the only code that includes Ceres (kept to few translation units,
 # because Ceres headers compile slowly).
 add_library(motortune_identify STATIC ${identify_sources})
@@ -57,7 +62,8 @@ target_link_libraries(motortune_cli PRIVATE motortune_io motortune_identify moto
 
 # Everything of the library, for tests, benchmarks and experiments.
 add_library(motortune_all INTERFACE)
-target_link_libraries(motortune_all INTERFACE motortune_io motortune_identify motortune_tune)
+target_link_libraries(motortune_all INTERFACE motortune_io motortune_report motortune_identify
+                      motortune_tune)
 
 if(MOTORTUNE_BUILD_TESTS)
   enable_testing()
