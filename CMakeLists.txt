@@ -40,11 +40,6 @@ add_library(motortune_io STATIC ${io_sources})
 target_link_libraries(motortune_io PUBLIC motortune_core nlohmann_json::nlohmann_json
                       PRIVATE motortune_warnings)
 
-# Layer 2b — report rendering (SVG plots): standard library only, so the report needs nothing at run time.
-file(GLOB report_sources CONFIGURE_DEPENDS src/report/*.cpp)
-add_library(motortune_report STATIC ${report_sources})
-target_link_libraries(motortune_report PUBLIC motortune_core PRIVATE motortune_warnings)
-
 # Layer 3a — identification: the only code that includes Ceres (kept to few translation units,
 # because Ceres headers compile slowly).
 add_library(motortune_identify STATIC ${identify_sources})
@@ -54,11 +49,17 @@ target_link_libraries(motortune_identify PUBLIC motortune_core PRIVATE Ceres::ce
 add_library(motortune_tune STATIC ${tune_sources})
 target_link_libraries(motortune_tune PUBLIC motortune_core PRIVATE NLopt::nlopt motortune_warnings)
 
+# Layer 4 — the HTML report (SVG plots drawn here: no plotting package needed at run time). It sits on
+# top: it re-simulates and re-evaluates the documents it reports on.
+file(GLOB report_sources CONFIGURE_DEPENDS src/report/*.cpp)
+add_library(motortune_report STATIC ${report_sources})
+target_link_libraries(motortune_report PUBLIC motortune_io motortune_identify motortune_tune
+                      PRIVATE motortune_warnings)
+
 # Thin command-line layer.
 add_executable(motortune_cli ${cli_sources})
 set_target_properties(motortune_cli PROPERTIES OUTPUT_NAME motortune)
-target_link_libraries(motortune_cli PRIVATE motortune_io motortune_identify motortune_tune
-                      CLI11::CLI11 motortune_warnings)
+target_link_libraries(motortune_cli PRIVATE motortune_report CLI11::CLI11 motortune_warnings)
 
 # Everything of the library, for tests, benchmarks and experiments.
 add_library(motortune_all INTERFACE)
