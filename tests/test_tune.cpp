@@ -1,1 +1,456 @@
+// Tests of the tuning layer: online candidate figures, requirements, baselines, the NLopt search,
+// robust sampling and the tuning files (spec.json, gains.json, exports).
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "motortune/design.hpp"
+#include "motortune/error.hpp"
+#include "motortune/io/json_files.hpp"
+#include "motortune/io/tune_json.hpp"
+#include "motortune/metrics.hpp"
+#include "motortune/simulation.hpp"
+#include "motortune/tune.hpp"
+
+namespace motortune {
+namespace {
+
+// The lab report's plant (K 4.9 rad/(V·s), τ 0.085 s) on its 12 V supply, with 0.3 V of Coulomb
+// friction: an assumed level that reproduces the report's PD steady-state error ≈ Vc/kp
+// (0.17 rad for kp 1.735).
+PlantModel lab_plant() {
+  PlantModel p;
+  p.K = 4.9;
+  p.tau = 0.085;
+  p.coulomb = 0.3;
+  p.static_friction = 0.3;
+  p.u_max = 12.0;
+  return p;
+}
+
+// The issue's spec that the lab designs miss: 1 rad step, overshoot ≤ 3 %, 2 % settling ≤ 0.2 s,
+// steady-state error ≤ 0.01 rad.
+TuneSpec lab_spec() {
+  TuneSpec s;
+  s.step = 1.0;
+  s.max_overshoot = 3.0;
+  s.max_settling_time = 0.2;
+  s.max_steady_state_error = 0.01;
+  return s;
+}
+
+StepMetrics stored_metrics(const PlantModel& plant, const PidGains& gains, const TuneSpec& spec) {
+  SimulationOptions options;
+  options.duration = effective_horizon(spec);
+  const Trajectory t = simulate_closed_loop(plant, gains, make_step(spec.step), options);
+  StepMetricsOptions mo;
+  mo.settling_band = spec.settling_band;
+  mo.u_max = gains.u_max;
+  return step_metrics(t.time, t.reference, t.output, t.input, mo);
+}
+
+// Online and stored figures come from the same samples; they differ only by the order of rounding.
+constexpr double kFigureTolerance = 1e-9;
+
+void expect_same(double online, double stored, const char* what) {
+  if (std::isnan(stored)) {
+    EXPECT_TRUE(std::isnan(online)) << what << ": online " << online << ", stored NaN";
+  } else {
+    EXPECT_NEAR(online, stored, kFigureTolerance * std::max(1.0, std::fabs(stored))) << what;
+  }
+}
+
+TEST(CandidateEvaluator, OnlineFiguresMatchStepMetricsOfTheStoredTrajectory) {
+  struct Case {
+    PlantModel plant;
+    double kp, ki, kd, Tf;
+  };
+  PlantModel delayed = lab_plant();
+  delayed.delay = 0.0025;          // 2.5 samples: split hold intervals
+  delayed.counts_per_unit = 600.0;  // quantized sensor
+  delayed.static_friction = 0.5;
+  PlantModel linear;
+  linear.K = 4.9;
+  linear.tau = 0.085;
+  PlantModel sticky = lab_plant();
+  sticky.static_friction = 1.0;
+  const std::vector<Case> cases = {
+      {lab_plant(), 1.735, 0.0, 0.0735, 0.0},   // PD: steady-state error, never overshoots
+      {lab_plant(), 2.9, 9.355, 0.232, 0.0},    // root locus: overshoot, slow integral creep
+      {lab_plant(), 200.0, 0.01, 3.0, 0.002},   // saturating, filtered D
+      {delayed, 4.0, 5.0, 0.15, 0.001},
+      {linear, 3.9, 0.0, 0.108, 0.0},           // underdamped linear loop, no friction
+      {sticky, 4.0, 40.0, 0.2, 0.0},            // friction hunting: never settles
+  };
+  TuneSpec spec = lab_spec();
+  spec.max_settling_time = 0.3;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    SCOPED_TRACE("case " + std::to_string(i));
+    const Case& c = cases[i];
+    CandidateEvaluator evaluator(c.plant, spec);
+    const PidGains g = make_controller(spec, c.plant, c.kp, c.ki, c.kd, c.Tf);
+    const TuneMetrics online = evaluator.evaluate(g);
+    const StepMetrics stored = stored_metrics(c.plant, g, spec);
+    ASSERT_FALSE(online.unstable);
+    expect_same(online.final_value, stored.final_value, "final value");
+    expect_same(online.steady_state_error, stored.steady_state_error, "steady-state error");
+    expect_same(online.rise_time, stored.rise_time, "rise time");
+    expect_same(online.settling_time, stored.settling_time, "settling time");
+    expect_same(online.overshoot_percent, stored.overshoot_percent, "overshoot");
+    expect_same(online.peak, stored.peak, "peak");
+    expect_same(online.peak_time, stored.peak_time, "peak time");
+    expect_same(online.iae, stored.iae, "IAE");
+    expect_same(online.itae, stored.itae, "ITAE");
+    expect_same(online.max_abs_input, stored.max_abs_input, "max |u|");
+    expect_same(online.saturated_fraction, stored.saturated_fraction, "saturated fraction");
+  }
+}
+
+TEST(CandidateEvaluator, DetectsHuntingWithStaticAboveCoulombAndStrongIntegral) {
+  // kp 4, ki 40, kd 0.2 is linearly stable (sampled-loop phase margin ≈ 35°); on Coulomb friction
+  // alone the motor comes to rest, with static friction above Coulomb it keeps breaking away.
+  TuneSpec spec = lab_spec();
+  spec.max_settling_time = 0.5;  // horizon 5 s: the hold is the last 2.5 s
+  PlantModel coulomb_only = lab_plant();
+  PlantModel sticky = lab_plant();
+  sticky.static_friction = 1.0;
+  const PidGains g = make_controller(spec, sticky, 4.0, 40.0, 0.2, 0.0);
+  ASSERT_GT(sampled_margins(sticky, g).phase_margin, 20.0);
+
+  CandidateEvaluator calm(coulomb_only, spec);
+  const TuneMetrics settled = calm.evaluate(g);
+  EXPECT_FALSE(settled.hunting);
+  EXPECT_EQ(settled.hold_reversals, 0);
+
+  CandidateEvaluator hunting(sticky, spec);
+  const TuneMetrics cycling = hunting.evaluate(g);
+  EXPECT_TRUE(cycling.hunting);
+  EXPECT_GE(cycling.hold_reversals, 2);
+  EXPECT_GT(cycling.hold_swing, effective_hunting_threshold(spec));
+  const auto requirements = check_requirements(spec, cycling, sampled_margins(sticky, g));
+  bool reported = false;
+  for (const Requirement& q : requirements)
+    if (q.name == "hunting_reversals") reported = !q.met;
+  EXPECT_TRUE(reported);
+  EXPECT_FALSE(score(spec, cycling, nullptr).satisfied);
+}
+
+TEST(CandidateEvaluator, DivergingOrInvalidCandidatesCostAFinitePenaltyWithoutThrowing) {
+  PlantModel linear;  // no saturation: an unstable loop grows without bound
+  linear.K = 4.9;
+  linear.tau = 0.085;
+  linear.delay = 0.01;
+  const TuneSpec spec = lab_spec();
+  CandidateEvaluator evaluator(linear, spec);
+  const TuneMetrics diverged = evaluator.evaluate(make_controller(spec, linear, 300.0, 0.0, 0.0, 0.0));
+  EXPECT_TRUE(diverged.unstable);
+  EXPECT_EQ(score(spec, diverged, nullptr).cost, kUnstableCost);
+  const TuneMetrics nan_gain = evaluator.evaluate(make_controller(spec, linear, std::nan(""), 1.0, 0.1, 0.0));
+  EXPECT_TRUE(nan_gain.unstable);
+  EXPECT_TRUE(std::isfinite(score(spec, nan_gain, nullptr).cost));
+}
+
+TEST(TuneSpec, ValidationNamesTheOffendingField) {
+  TuneSpec s;
+  s.max_overshoot = -1.0;
+  try {
+    validate_spec(s);
+    FAIL() << "negative overshoot accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_overshoot"), std::string::npos) << e.what();
+  }
+  s = TuneSpec{};
+  s.sample_time = 0.0;
+  EXPECT_THROW(validate_spec(s), InvalidArgument);
+  s = TuneSpec{};
+  s.step = 0.0;
+  EXPECT_THROW(CandidateEvaluator(lab_plant(), s), InvalidArgument);
+}
+
+TEST(Baselines, LabDesignsReproduceTheReportGains) {
+  // Lab report: PD (0.8, 10) → kp 1.735, kd 0.0735; PD (0.6, 15) → 3.903, 0.108; PID p0 = 1 →
+  // 4.215, 3.903, 0.1255; p0 = 2 → 4.528, 7.806, 0.1429; root locus → 2.9, 9.355, 0.232.
+  constexpr double kReportRounding = 6e-4;  // the report prints 3–4 significant digits
+  const std::vector<Baseline> b = score_baselines(lab_plant(), lab_spec());
+  ASSERT_EQ(b.size(), 6u);
+  const double expected[5][3] = {{1.735, 0.0, 0.0735}, {3.903, 0.0, 0.108}, {4.215, 3.903, 0.1255},
+                                 {4.528, 7.806, 0.1429}, {2.9, 9.355, 0.232}};
+  for (int i = 0; i < 5; ++i) {
+    SCOPED_TRACE(b[static_cast<std::size_t>(i)].name);
+    const PidGains& g = b[static_cast<std::size_t>(i)].gains;
+    EXPECT_NEAR(g.kp, expected[i][0], kReportRounding * 10);
+    EXPECT_NEAR(g.ki, expected[i][1], kReportRounding * 10);
+    EXPECT_NEAR(g.kd, expected[i][2], kReportRounding);
+  }
+  // SIMC with θ = Ts/2 = 0.5 ms, τc = max(θ, τ) = τ: Kc = 1/(K(τc + θ)), τI = 4(τc + θ), τD = τ.
+  const double kc = 1.0 / (4.9 * (0.085 + 0.0005));
+  const double ti = 4.0 * (0.085 + 0.0005);
+  EXPECT_NEAR(b[5].gains.kp, kc * (1.0 + 0.085 / ti), 1e-12);
+  EXPECT_NEAR(b[5].gains.ki, kc / ti, 1e-12);
+  EXPECT_NEAR(b[5].gains.kd, kc * 0.085, 1e-12);
+}
+
+TEST(Tune, MeetsASpecTheLabDesignsMissAndHoldsWhenResimulated) {
+  const PlantModel plant = lab_plant();
+  const TuneSpec spec = lab_spec();
+  const TuneResult r = tune(plant, spec);
+  ASSERT_EQ(r.baselines.size(), 6u);
+  for (std::size_t i = 0; i < 5; ++i)  // the lab's five designs
+    EXPECT_FALSE(r.baselines[i].score.satisfied) << r.baselines[i].name;
+  ASSERT_TRUE(r.satisfied) << r.optimizer_message;
+  EXPECT_EQ(r.status, TuneStatus::kSatisfied);
+  for (const Requirement& q : r.requirements) EXPECT_TRUE(q.met) << q.name << " " << q.achieved;
+
+  // A separate path: the stored closed-loop log of simulate_closed_loop, judged by step_metrics.
+  const StepMetrics m = stored_metrics(plant, r.gains, spec);
+  EXPECT_LE(m.overshoot_percent, spec.max_overshoot);
+  EXPECT_LE(m.settling_time, spec.max_settling_time);
+  EXPECT_LE(std::fabs(m.steady_state_error), spec.max_steady_state_error);
+  EXPECT_FALSE(r.metrics.hunting);
+
+  // Beats every design on the objective it minimizes, and on the plain IAE.
+  for (const Baseline& b : r.baselines) {
+    if (!b.applicable) continue;
+    EXPECT_LT(r.cost, b.score.cost) << b.name;
+    EXPECT_LT(r.nominal_score.objective, b.score.objective) << b.name;
+  }
+  EXPECT_EQ(r.history.size(), static_cast<std::size_t>(r.evaluations));
+  EXPECT_LE(r.evaluations, TuneOptions{}.max_evaluations);
+}
+
+TEST(Tune, InfeasibleSpecSaysWhichRequirementMissesAndByHowMuch) {
+  // 1 rad in 20 ms is beyond the 12 V supply: at full voltage the motor needs ≈ 54 ms for 1 rad
+  // from rest (½·(K·12/τ)·t² = 1).
+  TuneSpec spec = lab_spec();
+  spec.max_settling_time = 0.02;
+  TuneOptions options;
+  options.max_evaluations = 400;
+  const TuneResult r = tune(lab_plant(), spec, options);
+  EXPECT_FALSE(r.satisfied);
+  EXPECT_EQ(r.status, TuneStatus::kInfeasible);
+  bool found = false;
+  for (const Requirement& q : r.requirements) {
+    if (q.name != "settling_time") continue;
+    found = true;
+    EXPECT_FALSE(q.met);
+    EXPECT_GT(q.miss, 0.03);  // the physics bound above, minus the limit
+    if (!std::isnan(q.achieved)) {
+      EXPECT_NEAR(q.miss, q.achieved - q.limit, 1e-12);
+    }
+  }
+  EXPECT_TRUE(found);
+}
+
+TEST(Tune, SameSeedGivesTheSameGains) {
+  TuneOptions options;
+  options.algorithm = "mlsl-lds";  // randomized: the seed matters
+  options.max_evaluations = 300;
+  options.seed = 42;
+  const TuneResult a = tune(lab_plant(), lab_spec(), options);
+  const TuneResult b = tune(lab_plant(), lab_spec(), options);
+  EXPECT_EQ(a.gains.kp, b.gains.kp);
+  EXPECT_EQ(a.gains.ki, b.gains.ki);
+  EXPECT_EQ(a.gains.kd, b.gains.kd);
+  EXPECT_EQ(a.history, b.history);
+  options.algorithm = "crs2";
+  const TuneResult c = tune(lab_plant(), lab_spec(), options);
+  options.seed = 43;
+  const TuneResult d = tune(lab_plant(), lab_spec(), options);
+  EXPECT_NE(c.history, d.history);  // the seed is actually used
+}
+
+TEST(Tune, HonoursMarginLimitsAndTunesTheFilterWithinItsBounds) {
+  TuneSpec spec = lab_spec();
+  // The unconstrained optimum has a phase margin of ≈ 71° (Ms ≈ 1.14): a 75° floor binds.
+  spec.min_phase_margin = 75.0;
+  spec.max_sensitivity = 1.3;
+  spec.tune_filter = true;
+  TuneOptions options;
+  options.max_evaluations = 400;
+  const TuneResult r = tune(lab_plant(), spec, options);
+  ASSERT_TRUE(r.satisfied) << r.optimizer_message;
+  const LoopMargins m = sampled_margins(lab_plant(), r.gains);  // recomputed independently of the search
+  EXPECT_GE(m.phase_margin, 75.0);
+  EXPECT_LE(m.ms, 1.3);
+  EXPECT_GE(r.gains.Tf, spec.sample_time * (1.0 - 1e-12));  // Tf ∈ [Ts, 2τ]
+  EXPECT_LE(r.gains.Tf, 2.0 * 0.085 * (1.0 + 1e-12));
+  bool listed = false;
+  for (const Requirement& q : r.requirements) listed = listed || q.name == "sensitivity";
+  EXPECT_TRUE(listed);
+}
+
+TEST(Tune, RejectsUnknownAlgorithmsAndTinyBudgets) {
+  TuneOptions options;
+  options.algorithm = "genetic";
+  EXPECT_THROW(tune(lab_plant(), lab_spec(), options), InvalidArgument);
+  options = TuneOptions{};
+  options.max_evaluations = 5;
+  EXPECT_THROW(tune(lab_plant(), lab_spec(), options), InvalidArgument);
+}
+
+TEST(Tune, DisturbanceFiguresMatchTheStoredRun) {
+  TuneSpec spec = lab_spec();
+  spec.disturbance_time = 1.0;
+  spec.disturbance_amplitude = -3.0;  // a 3 V-equivalent load against the motion
+  const PlantModel plant = lab_plant();
+  const PidGains g = make_controller(spec, plant, 20.0, 40.0, 0.5, 0.0);
+  CandidateEvaluator evaluator(plant, spec);
+  const TuneMetrics m = evaluator.evaluate(g);
+  ASSERT_TRUE(m.disturbance_run);
+  SimulationOptions options;
+  options.duration = 1.0 + effective_horizon(spec);
+  options.disturbance = {1.0, -3.0};
+  const Trajectory t = simulate_closed_loop(plant, g, make_step(1.0), options);
+  double peak = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t.time[k] >= 1.0 - 1e-12) peak = std::max(peak, std::fabs(t.reference[k] - t.output[k]));
+  EXPECT_NEAR(m.disturbance_peak, peak, 1e-12);
+  EXPECT_GT(m.disturbance_peak, 0.01);
+  EXPECT_GT(m.recovery_time, 0.0);
+  EXPECT_LT(m.recovery_time, effective_horizon(spec));
+}
+
+TEST(SamplePlants, SeededDrawsFollowTheStddevAndCorrelation) {
+  PlantModel nominal = lab_plant();
+  PlantUncertainty u;
+  u.names = {"K", "tau", "coulomb", "x0"};  // x0 is not a plant field: marginalized out
+  u.stddev = {0.2, 0.004, 0.02, 1.0};
+  u.correlation = {1.0, 0.6, 0.0, 0.5,  //
+                   0.6, 1.0, 0.0, 0.0,  //
+                   0.0, 0.0, 1.0, 0.0,  //
+                   0.5, 0.0, 0.0, 1.0};
+  constexpr int kCount = 4000;
+  const std::vector<PlantModel> plants = sample_plants(nominal, u, kCount, 9);
+  ASSERT_EQ(plants.size(), static_cast<std::size_t>(kCount));
+  double mk = 0, mt = 0;
+  for (const PlantModel& p : plants) {
+    mk += p.K;
+    mt += p.tau;
+  }
+  mk /= kCount;
+  mt /= kCount;
+  double skk = 0, stt = 0, skt = 0;
+  for (const PlantModel& p : plants) {
+    skk += (p.K - mk) * (p.K - mk);
+    stt += (p.tau - mt) * (p.tau - mt);
+    skt += (p.K - mk) * (p.tau - mt);
+    EXPECT_GE(p.static_friction, p.coulomb);
+  }
+  // Standard errors for n = 4000: mean σ/√n, correlation ≈ (1 − ρ²)/√n ≈ 0.01; 5 standard errors.
+  EXPECT_NEAR(mk, 4.9, 5 * 0.2 / std::sqrt(kCount));
+  EXPECT_NEAR(std::sqrt(skk / kCount), 0.2, 0.2 * 5 / std::sqrt(2.0 * kCount));
+  EXPECT_NEAR(skt / std::sqrt(skk * stt), 0.6, 0.05);
+  const std::vector<PlantModel> again = sample_plants(nominal, u, 3, 9);
+  EXPECT_EQ(again[2].K, plants[2].K);
+  u.correlation[1] = u.correlation[4] = 1.5;  // not a correlation
+  EXPECT_THROW(sample_plants(nominal, u, 3, 9), InvalidArgument);
+}
+
+TEST(Tune, RobustTuningReportsTheFractionOfSampledPlantsMeetingTheSpec) {
+  PlantUncertainty u;
+  u.names = {"K", "tau", "coulomb"};
+  u.stddev = {0.25, 0.005, 0.03};
+  const std::vector<PlantModel> plants = sample_plants(lab_plant(), u, 6, 3);
+  TuneOptions options;
+  options.robust_plants = plants;
+  options.max_evaluations = 600;
+  const TuneResult r = tune(lab_plant(), lab_spec(), options);
+  EXPECT_EQ(r.robust_plants, 6);
+  int met = 0;
+  for (const PlantModel& p : plants) {
+    CandidateEvaluator e(p, lab_spec());
+    if (score(lab_spec(), e.evaluate(r.gains), nullptr).satisfied) ++met;
+  }
+  EXPECT_DOUBLE_EQ(r.robust_fraction, met / 6.0);
+  if (r.satisfied) {
+    EXPECT_EQ(met, 6);  // satisfied means every sampled plant meets the spec
+  }
+}
+
+// --- tuning files ---
+
+TEST(TuneJson, SpecFileLayersOnTheBaseAndNamesBadKeys) {
+  const TuneSpec s = io::parse_tune_spec_json(
+      R"({"max-overshoot": 2, "max_settling_time": 0.3, "tf": "auto", "max_rise_time": null,
+          "disturbance": [1.5, -2], "anti_windup": "back-calculation"})",
+      "spec.json");
+  EXPECT_EQ(s.max_overshoot, 2.0);
+  EXPECT_EQ(s.max_settling_time, 0.3);
+  EXPECT_TRUE(s.tune_filter);
+  EXPECT_TRUE(std::isinf(s.max_rise_time));
+  EXPECT_EQ(s.disturbance_time, 1.5);
+  EXPECT_EQ(s.disturbance_amplitude, -2.0);
+  EXPECT_EQ(s.anti_windup, AntiWindup::kBackCalculation);
+  EXPECT_EQ(s.step, TuneSpec{}.step);  // untouched fields keep the base
+  const auto message = [](const std::string& text) {
+    try {
+      io::parse_tune_spec_json(text, "spec.json");
+    } catch (const DataError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message(R"({"max_overshot": 3})").rfind("spec.json: max_overshot: unknown key", 0), 0u);
+  EXPECT_EQ(message(R"({"max_overshoot": "3"})").rfind("spec.json: max_overshoot: must be a number", 0), 0u);
+  EXPECT_EQ(message(R"({"max_overshoot": -3})").rfind("spec.json: max_overshoot: must be >= 0", 0), 0u);
+  EXPECT_EQ(message("{\n  \"step\": 1,\n  oops\n}").rfind("spec.json:3:", 0), 0u);
+}
+
+TEST(TuneJson, GainsDocumentHasTheIssueKeysAndReadsBackAsGains) {
+  TuneOptions options;
+  options.max_evaluations = 200;
+  const TuneResult r = tune(lab_plant(), lab_spec(), options);
+  const nlohmann::json j = io::tune_result_to_json(r, r.spec, options);
+  for (const char* key : {"controller", "metrics", "margins", "satisfied", "cost", "evaluations", "history",
+                          "baselines", "requirements"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  for (const char* key : {"gain_margin", "phase_margin", "crossover", "ms"}) EXPECT_TRUE(j["margins"].contains(key)) << key;
+  for (const char* key : {"name", "kp", "ki", "kd", "metrics", "satisfied"})
+    EXPECT_TRUE(j["baselines"][0].contains(key)) << key;
+  EXPECT_EQ(j["history"].size(), static_cast<std::size_t>(r.evaluations));
+  const io::GainsDocument back = io::parse_gains_json(io::dump_json(j), "gains.json");
+  EXPECT_EQ(back.controller.kp, r.gains.kp);
+  EXPECT_EQ(back.controller.ki, r.gains.ki);
+  EXPECT_EQ(back.controller.kd, r.gains.kd);
+  EXPECT_EQ(back.controller.u_max, r.gains.u_max);
+}
+
+TEST(TuneJson, ExportsUseEachTargetsNames) {
+  PidGains g = make_controller(lab_spec(), lab_plant(), 4.5, 7.8, 0.14, 0.002);
+  g.anti_windup = AntiWindup::kBackCalculation;
+  const std::string header = io::export_gains(g, io::ExportFormat::kCHeader);
+  EXPECT_NE(header.find("#define MOTORTUNE_KP 4.5"), std::string::npos) << header;
+  EXPECT_NE(header.find("#define MOTORTUNE_U_MAX 12.0"), std::string::npos) << header;
+  EXPECT_NE(header.find("#define MOTORTUNE_KI_TS 0.0078"), std::string::npos) << header;  // ki·Ts
+  EXPECT_NE(header.find("#define MOTORTUNE_D_GAIN 46.666666"), std::string::npos) << header;  // kd/(Tf+Ts)
+  const std::string yaml = io::export_gains(g, io::ExportFormat::kRos2Yaml);
+  for (const char* text : {"  p: 4.5", "  i: 7.8", "  d: 0.14", "u_clamp_max: 12.0", "u_clamp_min: -12.0",
+                           "antiwindup_strategy: back_calculation", "tracking_time_constant:", "no derivative filter"})
+    EXPECT_NE(yaml.find(text), std::string::npos) << text << "\n" << yaml;
+  g.anti_windup = AntiWindup::kClamping;
+  EXPECT_NE(io::export_gains(g, io::ExportFormat::kRos2Yaml).find("conditional_integration"), std::string::npos);
+  const io::GainsDocument json = io::parse_gains_json(io::export_gains(g, io::ExportFormat::kJson), "x.json");
+  EXPECT_EQ(json.controller.kd, 0.14);
+  io::ExportFormat f;
+  EXPECT_FALSE(io::parse_export_format("yaml", f));
+}
+
+TEST(TuneJson, UncertaintyIsReadFromTheModelDocument) {
+  const auto doc = nlohmann::json::parse(R"({"stddev": {"K": 0.1, "tau": 0.002, "offset": null},
+      "correlation": {"names": ["tau", "K", "offset"], "matrix": [[1, 0.4, null], [0.4, 1, 0], [null, 0, 1]]}})");
+  PlantUncertainty u;
+  bool correlated = false;
+  ASSERT_TRUE(io::read_plant_uncertainty(doc, "model.json", u, correlated));
+  EXPECT_TRUE(correlated);
+  ASSERT_EQ(u.names.size(), 2u);  // offset's σ is unavailable
+  EXPECT_EQ(u.names[0], "K");
+  EXPECT_EQ(u.correlation[1], 0.4);
+  EXPECT_FALSE(io::read_plant_uncertainty(nlohmann::json::parse("{}"), "model.json", u, correlated));
+  const auto bad = nlohmann::json::parse(R"({"stddev": {"K": -1}})");
+  EXPECT_THROW(io::read_plant_uncertainty(bad, "model.json", u, correlated), DataError);
+}
+
+}  // namespace
+}  // namespace motortune

@@ -1,1 +1,323 @@
-// placeholder: tuning is being written
+// The search: NLopt over bounded log10-gains. The only translation unit that includes NLopt; the
+// objective reaches it through a static trampoline with a void* to the problem.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include <nlopt.h>
+
+#include "motortune/error.hpp"
+#include "motortune/tune.hpp"
+
+namespace motortune {
+namespace {
+
+constexpr int kMaxDimensions = 4;
+using Point = std::array<double, kMaxDimensions>;
+
+struct Problem {
+  const TuneSpec* spec = nullptr;
+  PlantModel nominal;
+  std::vector<CandidateEvaluator> evaluators;  // nominal plant first, then the robust set
+  bool margins = false;
+  unsigned dimensions = 3;
+  std::vector<double> history;
+  std::vector<std::pair<double, Point>> visited;  // (cost, x) of every evaluation, for polish starts
+  int evaluations = 0;
+  // Best candidate by cost, and best candidate meeting every requirement on every plant.
+  double best_cost = TuneSpec::kInf;
+  Point best_x{};
+  double best_feasible_cost = TuneSpec::kInf;
+  Point best_feasible_x{};
+};
+
+PidGains gains_at(const Problem& p, const double* x) {
+  const double Tf = p.dimensions == 4 ? std::pow(10.0, x[3]) : p.spec->Tf;
+  return make_controller(*p.spec, p.nominal, std::pow(10.0, x[0]), std::pow(10.0, x[1]),
+                         std::pow(10.0, x[2]), Tf);
+}
+
+// Worst-case cost over the plants; records the evaluation. Never throws.
+double evaluate(Problem& p, const double* x) noexcept {
+  double worst = 0.0;
+  bool all_met = true;
+  try {
+    const PidGains gains = gains_at(p, x);
+    for (CandidateEvaluator& evaluator : p.evaluators) {
+      const TuneMetrics m = evaluator.evaluate(gains);
+      LoopMargins margins;
+      if (p.margins && !m.unstable) margins = sampled_margins(evaluator.plant(), gains);
+      const Score s = score(*p.spec, m, p.margins ? &margins : nullptr);
+      worst = std::max(worst, s.cost);
+      all_met = all_met && s.satisfied;
+    }
+  } catch (...) {
+    worst = kUnstableCost;  // e.g. a margin computation that rejects the loop
+    all_met = false;
+  }
+  if (!std::isfinite(worst)) worst = kUnstableCost;
+  ++p.evaluations;
+  if (p.history.size() < p.history.capacity()) p.history.push_back(worst);  // reserved: cannot throw
+  Point point{};
+  std::copy(x, x + p.dimensions, point.begin());
+  if (p.visited.size() < p.visited.capacity()) p.visited.push_back({worst, point});
+  if (worst < p.best_cost) {
+    p.best_cost = worst;
+    p.best_x = point;
+  }
+  if (all_met && worst < p.best_feasible_cost) {
+    p.best_feasible_cost = worst;
+    p.best_feasible_x = point;
+  }
+  return worst;
+}
+
+double trampoline(unsigned /*n*/, const double* x, double* /*grad*/, void* data) {
+  return evaluate(*static_cast<Problem*>(data), x);
+}
+
+struct OptDeleter {
+  void operator()(nlopt_opt opt) const { nlopt_destroy(opt); }
+};
+using Opt = std::unique_ptr<std::remove_pointer_t<nlopt_opt>, OptDeleter>;
+
+bool global_algorithm(const std::string& name, nlopt_algorithm& out) {
+  if (name == "direct-l") out = NLOPT_GN_DIRECT_L;
+  else if (name == "direct") out = NLOPT_GN_DIRECT;
+  else if (name == "mlsl-lds") out = NLOPT_G_MLSL_LDS;
+  else if (name == "crs2") out = NLOPT_GN_CRS2_LM;
+  else if (name == "isres") out = NLOPT_GN_ISRES;
+  else return false;
+  return true;
+}
+
+bool local_algorithm(const std::string& name, nlopt_algorithm& out) {
+  if (name == "sbplx") out = NLOPT_LN_SBPLX;
+  else if (name == "neldermead") out = NLOPT_LN_NELDERMEAD;
+  else if (name == "bobyqa") out = NLOPT_LN_BOBYQA;
+  else return false;
+  return true;
+}
+
+const char* result_name(nlopt_result r) {
+  switch (r) {
+    case NLOPT_SUCCESS: return "success";
+    case NLOPT_STOPVAL_REACHED: return "stopval reached";
+    case NLOPT_FTOL_REACHED: return "ftol reached";
+    case NLOPT_XTOL_REACHED: return "xtol reached";
+    case NLOPT_MAXEVAL_REACHED: return "evaluation budget reached";
+    case NLOPT_MAXTIME_REACHED: return "time limit reached";
+    case NLOPT_FAILURE: return "failure";
+    case NLOPT_INVALID_ARGS: return "invalid arguments";
+    case NLOPT_OUT_OF_MEMORY: return "out of memory";
+    case NLOPT_ROUNDOFF_LIMITED: return "roundoff limited";
+    case NLOPT_FORCED_STOP: return "forced stop";
+    default: return "unknown";
+  }
+}
+
+Opt make_opt(nlopt_algorithm algorithm, const Problem& p, const double* lower, const double* upper) {
+  Opt opt(nlopt_create(algorithm, p.dimensions));
+  if (!opt) throw Error("NLopt could not create the optimizer");
+  nlopt_set_lower_bounds(opt.get(), lower);
+  nlopt_set_upper_bounds(opt.get(), upper);
+  return opt;
+}
+
+// Local polish from x within the remaining budget; returns NLopt's stop reason.
+std::string polish(nlopt_algorithm algorithm, Problem& p, const double* lower, const double* upper,
+                   Point x, double step, int budget) {
+  if (budget <= 2 * static_cast<int>(p.dimensions) + 2) return "skipped (budget)";
+  Opt opt = make_opt(algorithm, p, lower, upper);
+  nlopt_set_min_objective(opt.get(), trampoline, &p);
+  nlopt_set_maxeval(opt.get(), budget);
+  nlopt_set_xtol_abs1(opt.get(), 1e-5);  // log10 units: a relative gain change of 2e-5
+  nlopt_set_ftol_rel(opt.get(), 1e-9);
+  nlopt_set_initial_step1(opt.get(), step);
+  double f = 0.0;
+  return result_name(nlopt_optimize(opt.get(), x.data(), &f));
+}
+
+}  // namespace
+
+TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOptions& options) {
+  const std::string problem_text = plant_model_problem(plant);
+  if (!problem_text.empty()) throw InvalidArgument("plant model: " + problem_text);
+  if (!(plant.K > 0.0))
+    throw InvalidArgument("plant model: K must be > 0 for tuning (flip the sign of the input or output)");
+  validate_spec(spec_in);
+  // Resolved once on the nominal plant: every robust plant is judged against the same limits.
+  const TuneSpec spec = resolve_spec(spec_in, plant);
+  nlopt_algorithm global = NLOPT_GN_DIRECT_L, local = NLOPT_LN_SBPLX;
+  const bool use_global = options.algorithm != "none";
+  const bool use_local = options.local_algorithm != "none";
+  if (use_global && !global_algorithm(options.algorithm, global))
+    throw InvalidArgument("algorithm '" + options.algorithm +
+                          "' is unknown (direct-l, direct, mlsl-lds, crs2, isres, none)");
+  if (use_local && !local_algorithm(options.local_algorithm, local))
+    throw InvalidArgument("local algorithm '" + options.local_algorithm +
+                          "' is unknown (sbplx, neldermead, bobyqa, none)");
+  if (!use_global && !use_local) throw InvalidArgument("algorithm and local algorithm cannot both be none");
+  if (options.max_evaluations < 10) throw InvalidArgument("max_evaluations must be >= 10");
+  if (!(options.global_fraction > 0.0 && options.global_fraction <= 1.0))
+    throw InvalidArgument("global_fraction must be in (0, 1]");
+
+  Problem p;
+  p.spec = &spec;
+  p.nominal = plant;
+  p.margins = needs_margins(spec);
+  p.dimensions = spec.tune_filter ? 4u : 3u;
+  p.evaluators.emplace_back(plant, spec);
+  for (const PlantModel& extra : options.robust_plants) p.evaluators.emplace_back(extra, spec);
+  p.history.reserve(static_cast<std::size_t>(options.max_evaluations) + 64);
+  p.visited.reserve(static_cast<std::size_t>(options.max_evaluations) + 64);
+
+  // Bounds around a reference design of bandwidth ω0 (see TuneOptions).
+  const double omega0 = std::isfinite(spec.max_settling_time) ? 5.0 / spec.max_settling_time : 1.0 / plant.tau;
+  const double kp0 = plant.tau * omega0 * omega0 / plant.K;
+  const double kd0 = 1.6 * omega0 * plant.tau / plant.K;
+  const double ki0 = kp0 * omega0 / 4.0;
+  const GainRange automatic[3] = {{kp0 / 30.0, 30.0 * kp0}, {ki0 / 1e4, 30.0 * ki0}, {kd0 / 30.0, 30.0 * kd0}};
+  const GainRange* given[3] = {&options.kp, &options.ki, &options.kd};
+  const char* names[3] = {"kp", "ki", "kd"};
+  TuneResult result;
+  result.spec = spec;
+  for (int i = 0; i < 3; ++i) {
+    const double lo = given[i]->min > 0.0 ? given[i]->min : automatic[i].min;
+    const double hi = given[i]->max > 0.0 ? given[i]->max : automatic[i].max;
+    if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi))
+      throw InvalidArgument(std::string("bounds of ") + names[i] + ": min must be < max (both finite, > 0)");
+    result.lower[i] = std::log10(lo);
+    result.upper[i] = std::log10(hi);
+  }
+  result.lower[3] = std::log10(spec.sample_time);
+  result.upper[3] = std::log10(std::max(2.0 * plant.tau, 2.0 * spec.sample_time));
+  const double* lower = result.lower;
+  const double* upper = result.upper;
+
+  nlopt_srand(options.seed);
+  const int budget = options.max_evaluations;
+  Point start{};
+  for (unsigned i = 0; i < p.dimensions; ++i) start[i] = 0.5 * (lower[i] + upper[i]);
+
+  // Baselines: scored for the output, and evaluated as candidates (clamped into the bounds) so the
+  // polish can start from the best of them and the result is never worse than one inside the bounds.
+  if (options.baselines) {
+    result.baselines = score_baselines(plant, spec);
+    for (const Baseline& b : result.baselines) {
+      if (!b.applicable) continue;
+      Point x = start;
+      const double g[3] = {b.gains.kp, b.gains.ki, b.gains.kd};
+      for (int i = 0; i < 3; ++i) x[i] = std::clamp(g[i] > 0.0 ? std::log10(g[i]) : lower[i], lower[i], upper[i]);
+      if (p.dimensions == 4)
+        x[3] = std::clamp(spec.Tf > 0.0 ? std::log10(spec.Tf) : lower[3], lower[3], upper[3]);
+      evaluate(p, x.data());
+    }
+  }
+
+  std::string message;
+  if (use_global) {
+    const int global_budget =
+        use_local ? std::max(10, static_cast<int>(options.global_fraction * budget)) - p.evaluations : budget - p.evaluations;
+    Opt opt = make_opt(global, p, lower, upper);
+    nlopt_set_min_objective(opt.get(), trampoline, &p);
+    nlopt_set_maxeval(opt.get(), std::max(global_budget, 1));
+    Opt inner;
+    if (global == NLOPT_G_MLSL_LDS) {
+      inner = make_opt(use_local ? local : NLOPT_LN_SBPLX, p, lower, upper);
+      nlopt_set_xtol_abs1(inner.get(), 1e-3);
+      nlopt_set_maxeval(inner.get(), std::max(20, global_budget / 10));
+      nlopt_set_local_optimizer(opt.get(), inner.get());
+    }
+    Point x = start;
+    double f = 0.0;
+    message = std::string("global ") + options.algorithm + ": " + result_name(nlopt_optimize(opt.get(), x.data(), &f));
+  }
+  if (use_local) {
+    // Multi-start polish: the cost has several basins (integral action against friction, saturation),
+    // so the best global candidates that lie apart (≥ kStartSeparation decades in some gain) are each
+    // polished; then a restart with a small simplex from the overall best, because Sbplx/Nelder–Mead
+    // can stall on the kinks of the exact penalty.
+    constexpr int kStarts = 3;
+    constexpr double kStartSeparation = 0.5;  // [decades]
+    std::vector<std::pair<double, Point>> ranked = p.visited;
+    std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<Point> starts;
+    if (!use_global && p.evaluations == 0) starts.push_back(start);
+    for (const auto& candidate : ranked) {
+      if (static_cast<int>(starts.size()) >= kStarts) break;
+      bool apart = true;
+      for (const Point& s0 : starts) {
+        double distance = 0.0;
+        for (unsigned i = 0; i < p.dimensions; ++i) distance = std::max(distance, std::fabs(candidate.second[i] - s0[i]));
+        apart = apart && distance >= kStartSeparation;
+      }
+      if (apart) starts.push_back(candidate.second);
+    }
+    if (starts.empty()) starts.push_back(start);
+    // The best point with the integral action switched off (ki at its lower bound): against Coulomb
+    // friction a PD with high kp often beats a PID, and that corner is where DIRECT samples least.
+    if (!starts.empty()) {
+      Point pd = starts.front();
+      pd[1] = lower[1];
+      starts.push_back(pd);
+    }
+    const double first_step = use_global ? 0.1 : 0.5;  // [decades]
+    const int polish_budget = (budget - p.evaluations) * 4 / 5;
+    if (!message.empty()) message += "; ";
+    message += "local ";
+    message += options.local_algorithm;
+    message += " from ";
+    message += std::to_string(starts.size());
+    message += " starts:";
+    for (std::size_t i = 0; i < starts.size(); ++i) {
+      const int share = polish_budget / static_cast<int>(starts.size());
+      // Appended piecewise: `" " + std::string` trips a false -Wrestrict in GCC 12.
+      message += ' ';
+      message += polish(local, p, lower, upper, starts[i], first_step, share);
+      message += ',';
+    }
+    const Point again = p.best_feasible_cost < TuneSpec::kInf ? p.best_feasible_x : p.best_x;
+    message += " restart: ";
+    message += polish(local, p, lower, upper, again, 0.02, budget - p.evaluations);
+  }
+
+  const bool feasible = p.best_feasible_cost < TuneSpec::kInf;
+  const Point chosen = feasible ? p.best_feasible_x : p.best_x;
+  result.gains = gains_at(p, chosen.data());
+  result.cost = feasible ? p.best_feasible_cost : p.best_cost;
+  result.satisfied = feasible;
+  result.status = feasible ? TuneStatus::kSatisfied : TuneStatus::kInfeasible;
+  result.evaluations = p.evaluations;
+  result.history = std::move(p.history);
+  result.optimizer_message = message;
+  result.metrics = p.evaluators.front().evaluate(result.gains);
+  try {
+    result.margins = sampled_margins(plant, result.gains);
+  } catch (const Error&) {
+    result.margins = LoopMargins{};
+  }
+  result.nominal_score = score(spec, result.metrics, &result.margins);
+  result.requirements = check_requirements(spec, result.metrics, result.margins);
+  result.robust_plants = static_cast<int>(options.robust_plants.size());
+  if (result.robust_plants > 0) {
+    int met = 0;
+    for (std::size_t i = 1; i < p.evaluators.size(); ++i) {
+      const TuneMetrics m = p.evaluators[i].evaluate(result.gains);
+      LoopMargins margins;
+      if (p.margins && !m.unstable) {
+        try {
+          margins = sampled_margins(p.evaluators[i].plant(), result.gains);
+        } catch (const Error&) {
+        }
+      }
+      if (score(spec, m, &margins).satisfied) ++met;
+    }
+    result.robust_fraction = static_cast<double>(met) / static_cast<double>(result.robust_plants);
+  }
+  return result;
+}
+
+}  // namespace motortune

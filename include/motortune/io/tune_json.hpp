@@ -36,7 +36,9 @@ namespace motortune::io {
 inline constexpr const char* kSpecFormat = "motortune.spec/1";
 
 /// Parses spec.json on top of `base` (so defaults, file and command-line flags layer in that order).
-/// Throws DataError "SOURCE: key: …". The result is validated (validate_spec).
+/// Throws DataError "SOURCE: key: …" for unknown keys, wrong types and values outside a key's own
+/// domain; limits that depend on each other (horizon vs sample time) are checked by validate_spec
+/// when the spec is used. (The I/O layer uses only the types of tune.hpp, none of its code.)
 TuneSpec parse_tune_spec_json(std::string_view text, const std::string& source, const TuneSpec& base = {});
 TuneSpec read_tune_spec_file(const std::string& path, const TuneSpec& base = {});
 
@@ -48,6 +50,8 @@ bool read_plant_uncertainty(const nlohmann::json& document, const std::string& s
 
 nlohmann::json tune_metrics_to_json(const TuneMetrics& metrics);
 nlohmann::json margins_to_json(const LoopMargins& margins);
+/// The spec as written to gains.json; pass the resolved spec (TuneResult::spec) so automatic fields
+/// appear with their values. NaN and ∞ limits are null.
 nlohmann::json spec_to_json(const TuneSpec& spec);
 /// The whole gains.json document of a tuning run.
 nlohmann::json tune_result_to_json(const TuneResult& result, const TuneSpec& spec, const TuneOptions& options,

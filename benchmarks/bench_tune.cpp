@@ -1,0 +1,102 @@
+// Tuning benchmarks. Targets (issue 4): one cost evaluation of a 1,000-sample step + hold on the
+// friction plant ≤ 10 µs; a whole default tune ≤ 200 ms on one core.
+#include <benchmark/benchmark.h>
+
+#include "motortune/simulation.hpp"
+#include "motortune/tune.hpp"
+
+namespace {
+
+using namespace motortune;
+
+// The lab report's plant on its 12 V supply, with 0.3 V Coulomb friction.
+PlantModel lab_plant(double static_friction = 0.3) {
+  PlantModel p;
+  p.K = 4.9;
+  p.tau = 0.085;
+  p.coulomb = 0.3;
+  p.static_friction = static_friction;
+  p.u_max = 12.0;
+  return p;
+}
+
+TuneSpec lab_spec() {
+  TuneSpec s;
+  s.max_overshoot = 3.0;
+  s.max_settling_time = 0.2;
+  s.max_steady_state_error = 0.01;
+  return s;
+}
+
+// One evaluation = step + hold of exactly 1,000 samples (horizon 0.999 s at Ts = 1 ms), the figures
+// computed online, and the score.
+void evaluation(benchmark::State& state, const PlantModel& plant, double kp, double ki, double kd) {
+  TuneSpec spec = lab_spec();
+  spec.horizon = 0.999;
+  CandidateEvaluator evaluator(plant, spec);
+  const TuneSpec& resolved = evaluator.spec();
+  const PidGains gains = make_controller(resolved, plant, kp, ki, kd, 0.0);
+  for (auto _ : state) {
+    const TuneMetrics m = evaluator.evaluate(gains);
+    benchmark::DoNotOptimize(score(resolved, m, nullptr).cost);
+  }
+  state.counters["samples"] = static_cast<double>(evaluator.samples());
+}
+
+void BM_CostEvaluation1000_LabPid(benchmark::State& state) {
+  evaluation(state, lab_plant(), 4.528, 7.806, 0.1429);  // lab PID p0 = 2
+}
+BENCHMARK(BM_CostEvaluation1000_LabPid)->Unit(benchmark::kMicrosecond);
+
+void BM_CostEvaluation1000_SaturatingTuned(benchmark::State& state) {
+  evaluation(state, lab_plant(), 204.7, 0.0068, 3.146);  // the tuned design for the lab spec
+}
+BENCHMARK(BM_CostEvaluation1000_SaturatingTuned)->Unit(benchmark::kMicrosecond);
+
+void BM_CostEvaluation1000_Hunting(benchmark::State& state) {
+  evaluation(state, lab_plant(1.0), 4.0, 40.0, 0.2);  // stick–slip limit cycle
+}
+BENCHMARK(BM_CostEvaluation1000_Hunting)->Unit(benchmark::kMicrosecond);
+
+// Reference for the figures above: the same 1,000 samples of SampledPlant + PidController with no
+// figures at all, i.e. the floor the online evaluation sits on.
+void BM_BareClosedLoop1000_LabPid(benchmark::State& state) {
+  const PlantModel plant = lab_plant();
+  const PidGains gains = make_controller(resolve_spec(lab_spec(), plant), plant, 4.528, 7.806, 0.1429, 0.0);
+  SimulationOptions options;
+  options.duration = 0.999;
+  for (auto _ : state) {
+    SampledPlant sampled(plant, gains.Ts, options);
+    PidController controller(gains);
+    double sum = 0.0;
+    for (int k = 0; k < 1000; ++k) {
+      const double y = sampled.measure();
+      sampled.apply(controller.update(1.0, y));
+      sum += y;
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+}
+BENCHMARK(BM_BareClosedLoop1000_LabPid)->Unit(benchmark::kMicrosecond);
+
+void whole_tune(benchmark::State& state, const TuneSpec& spec) {
+  int evaluations = 0;
+  for (auto _ : state) {
+    const TuneResult r = tune(lab_plant(), spec);
+    evaluations = r.evaluations;
+    benchmark::DoNotOptimize(r.gains.kp);
+  }
+  state.counters["evaluations"] = evaluations;
+}
+
+// `motortune tune model.json` with every default (settling limit 5τ = 0.425 s, horizon 4.25 s).
+void BM_WholeDefaultTune(benchmark::State& state) { whole_tune(state, TuneSpec{}); }
+BENCHMARK(BM_WholeDefaultTune)->Unit(benchmark::kMillisecond);
+
+// The issue's lab spec (settling ≤ 0.2 s, horizon 2 s).
+void BM_WholeTuneLabSpec(benchmark::State& state) { whole_tune(state, lab_spec()); }
+BENCHMARK(BM_WholeTuneLabSpec)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,446 @@
+#include "motortune/io/tune_json.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include "motortune/error.hpp"
+#include "motortune/io/files.hpp"
+#include "motortune/io/json_files.hpp"
+
+namespace motortune::io {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string position(std::string_view text, std::size_t byte) {
+  const std::size_t end = std::min(byte == 0 ? 0 : byte - 1, text.size());
+  std::size_t line = 1, column = 1;
+  for (std::size_t i = 0; i < end; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return std::to_string(line) + ":" + std::to_string(column);
+}
+
+const char* type_name(const json& v) {
+  if (v.is_null()) return "null";
+  if (v.is_boolean()) return "a boolean";
+  if (v.is_string()) return "a string";
+  if (v.is_array()) return "an array";
+  if (v.is_object()) return "an object";
+  return "a number";
+}
+
+class SpecReader {
+ public:
+  explicit SpecReader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const {
+    throw DataError(source_ + ": " + key + ": " + message);
+  }
+
+  double number(const json& v, const std::string& key) const {
+    if (!v.is_number()) fail(key, std::string("must be a number, found ") + type_name(v));
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) fail(key, "must be a finite number");
+    return x;
+  }
+
+  // A limit: null = none (+∞); otherwise a number satisfying `positive` (> 0) or ≥ 0.
+  double limit(const json& v, const std::string& key, bool positive) const {
+    if (v.is_null()) return kInf;
+    const double x = number(v, key);
+    if (positive ? !(x > 0.0) : !(x >= 0.0)) fail(key, positive ? "must be > 0 (or null)" : "must be >= 0 (or null)");
+    return x;
+  }
+
+ private:
+  std::string source_;
+};
+
+std::string normalized(const std::string& key) {
+  std::string out = key;
+  for (char& c : out)
+    if (c == '-') c = '_';
+  return out;
+}
+
+json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+std::string format_number(double x) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.9g", x);
+  std::string s = buffer;
+  // A C or YAML reader must see a floating-point literal.
+  if (s.find_first_of(".eE") == std::string::npos && s.find("inf") == std::string::npos &&
+      s.find("nan") == std::string::npos)
+    s += ".0";
+  return s;
+}
+
+}  // namespace
+
+TuneSpec parse_tune_spec_json(std::string_view text, const std::string& source, const TuneSpec& base) {
+  json document;
+  try {
+    document = json::parse(text.begin(), text.end());
+  } catch (const json::parse_error& e) {
+    std::string detail = e.what();
+    const std::size_t column = detail.find("column ");
+    const std::size_t colon = column == std::string::npos ? std::string::npos : detail.find(": ", column);
+    if (colon != std::string::npos) detail = detail.substr(colon + 2);
+    throw DataError(source + ":" + position(text, e.byte) + ": invalid JSON: " + detail);
+  } catch (const json::exception& e) {
+    throw DataError(source + ": invalid JSON: " + e.what());
+  }
+  if (!document.is_object()) throw DataError(source + ": must be a JSON object of spec fields");
+  const SpecReader r(source);
+  TuneSpec s = base;
+  for (auto it = document.begin(); it != document.end(); ++it) {
+    const std::string key = normalized(it.key());
+    const json& v = it.value();
+    if (key == "format") {
+      if (!v.is_string() || v.get<std::string>() != kSpecFormat)
+        r.fail(it.key(), std::string("must be \"") + kSpecFormat + "\"");
+    } else if (key == "step") {
+      s.step = r.number(v, it.key());
+      if (s.step == 0.0) r.fail(it.key(), "must be non-zero");
+    } else if (key == "max_overshoot") {
+      s.max_overshoot = r.limit(v, it.key(), false);
+    } else if (key == "max_rise_time") {
+      s.max_rise_time = r.limit(v, it.key(), true);
+    } else if (key == "max_settling_time") {
+      s.max_settling_time = r.limit(v, it.key(), true);
+    } else if (key == "max_steady_state_error") {
+      s.max_steady_state_error = r.limit(v, it.key(), false);
+    } else if (key == "settling_band") {
+      s.settling_band = r.number(v, it.key());
+      if (!(s.settling_band > 0.0 && s.settling_band < 1.0)) r.fail(it.key(), "must be in (0, 1)");
+    } else if (key == "horizon") {
+      s.horizon = r.number(v, it.key());
+      if (s.horizon < 0.0) r.fail(it.key(), "must be >= 0 (0 = automatic)");
+    } else if (key == "sample_time") {
+      s.sample_time = r.number(v, it.key());
+      if (!(s.sample_time > 0.0)) r.fail(it.key(), "must be > 0");
+    } else if (key == "u_max") {
+      s.u_max = r.limit(v, it.key(), true);
+    } else if (key == "tf") {
+      if (v.is_string() && v.get<std::string>() == "auto") {
+        s.tune_filter = true;
+      } else {
+        if (!v.is_number()) r.fail(it.key(), std::string("must be a number >= 0 or \"auto\", found ") + type_name(v));
+        s.Tf = r.number(v, it.key());
+        s.tune_filter = false;
+        if (s.Tf < 0.0) r.fail(it.key(), "must be >= 0 or \"auto\"");
+      }
+    } else if (key == "anti_windup") {
+      if (!v.is_string() || !parse_anti_windup(v.get<std::string>(), s.anti_windup))
+        r.fail(it.key(), "must be \"none\", \"clamping\" or \"back-calculation\"");
+    } else if (key == "disturbance") {
+      if (v.is_null()) {
+        s.disturbance_time = kInf;
+        s.disturbance_amplitude = 0.0;
+      } else if (v.is_array() && v.size() == 2) {
+        s.disturbance_time = r.number(v[0], it.key() + "[0]");
+        s.disturbance_amplitude = r.number(v[1], it.key() + "[1]");
+      } else if (v.is_object() && v.contains("time") && v.contains("amplitude") && v.size() == 2) {
+        s.disturbance_time = r.number(v["time"], it.key() + ".time");
+        s.disturbance_amplitude = r.number(v["amplitude"], it.key() + ".amplitude");
+      } else {
+        r.fail(it.key(), "must be [TIME, AMPLITUDE] or {\"time\": T, \"amplitude\": A}");
+      }
+      if (s.disturbance_time < 0.0) r.fail(it.key(), "time must be >= 0");
+    } else if (key == "max_disturbance_peak") {
+      s.max_disturbance_peak = r.limit(v, it.key(), true);
+    } else if (key == "max_recovery_time") {
+      s.max_recovery_time = r.limit(v, it.key(), true);
+    } else if (key == "min_phase_margin") {
+      s.min_phase_margin = v.is_null() ? 0.0 : r.number(v, it.key());
+      if (s.min_phase_margin < 0.0 || s.min_phase_margin >= 180.0) r.fail(it.key(), "must be in [0, 180) degrees");
+    } else if (key == "max_sensitivity") {
+      s.max_sensitivity = v.is_null() ? kInf : r.number(v, it.key());
+      if (!(s.max_sensitivity > 1.0)) r.fail(it.key(), "must be > 1 (or null)");
+    } else if (key == "hunting_threshold") {
+      s.hunting_threshold = r.number(v, it.key());
+      if (s.hunting_threshold < 0.0) r.fail(it.key(), "must be >= 0 (0 = automatic)");
+    } else if (key == "weight_iae" || key == "weight_itae" || key == "weight_effort" || key == "penalty_weight") {
+      const double x = r.number(v, it.key());
+      if (x < 0.0) r.fail(it.key(), "must be >= 0");
+      if (key == "weight_iae") s.weight_iae = x;
+      else if (key == "weight_itae") s.weight_itae = x;
+      else if (key == "weight_effort") s.weight_effort = x;
+      else s.penalty_weight = x;
+    } else {
+      r.fail(it.key(),
+             "unknown key (known: step, max_overshoot, max_rise_time, max_settling_time, "
+             "max_steady_state_error, settling_band, horizon, sample_time, u_max, tf, anti_windup, "
+             "disturbance, max_disturbance_peak, max_recovery_time, min_phase_margin, max_sensitivity, "
+             "hunting_threshold, weight_iae, weight_itae, weight_effort, penalty_weight)");
+    }
+  }
+  return s;
+}
+
+TuneSpec read_tune_spec_file(const std::string& path, const TuneSpec& base) {
+  return parse_tune_spec_json(read_text_file(path), path, base);
+}
+
+bool read_plant_uncertainty(const json& document, const std::string& source, PlantUncertainty& u,
+                            bool& correlated) {
+  u = PlantUncertainty{};
+  correlated = false;
+  if (!document.is_object() || !document.contains("stddev") || document["stddev"].is_null()) return false;
+  const json& stddev = document["stddev"];
+  if (!stddev.is_object()) throw DataError(source + ": stddev: must be an object {\"K\": sigma, ...}");
+  for (auto it = stddev.begin(); it != stddev.end(); ++it) {
+    if (it.value().is_null()) continue;  // not available (identify could not estimate it)
+    if (!it.value().is_number() || !std::isfinite(it.value().get<double>()) || it.value().get<double>() < 0.0)
+      throw DataError(source + ": stddev." + it.key() + ": must be a number >= 0 (or null)");
+    u.names.push_back(it.key());
+    u.stddev.push_back(it.value().get<double>());
+  }
+  if (!document.contains("correlation") || document["correlation"].is_null()) return true;
+  const json& c = document["correlation"];
+  if (!c.is_object() || !c.contains("names") || !c.contains("matrix") || !c["names"].is_array() ||
+      !c["matrix"].is_array())
+    throw DataError(source + ": correlation: must be {\"names\": [...], \"matrix\": [[...]]}");
+  const json& names = c["names"];
+  const json& matrix = c["matrix"];
+  const std::size_t m = names.size();
+  if (matrix.size() != m)
+    throw DataError(source + ": correlation.matrix: must have one row per name (" + std::to_string(m) + ")");
+  std::vector<std::string> cnames;
+  for (std::size_t i = 0; i < m; ++i) {
+    if (!names[i].is_string()) throw DataError(source + ": correlation.names[" + std::to_string(i) + "]: must be a string");
+    cnames.push_back(names[i].get<std::string>());
+    if (!matrix[i].is_array() || matrix[i].size() != m)
+      throw DataError(source + ": correlation.matrix[" + std::to_string(i) + "]: must have " + std::to_string(m) +
+                      " entries");
+  }
+  // Reorder into the stddev order; an unavailable (null) entry is treated as uncorrelated.
+  const std::size_t n = u.names.size();
+  u.correlation.assign(n * n, 0.0);
+  for (std::size_t a = 0; a < n; ++a) {
+    u.correlation[a * n + a] = 1.0;
+    const auto ia = std::find(cnames.begin(), cnames.end(), u.names[a]);
+    if (ia == cnames.end()) continue;
+    for (std::size_t b = 0; b < n; ++b) {
+      if (a == b) continue;
+      const auto ib = std::find(cnames.begin(), cnames.end(), u.names[b]);
+      if (ib == cnames.end()) continue;
+      const json& entry = matrix[static_cast<std::size_t>(ia - cnames.begin())][static_cast<std::size_t>(ib - cnames.begin())];
+      if (entry.is_null()) continue;
+      if (!entry.is_number() || std::fabs(entry.get<double>()) > 1.0 + 1e-9)
+        throw DataError(source + ": correlation.matrix: entry (" + u.names[a] + ", " + u.names[b] +
+                        ") must be a number in [-1, 1] (or null)");
+      u.correlation[a * n + b] = entry.get<double>();
+    }
+  }
+  correlated = true;
+  return true;
+}
+
+json tune_metrics_to_json(const TuneMetrics& m) {
+  json j;
+  j["unstable"] = m.unstable;
+  j["overshoot"] = number_or_null(m.overshoot_percent);
+  j["rise_time"] = number_or_null(m.rise_time);
+  j["settling_time"] = number_or_null(m.settling_time);
+  j["steady_state_error"] = number_or_null(m.steady_state_error);
+  j["peak"] = number_or_null(m.peak);
+  j["peak_time"] = number_or_null(m.peak_time);
+  j["final_value"] = number_or_null(m.final_value);
+  j["iae"] = number_or_null(m.iae);
+  j["itae"] = number_or_null(m.itae);
+  j["effort"] = number_or_null(m.effort);
+  j["max_abs_input"] = number_or_null(m.max_abs_input);
+  j["saturated_fraction"] = number_or_null(m.saturated_fraction);
+  j["hold_reversals"] = m.hold_reversals;
+  j["hunting"] = m.hunting;
+  if (m.disturbance_run) {
+    j["disturbance"] = {{"peak", number_or_null(m.disturbance_peak)},
+                        {"recovery_time", number_or_null(m.recovery_time)},
+                        {"iae", number_or_null(m.disturbance_iae)}};
+  } else {
+    j["disturbance"] = nullptr;
+  }
+  return j;
+}
+
+json margins_to_json(const LoopMargins& m) {
+  return {{"gain_margin", number_or_null(m.gain_margin)},
+          {"gain_margin_db", number_or_null(m.gain_margin_db)},
+          {"phase_margin", number_or_null(m.phase_margin)},
+          {"crossover", number_or_null(m.crossover)},
+          {"phase_crossover", number_or_null(m.phase_crossover)},
+          {"ms", number_or_null(m.ms)}};
+}
+
+json spec_to_json(const TuneSpec& s) {
+  json j;
+  j["format"] = kSpecFormat;
+  j["step"] = s.step;
+  j["max_overshoot"] = number_or_null(s.max_overshoot);
+  j["max_rise_time"] = number_or_null(s.max_rise_time);
+  j["max_settling_time"] = number_or_null(s.max_settling_time);
+  j["max_steady_state_error"] = number_or_null(s.max_steady_state_error);
+  j["settling_band"] = s.settling_band;
+  j["horizon"] = s.horizon;
+  j["sample_time"] = s.sample_time;
+  j["u_max"] = number_or_null(s.u_max);
+  j["tf"] = s.tune_filter ? json("auto") : json(s.Tf);
+  j["anti_windup"] = to_string(s.anti_windup);
+  j["disturbance"] = std::isfinite(s.disturbance_time) ? json::array({s.disturbance_time, s.disturbance_amplitude})
+                                                       : json(nullptr);
+  j["max_disturbance_peak"] = number_or_null(s.max_disturbance_peak);
+  j["max_recovery_time"] = number_or_null(s.max_recovery_time);
+  j["min_phase_margin"] = s.min_phase_margin;
+  j["max_sensitivity"] = number_or_null(s.max_sensitivity);
+  j["hunting_threshold"] = s.hunting_threshold;
+  j["weight_iae"] = s.weight_iae;
+  j["weight_itae"] = s.weight_itae;
+  j["weight_effort"] = s.weight_effort;
+  j["penalty_weight"] = s.penalty_weight;
+  return j;
+}
+
+json tune_result_to_json(const TuneResult& r, const TuneSpec& spec, const TuneOptions& options, bool correlated) {
+  json j = gains_to_json(r.gains);
+  j["satisfied"] = r.satisfied;
+  j["status"] = to_string(r.status);
+  j["cost"] = r.cost;
+  j["objective"] = r.nominal_score.objective;
+  j["evaluations"] = r.evaluations;
+  j["history"] = r.history;
+  j["metrics"] = tune_metrics_to_json(r.metrics);
+  j["margins"] = margins_to_json(r.margins);
+  json requirements = json::array();
+  for (const Requirement& q : r.requirements)
+    requirements.push_back({{"name", q.name}, {"unit", q.unit}, {"limit", number_or_null(q.limit)},
+                            {"achieved", number_or_null(q.achieved)}, {"miss", number_or_null(q.miss)},
+                            {"met", q.met}});
+  j["requirements"] = requirements;
+  json baselines = json::array();
+  for (const Baseline& b : r.baselines) {
+    json e = {{"name", b.name}, {"kp", b.gains.kp}, {"ki", b.gains.ki}, {"kd", b.gains.kd}};
+    if (b.applicable) {
+      e["metrics"] = tune_metrics_to_json(b.metrics);
+      e["margins"] = margins_to_json(b.margins);
+      e["satisfied"] = b.score.satisfied;
+      e["cost"] = b.score.cost;
+    } else {
+      e["metrics"] = nullptr;
+      e["satisfied"] = false;
+      e["cost"] = nullptr;
+      e["note"] = b.note;
+    }
+    baselines.push_back(e);
+  }
+  j["baselines"] = baselines;
+  j["spec"] = spec_to_json(spec);
+  j["search"] = {{"algorithm", options.algorithm},
+                 {"local_algorithm", options.local_algorithm},
+                 {"max_evaluations", options.max_evaluations},
+                 {"seed", options.seed},
+                 {"message", r.optimizer_message},
+                 {"log10_lower", {r.lower[0], r.lower[1], r.lower[2], r.lower[3]}},
+                 {"log10_upper", {r.upper[0], r.upper[1], r.upper[2], r.upper[3]}}};
+  if (r.robust_plants > 0)
+    j["robust"] = {{"plants", r.robust_plants}, {"fraction_satisfied", r.robust_fraction}, {"correlated", correlated}};
+  return j;
+}
+
+bool parse_export_format(const std::string& name, ExportFormat& format) {
+  if (name == "c-header") format = ExportFormat::kCHeader;
+  else if (name == "ros2-yaml") format = ExportFormat::kRos2Yaml;
+  else if (name == "json") format = ExportFormat::kJson;
+  else return false;
+  return true;
+}
+
+std::string export_gains(const PidGains& g, ExportFormat format) {
+  std::ostringstream out;
+  switch (format) {
+    case ExportFormat::kJson:
+      return dump_json(gains_to_json(g));
+    case ExportFormat::kCHeader: {
+      out << "// PID gains tuned by motortune. Parallel form, evaluated once per sample Ts:\n"
+             "//   u = clamp(kp*(b*r - y) + I + D, -U_MAX, U_MAX),  I += ki*Ts*e,\n"
+             "//   D = Tf/(Tf+Ts)*D + kd/(Tf+Ts)*(s - s_prev),  s = "
+          << (g.derivative_on == DerivativeOn::kMeasurement ? "-y (derivative on measurement)" : "e (derivative on error)")
+          << "\n//   anti-windup: " << to_string(g.anti_windup) << "\n"
+          << "// Continuous gains in seconds; KI_TS = ki*Ts, D_POLE = Tf/(Tf+Ts), D_GAIN = kd/(Tf+Ts) are the\n"
+             "// per-sample constants of the recurrences above.\n"
+             "#ifndef MOTORTUNE_GAINS_H\n#define MOTORTUNE_GAINS_H\n\n"
+          << "#define MOTORTUNE_KP " << format_number(g.kp) << "\n"
+          << "#define MOTORTUNE_KI " << format_number(g.ki) << "\n"
+          << "#define MOTORTUNE_KD " << format_number(g.kd) << "\n"
+          << "#define MOTORTUNE_TF " << format_number(g.Tf) << "\n"
+          << "#define MOTORTUNE_TS " << format_number(g.Ts) << "\n"
+          << "#define MOTORTUNE_KI_TS " << format_number(g.ki * g.Ts) << "\n"
+          << "#define MOTORTUNE_D_POLE " << format_number(g.Tf / (g.Tf + g.Ts)) << "\n"
+          << "#define MOTORTUNE_D_GAIN " << format_number(g.kd / (g.Tf + g.Ts)) << "\n"
+          << "#define MOTORTUNE_SETPOINT_WEIGHT " << format_number(g.setpoint_weight) << "\n";
+      if (std::isfinite(g.u_max)) out << "#define MOTORTUNE_U_MAX " << format_number(g.u_max) << "\n";
+      else out << "/* no output limit: MOTORTUNE_U_MAX undefined */\n";
+      out << "#define MOTORTUNE_ANTI_WINDUP_" << (g.anti_windup == AntiWindup::kNone ? "NONE"
+                                                  : g.anti_windup == AntiWindup::kClamping ? "CLAMPING"
+                                                                                          : "BACK_CALCULATION")
+          << " 1\n";
+      if (g.tracking_time > 0.0) out << "#define MOTORTUNE_TRACKING_TIME " << format_number(g.tracking_time) << "\n";
+      out << "#define MOTORTUNE_DERIVATIVE_ON_"
+          << (g.derivative_on == DerivativeOn::kMeasurement ? "MEASUREMENT" : "ERROR") << " 1\n\n"
+          << "#endif  // MOTORTUNE_GAINS_H\n";
+      return out.str();
+    }
+    case ExportFormat::kRos2Yaml: {
+      // control_toolbox 6.x: parallel form in seconds, i_term += i*e*dt, D = d*Δe/dt without a filter,
+      // back-calculation default Tt = sqrt(d/i) as motortune's.
+      const char* strategy = g.anti_windup == AntiWindup::kNone       ? "none"
+                             : g.anti_windup == AntiWindup::kClamping ? "conditional_integration"
+                                                                      : "back_calculation";
+      out << "# PID gains tuned by motortune, as ros2_control (control_toolbox 6.x) PID parameters.\n"
+             "# Put the block under your controller's gains.<joint> namespace.\n";
+      if (g.Tf > 0.0)
+        out << "# note: control_toolbox has no derivative filter; motortune tuned with Tf = " << format_number(g.Tf)
+            << " s.\n";
+      if (g.derivative_on == DerivativeOn::kMeasurement && g.kd != 0.0)
+        out << "# note: control_toolbox differentiates the error; motortune tuned derivative on measurement\n"
+               "#       (same loop, but a reference step gives a derivative kick).\n";
+      if (g.setpoint_weight != 1.0)
+        out << "# note: control_toolbox has no set-point weight; motortune tuned b = " << format_number(g.setpoint_weight)
+            << ".\n";
+      out << "# sample time the gains were tuned for: " << format_number(g.Ts) << " s\n"
+          << "pid:\n"
+          << "  p: " << format_number(g.kp) << "\n"
+          << "  i: " << format_number(g.ki) << "\n"
+          << "  d: " << format_number(g.kd) << "\n";
+      if (std::isfinite(g.u_max)) {
+        out << "  u_clamp_max: " << format_number(g.u_max) << "\n"
+            << "  u_clamp_min: " << format_number(-g.u_max) << "\n"
+            << "  i_clamp_max: " << format_number(g.u_max) << "\n"
+            << "  i_clamp_min: " << format_number(-g.u_max) << "\n";
+      }
+      out << "  antiwindup_strategy: " << strategy << "\n";
+      if (g.anti_windup == AntiWindup::kBackCalculation) {
+        double tt = g.tracking_time;
+        if (!(tt > 0.0) && g.ki > 0.0) tt = g.kd > 0.0 ? std::sqrt(g.kd / g.ki) : g.kp / g.ki;
+        out << "  tracking_time_constant: " << format_number(tt) << "\n";
+      }
+      return out.str();
+    }
+  }
+  return out.str();
+}
+
+}  // namespace motortune::io
