@@ -252,6 +252,12 @@ struct TuneOptions {
   /// Extra plants for robust tuning: the cost is the worst over the nominal plant and these.
   std::vector<PlantModel> robust_plants;
   bool baselines = true;           ///< score the baselines (and seed the polish with them)
+  /// Optional progress report, called every `progress_every` evaluations with the evaluations so far
+  /// and the best cost (a plain function pointer: the caller's state travels in progress_user). It
+  /// must not throw; the library itself never prints.
+  void (*progress)(void* user, int evaluations, double best_cost) = nullptr;
+  void* progress_user = nullptr;
+  int progress_every = 100;        ///< [evaluations]
 };
 
 enum class TuneStatus {

@@ -28,5 +28,6 @@ void add_metrics_command(CLI::App& app, Context& context);
 void add_identify_command(CLI::App& app, Context& context);
 void add_tune_command(CLI::App& app, Context& context);
 void add_report_command(CLI::App& app, Context& context);
+void add_autotune_command(CLI::App& app, Context& context);
 
 }  // namespace motortune::cli

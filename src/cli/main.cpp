@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   cli::add_identify_command(app, context);
   cli::add_tune_command(app, context);
   cli::add_report_command(app, context);
+  cli::add_autotune_command(app, context);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -26,6 +26,7 @@ struct Problem {
   std::vector<double> history;
   std::vector<std::pair<double, Point>> visited;  // (cost, x) of every evaluation, for polish starts
   int evaluations = 0;
+  const TuneOptions* options = nullptr;  // for the progress callback
   // Best candidate by cost, and best candidate meeting every requirement on every plant.
   double best_cost = TuneSpec::kInf;
   Point best_x{};
@@ -71,6 +72,8 @@ double evaluate(Problem& p, const double* x) noexcept {
     p.best_feasible_cost = worst;
     p.best_feasible_x = point;
   }
+  if (p.options->progress && p.options->progress_every > 0 && p.evaluations % p.options->progress_every == 0)
+    p.options->progress(p.options->progress_user, p.evaluations, p.best_cost);
   return worst;
 }
 
@@ -165,6 +168,7 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
     throw InvalidArgument("global_fraction must be in (0, 1]");
 
   Problem p;
+  p.options = &options;
   p.spec = &spec;
   p.nominal = plant;
   p.margins = needs_margins(spec);

@@ -1,0 +1,135 @@
+// motortune autotune — one command from a logged CSV to model.json, gains.json and report.html:
+// identify → tune → report. Everything is computed before anything is written, and each file is
+// written atomically, so a failure at any stage leaves no partial set of outputs.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "cli_common.hpp"
+#include "identify_options.hpp"
+#include "log_options.hpp"
+#include "motortune/error.hpp"
+#include "motortune/io/files.hpp"
+#include "motortune/io/identify_json.hpp"
+#include "motortune/io/json_files.hpp"
+#include "motortune/io/tune_json.hpp"
+#include "motortune/report/report.hpp"
+#include "tune_options.hpp"
+
+namespace motortune::cli {
+namespace {
+
+struct AutotuneArgs {
+  LogOptions log;
+  IdentifyFlags identify;
+  TuneFlags tune;
+  std::string out_dir;
+  std::string title;
+  bool quiet = false;
+};
+
+/// Progress on stderr, only when it is a terminal (a log file or a pipe gets the final summary only).
+struct Progress {
+  bool enabled = false;
+  void stage(const std::string& text) const {
+    if (enabled) std::cerr << "\r\033[K[autotune] " << text << "\n";
+  }
+  static void on_tune(void* user, int evaluations, double best_cost) {
+    if (!static_cast<const Progress*>(user)->enabled) return;
+    std::fprintf(stderr, "\r\033[K[autotune] tuning: %d evaluations, best cost %.6g", evaluations, best_cost);
+    std::fflush(stderr);
+  }
+};
+
+void run(AutotuneArgs& a, Context& context) {
+  Progress progress;
+  progress.enabled = !a.quiet && ::isatty(STDERR_FILENO) == 1;
+  namespace fs = std::filesystem;
+  const fs::path dir(a.out_dir);
+  if (fs::exists(dir) && !fs::is_directory(dir)) throw InvalidArgument("--out: '" + a.out_dir + "' is not a folder");
+  const std::string model_path = (dir / "model.json").string();
+  const std::string gains_path = (dir / "gains.json").string();
+  const std::string report_path = (dir / "report.html").string();
+
+  // One --u-max serves both stages: the supply limit recorded in the model is the controller's limit.
+  for (const TuneFlags::NumberFlag& flag : a.tune.numbers)
+    if (flag.field == &TuneSpec::u_max && flag.option->count() > 0) a.identify.u_max = flag.value;
+  // Options first, so a usage error costs no computation.
+  const IdentifyOptions identify_opts = identify_options(a.identify, a.log);
+  const TuneSpec spec = build_spec(a.tune);
+
+  progress.stage("reading " + std::to_string(a.log.files.size()) + " log file(s)");
+  const std::vector<Experiment> experiments = read_experiments(a.log);
+
+  progress.stage("identifying the plant (Ceres)");
+  const IdentifyResult identified = identify(experiments, identify_opts);
+  if (identified.status == IdentifyStatus::kFailed)
+    throw Error("identification failed: " + identified.termination + " (nothing written)");
+  std::vector<std::string> sources;
+  for (const Experiment& e : experiments) sources.push_back(e.source);
+  const std::string model_text =
+      io::dump_json(io::identify_result_to_json(identified, identify_units(a.identify), sources, nullptr));
+  const io::ModelDocument model = io::parse_model_json(model_text, model_path);
+  if (!a.quiet) print_identify_summary(std::cout, identified, nullptr);
+
+  std::string notes;
+  const bool correlated = prepare_robust(a.tune, model, model_path, notes);
+  std::cerr << notes;
+  progress.stage("tuning the controller (NLopt) on the identified nonlinear plant");
+  a.tune.options.progress = &Progress::on_tune;
+  a.tune.options.progress_user = &progress;
+  const TuneResult tuned = tune(model.plant, spec, a.tune.options);
+  if (progress.enabled) std::cerr << "\n";
+  const std::string gains_text =
+      io::dump_json(io::tune_result_to_json(tuned, tuned.spec, a.tune.options, correlated));
+  if (!a.quiet) {
+    std::cout << "\n";
+    print_tune_summary(std::cout, model_path, model, tuned);
+  }
+
+  progress.stage("writing the report");
+  report::ReportInputs inputs;
+  inputs.log_files = a.log.files;
+  inputs.experiments = experiments;
+  inputs.model = model;
+  inputs.gains = io::parse_gains_json(gains_text, gains_path);
+  inputs.model_source = model_path;
+  inputs.gains_source = gains_path;
+  inputs.title = a.title.empty() ? "motortune report: " + a.log.files.front() : a.title;
+  const std::string html = report::render_report(inputs);
+
+  fs::create_directories(dir);
+  io::write_file_atomic(model_path, model_text);
+  io::write_file_atomic(gains_path, gains_text);
+  io::write_file_atomic(report_path, html);
+  std::cout << "\nwrote " << model_path << ", " << gains_path << " and " << report_path << "\n";
+  if (!tuned.satisfied) {
+    std::cerr << "motortune: the spec cannot be met:" << describe_misses(tuned, model.units)
+              << " best compromise written with \"satisfied\": false\n";
+    context.exit_code = kExitInfeasible;
+  }
+}
+
+}  // namespace
+
+void add_autotune_command(CLI::App& app, Context& context) {
+  auto args = std::make_shared<AutotuneArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "autotune",
+      "Identify the plant from a log, tune the PID controller on the identified nonlinear plant and write "
+      "DIR/model.json, DIR/gains.json and DIR/report.html. Exit code 3: the spec cannot be met (all three "
+      "files are still written, \"satisfied\": false).");
+  add_log_options(*cmd, args->log);
+  add_identify_flags(*cmd, args->identify, false);
+  add_tune_flags(*cmd, args->tune, true);
+  cmd->add_option("--out", args->out_dir, "output folder (created if missing)")->required();
+  cmd->add_option("--title", args->title, "report title");
+  cmd->add_flag("-q,--quiet", args->quiet, "no progress and no summary");
+  cmd->callback([args, &context] { run(*args, context); });
+}
+
+}  // namespace motortune::cli

@@ -1,0 +1,77 @@
+#include "identify_options.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "motortune/error.hpp"
+
+namespace motortune::cli {
+namespace {
+
+std::string format(const char* spec, double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, spec, value);
+  return buffer;
+}
+
+}  // namespace
+
+void add_identify_flags(CLI::App& cmd, IdentifyFlags& flags, bool with_u_max) {
+  cmd.add_option("--friction", flags.friction, "none | coulomb | stiction | asymmetric")->capture_default_str();
+  cmd.add_flag("--no-offset", flags.no_offset, "do not fit an input offset");
+  cmd.add_option("--max-delay", flags.max_delay, "largest input delay searched [samples]")->capture_default_str();
+  cmd.add_option("--delay", flags.delay, "fixed input delay [samples] (no search)");
+  cmd.add_option(with_u_max ? "--horizon" : "--fit-horizon", flags.horizon,
+                 "multiple-shooting segment length [s] (default ≈ 5 tau)");
+  cmd.add_option("--huber", flags.huber, "robust (Huber) loss scale [output units]; 0 = least squares");
+  cmd.add_option("--window", flags.window, "fit only START,END [s]")->delimiter(',')->expected(2);
+  if (with_u_max) cmd.add_option("--u-max", flags.u_max, "input saturation to record in the model [input units]");
+  cmd.add_option("--input-unit", flags.input_unit, "unit name of the (scaled) input")->capture_default_str();
+  cmd.add_option("--output-unit", flags.output_unit, "unit name of the (scaled) output")->capture_default_str();
+}
+
+IdentifyOptions identify_options(const IdentifyFlags& flags, const LogOptions& log) {
+  IdentifyOptions options;
+  if (!parse_friction_model(flags.friction, options.friction))
+    throw InvalidArgument("--friction: '" + flags.friction + "' is not none, coulomb, stiction or asymmetric");
+  options.output_kind = log_output_kind(log);
+  options.fit_offset = !flags.no_offset;
+  options.max_delay_samples = flags.max_delay;
+  options.delay_samples = flags.delay;
+  options.horizon = flags.horizon;
+  options.huber_scale = flags.huber;
+  options.u_max = flags.u_max;
+  if (!flags.window.empty()) {
+    if (flags.window.size() != 2) throw InvalidArgument("--window takes START,END [s]");
+    options.window_start = flags.window[0];
+    options.window_end = flags.window[1];
+  }
+  return options;
+}
+
+io::Units identify_units(const IdentifyFlags& flags) {
+  io::Units units;
+  units.input = flags.input_unit;
+  units.output = flags.output_unit;
+  return units;
+}
+
+void print_identify_summary(std::ostream& out, const IdentifyResult& r, const FitFigures* validation) {
+  out << "identified (" << to_string(r.friction) << " friction, " << to_string(r.output_kind)
+            << " output, " << r.fit.samples << " samples, " << r.fit.segments << " segments of "
+            << format("%.3g", r.fit.horizon) << " s): " << to_string(r.status) << "\n";
+  for (std::size_t i = 0; i < r.names.size(); ++i) {
+    out << "  " << r.names[i] << " = " << format("%.6g", r.values[i]);
+    if (std::isfinite(r.stddev[i])) out << " ± " << format("%.2g", r.stddev[i]);
+    out << "\n";
+  }
+  out << "  delay = " << format("%.6g", r.plant.delay) << " s (" << r.delay_samples << " samples)\n";
+  out << "fit: " << format("%.2f", r.fit.nrmse_fit_percent) << " % (rmse " << format("%.4g", r.fit.rmse)
+            << ", " << r.iterations << " iterations)\n";
+  if (validation)
+    out << "validation: " << format("%.2f", validation->nrmse_fit_percent) << " % (rmse "
+              << format("%.4g", validation->rmse) << ", " << validation->samples << " samples)\n";
+  for (const std::string& w : r.warnings) out << "warning: " << w << "\n";
+}
+
+}  // namespace motortune::cli

@@ -1,0 +1,198 @@
+#include "tune_options.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <iterator>
+#include <sstream>
+
+#include "motortune/error.hpp"
+#include "motortune/io/tune_json.hpp"
+
+namespace motortune::cli {
+namespace {
+
+std::string number(double x, int digits = 4) {
+  if (std::isnan(x)) return "-";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, x);
+  return buffer;
+}
+
+std::string pad(const std::string& s, std::size_t width) {
+  return s.size() >= width ? s + " " : s + std::string(width - s.size(), ' ');
+}
+
+std::string unit_of(const Requirement& q, const io::Units& units) {
+  return q.unit == "out" ? units.output : q.unit;
+}
+
+}  // namespace
+
+void add_tune_flags(CLI::App& cmd_ref, TuneFlags& flags, bool log_flags_too) {
+  CLI::App* cmd = &cmd_ref;
+  cmd->add_option("--spec", flags.spec_path, "spec.json with the flags below as keys; flags override it");
+  const TuneSpec defaults;
+  struct Def {
+    const char* name;
+    double TuneSpec::*field;
+    const char* help;
+  };
+  const Def defs[] = {
+      {"--max-overshoot", &TuneSpec::max_overshoot, "overshoot limit [%] (default 5)"},
+      {"--max-rise-time", &TuneSpec::max_rise_time, "10-90 % rise-time limit [s] (default none)"},
+      {"--max-settling-time", &TuneSpec::max_settling_time, "2 % settling-time limit [s] (default 5 tau + 10 delay of the model)"},
+      {"--max-steady-state-error", &TuneSpec::max_steady_state_error,
+       "steady-state error limit [output units] (default 1 % of the step)"},
+      {"--step", &TuneSpec::step, "reference step amplitude [output units] (default 1)"},
+      {"--horizon", &TuneSpec::horizon, "simulated time of the step run [s] (default 10 x settling limit)"},
+      {"--sample-time", &TuneSpec::sample_time, "controller sample time [s] (default 0.001)"},
+      {"--u-max", &TuneSpec::u_max, "controller output limit [input units] (default: the model's u_max)"},
+      {"--max-disturbance-peak", &TuneSpec::max_disturbance_peak, "limit on |r - y| after the load step [output units]"},
+      {"--max-recovery-time", &TuneSpec::max_recovery_time, "limit on the recovery into the 2 % band [s]"},
+      {"--min-phase-margin", &TuneSpec::min_phase_margin, "phase-margin floor of the sampled linear loop [deg]"},
+      {"--max-sensitivity", &TuneSpec::max_sensitivity, "peak-sensitivity limit Ms [-]"},
+      {"--hunting-threshold", &TuneSpec::hunting_threshold, "smallest swing counted as hunting [output units]"},
+      {"--weight-iae", &TuneSpec::weight_iae, "objective weight of IAE/|step| (default 1)"},
+      {"--weight-itae", &TuneSpec::weight_itae, "objective weight of ITAE/|step| (default 0)"},
+      {"--weight-effort", &TuneSpec::weight_effort, "objective weight of sum(u^2) Ts / u_max^2 (default 0)"},
+  };
+  flags.numbers.reserve(std::size(defs));
+  for (const Def& d : defs) {
+    flags.numbers.push_back({nullptr, defaults.*d.field, d.field});
+    // Beside the log's flags (autotune) two names would clash: the log's --sample-time (no time column)
+    // and identify's --horizon (shooting segments).
+    std::string name = d.name;
+    if (log_flags_too && name == "--horizon") name = "--step-horizon";
+    if (log_flags_too && name == "--sample-time") name = "--controller-sample-time";
+    flags.numbers.back().option = cmd->add_option(name, flags.numbers.back().value, d.help);
+  }
+  flags.tf_option = cmd->add_option("--tf", flags.tf, "derivative filter time constant [s], or 'auto' to tune it");
+  flags.anti_windup_option =
+      cmd->add_option("--anti-windup", flags.anti_windup, "none | clamping | back-calculation (default clamping)");
+  flags.disturbance_option = cmd->add_option("--disturbance", flags.disturbance,
+                                             "load-disturbance step TIME,AMPLITUDE [s, input units] (second run)")
+                                 ->delimiter(',')
+                                 ->expected(2);
+  cmd->add_option("--algorithm", flags.options.algorithm, "global stage: direct-l | direct | mlsl-lds | crs2 | isres | none")
+      ->capture_default_str();
+  cmd->add_option("--local-algorithm", flags.options.local_algorithm, "local polish: sbplx | neldermead | bobyqa | none")
+      ->capture_default_str();
+  cmd->add_option("--max-evaluations", flags.options.max_evaluations, "cost-evaluation budget")->capture_default_str();
+  cmd->add_option("--seed", flags.options.seed, "seed of NLopt and of --robust sampling")->capture_default_str();
+  cmd->add_option("--robust", flags.robust,
+                  "tune the worst case over N plants drawn from the model's stddev and correlation");
+}
+
+TuneSpec build_spec(const TuneFlags& flags) {
+  TuneSpec spec;
+  if (!flags.spec_path.empty()) spec = io::read_tune_spec_file(flags.spec_path, spec);
+  for (const TuneFlags::NumberFlag& flag : flags.numbers)
+    if (flag.option->count() > 0) spec.*flag.field = flag.value;
+  if (flags.tf_option->count() > 0) {
+    if (flags.tf == "auto") {
+      spec.tune_filter = true;
+    } else {
+      std::size_t used = 0;
+      double value = 0.0;
+      try {
+        value = std::stod(flags.tf, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != flags.tf.size()) throw InvalidArgument("--tf must be a number >= 0 or 'auto', got '" + flags.tf + "'");
+      spec.Tf = value;
+      spec.tune_filter = false;
+    }
+  }
+  if (flags.anti_windup_option->count() > 0 && !parse_anti_windup(flags.anti_windup, spec.anti_windup))
+    throw InvalidArgument("--anti-windup must be none, clamping or back-calculation, got '" + flags.anti_windup + "'");
+  if (flags.disturbance_option->count() > 0) {
+    if (flags.disturbance.size() != 2) throw InvalidArgument("--disturbance takes TIME,AMPLITUDE");
+    spec.disturbance_time = flags.disturbance[0];
+    spec.disturbance_amplitude = flags.disturbance[1];
+  }
+  validate_spec(spec);
+  return spec;
+}
+
+bool prepare_robust(TuneFlags& flags, const io::ModelDocument& model, const std::string& model_path,
+                    std::string& notes_out) {
+  bool correlated = false;
+  std::ostringstream notes;
+  if (flags.robust < 0) throw InvalidArgument("--robust must be >= 0");
+  if (flags.robust > 0) {
+    PlantUncertainty uncertainty;
+    if (!io::read_plant_uncertainty(model.document, model_path, uncertainty, correlated))
+      throw InvalidArgument("--robust needs the model's uncertainty, but " + model_path +
+                            " has no \"stddev\" (write the model with motortune identify)");
+    if (uncertainty.names.empty())
+      throw InvalidArgument("--robust: every stddev in " + model_path + " is null (not available)");
+    if (!correlated)
+      notes << "note: " << model_path << " has no \"correlation\": parameters are drawn independently\n";
+    flags.options.robust_plants = sample_plants(model.plant, uncertainty, flags.robust, flags.options.seed);
+  }
+
+  notes_out += notes.str();
+  return correlated;
+}
+
+void print_tune_summary(std::ostream& out, const std::string& model_path, const io::ModelDocument& model,
+                        const TuneResult& r) {
+  const PlantModel& p = model.plant;
+  out << "model " << model_path << ": K " << number(p.K) << ", tau " << number(p.tau) << " s, coulomb "
+      << number(p.coulomb) << ", static " << number(p.static_friction) << ", offset " << number(p.offset)
+      << ", delay " << number(p.delay) << " s, u_max " << number(p.u_max) << " " << model.units.input << "\n";
+  out << "tuned (" << (r.satisfied ? "spec met" : "spec NOT met: best compromise") << "): kp " << number(r.gains.kp, 6)
+      << "  ki " << number(r.gains.ki, 6) << "  kd " << number(r.gains.kd, 6) << "  Tf " << number(r.gains.Tf, 6)
+      << " s  Ts " << number(r.gains.Ts) << " s\n";
+  out << "cost " << number(r.cost, 6) << " (objective " << number(r.nominal_score.objective, 6) << ") after "
+      << r.evaluations << " evaluations; " << r.optimizer_message << "\n";
+  if (r.robust_plants > 0)
+    out << "robust: worst case over the nominal and " << r.robust_plants << " sampled plants; "
+        << number(100.0 * r.robust_fraction, 3) << " % of the sampled plants meet the spec\n";
+  out << "\n" << pad("requirement", 27) << pad("limit", 12) << pad("achieved", 12) << "\n";
+  for (const Requirement& q : r.requirements) {
+    const std::string name = q.name + " [" + unit_of(q, model.units) + "]";
+    out << pad(name, 27) << pad((q.name == "phase_margin" ? ">= " : "<= ") + number(q.limit), 12)
+        << pad(number(q.achieved), 12) << (q.met ? "ok" : "MISSED by " + number(q.miss)) << "\n";
+  }
+  out << pad("rise_time [s]", 27) << pad("", 12) << pad(number(r.metrics.rise_time), 12) << "\n";
+  out << pad("iae [" + model.units.output + "*s]", 27) << pad("", 12) << pad(number(r.metrics.iae), 12) << "\n";
+  out << pad("max |u| [" + model.units.input + "]", 27) << pad("", 12) << pad(number(r.metrics.max_abs_input), 12)
+      << "\n";
+  out << "margins (linearized, + Ts/2 hold): gain " << number(r.margins.gain_margin) << " ("
+      << number(r.margins.gain_margin_db) << " dB), phase " << number(r.margins.phase_margin) << " deg at "
+      << number(r.margins.crossover) << " rad/s, Ms " << number(r.margins.ms) << "\n";
+  if (!r.baselines.empty()) {
+    out << "\n" << pad("baseline", 40) << pad("kp", 9) << pad("ki", 9) << pad("kd", 9) << pad("overshoot", 10)
+        << pad("settling", 10) << pad("sse", 10) << pad("cost", 10) << "spec\n";
+    for (const Baseline& b : r.baselines) {
+      if (!b.applicable) {
+        out << pad(b.name, 40) << "not applicable: " << b.note << "\n";
+        continue;
+      }
+      std::string misses;
+      for (const Requirement& q : b.requirements)
+        if (!q.met) misses += (misses.empty() ? "" : ", ") + q.name;
+      out << pad(b.name, 40) << pad(number(b.gains.kp), 9) << pad(number(b.gains.ki), 9) << pad(number(b.gains.kd), 9)
+          << pad(number(b.metrics.overshoot_percent), 10) << pad(number(b.metrics.settling_time), 10)
+          << pad(number(b.metrics.steady_state_error), 10) << pad(number(b.score.cost), 10)
+          << (b.score.satisfied ? "met" : "misses " + misses) << "\n";
+    }
+    out << pad("tuned", 40) << pad(number(r.gains.kp), 9) << pad(number(r.gains.ki), 9) << pad(number(r.gains.kd), 9)
+        << pad(number(r.metrics.overshoot_percent), 10) << pad(number(r.metrics.settling_time), 10)
+        << pad(number(r.metrics.steady_state_error), 10) << pad(number(r.cost), 10) << (r.satisfied ? "met" : "missed")
+        << "\n";
+  }
+}
+
+
+std::string describe_misses(const TuneResult& result, const io::Units& units) {
+  std::string text;
+  for (const Requirement& q : result.requirements)
+    if (!q.met) text += " " + q.name + " misses by " + number(q.miss) + " " + unit_of(q, units) + ";";
+  return text;
+}
+
+}  // namespace motortune::cli

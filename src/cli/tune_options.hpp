@@ -1,0 +1,56 @@
+// motortune CLI — the tuning flags, shared by `tune` and `autotune`.
+//
+// Spec flags (--max-overshoot, --max-settling-time, …, --tf, --anti-windup, --disturbance) layer over
+// --spec FILE, which layers over the TuneSpec defaults; search flags (--algorithm, --max-evaluations,
+// --seed, --robust) fill TuneOptions.
+#pragma once
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "motortune/io/json_files.hpp"
+#include "motortune/tune.hpp"
+
+namespace motortune::cli {
+
+struct TuneFlags {
+  struct NumberFlag {
+    CLI::Option* option = nullptr;
+    double value = 0.0;
+    double TuneSpec::*field = nullptr;
+  };
+  std::string spec_path;
+  std::string tf;
+  std::string anti_windup;
+  std::vector<double> disturbance;
+  std::vector<NumberFlag> numbers;
+  TuneOptions options;
+  int robust = 0;
+  CLI::Option* tf_option = nullptr;
+  CLI::Option* anti_windup_option = nullptr;
+  CLI::Option* disturbance_option = nullptr;
+};
+
+/// Registers the spec and search flags on `cmd`. `flags` must outlive the parse. With `log_flags_too`
+/// (autotune) --horizon is --step-horizon and --sample-time is --controller-sample-time.
+void add_tune_flags(CLI::App& cmd, TuneFlags& flags, bool log_flags_too = false);
+
+/// The spec: defaults, then --spec FILE, then the flags given. Validated (InvalidArgument).
+TuneSpec build_spec(const TuneFlags& flags);
+
+/// With --robust N: draws the plants from the model's uncertainty into flags.options. Returns whether
+/// the uncertainty had correlations; appends notes for the user. InvalidArgument without "stddev".
+bool prepare_robust(TuneFlags& flags, const io::ModelDocument& model, const std::string& model_path,
+                    std::string& notes);
+
+/// The readable summary: tuned gains, spec vs achieved, margins, baselines.
+void print_tune_summary(std::ostream& out, const std::string& model_path, const io::ModelDocument& model,
+                        const TuneResult& result);
+
+/// One line per missed requirement for stderr ("settling_time misses by 0.03 s; …").
+std::string describe_misses(const TuneResult& result, const io::Units& units);
+
+}  // namespace motortune::cli
