@@ -5,7 +5,7 @@
 #   --with-browser  also installs chromium (for the report screenshot test)
 set -euo pipefail
 
-packages=(cmake g++ make libceres-dev libnlopt-cxx-dev libeigen3-dev libgtest-dev
+packages=(cmake g++ make zlib1g-dev libceres-dev libnlopt-cxx-dev libeigen3-dev libgtest-dev
           libcli11-dev nlohmann-json3-dev libbenchmark-dev)
 for arg in "$@"; do
   case "$arg" in

@@ -14,3 +14,7 @@ foreach(source ${test_sources})
     MOTORTUNE_CLI="$<TARGET_FILE:motortune_cli>")
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The screenshot test decodes Chromium's PNG with zlib.
+find_package(ZLIB REQUIRED)
+target_link_libraries(test_cli_autotune PRIVATE ZLIB::ZLIB)
