@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs the main job on a bundled dataset:
-# identify the lab plant from its open-loop staircase log, tune a PID controller on the identified
-# nonlinear model, and check the tuned controller in simulation. Results go to out/quickstart/.
+# Installs what is missing, builds, and runs the main job on a bundled dataset: autotune the lab
+# plant from its open-loop staircase log (identify -> tune -> report), then check the tuned gains by
+# an independent path (simulate on the true plant the log was made from, judged by `metrics`).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
@@ -10,7 +10,16 @@ mt=build/motortune
 out=out/quickstart
 mkdir -p "$out"
 echo
-echo "== simulate the lab report's PD design (zeta 0.6, wn 15) on the friction plant =="
-"$mt" simulate --model datasets/lab_plant.model.json --gains datasets/gains/pd_z06_wn15.json \
-  --step 1 --duration 3 -o "$out/pd_z06_wn15.csv"
-"$mt" metrics "$out/pd_z06_wn15.csv"
+echo "== autotune datasets/open_loop_staircase.csv (spec: overshoot <= 3 %, 2 % settling <= 0.3 s) =="
+status=0
+"$mt" autotune datasets/open_loop_staircase.csv --u-max 12 --max-overshoot 3 --max-settling-time 0.3 \
+  --out "$out" || status=$?
+if [ "$status" -ne 0 ] && [ "$status" -ne 3 ]; then exit "$status"; fi
+echo
+echo "== the tuned gains on the plant that made the log (datasets/lab_plant.model.json) =="
+"$mt" simulate --model datasets/lab_plant.model.json --gains "$out/gains.json" --step 1 --duration 3 \
+  -o "$out/tuned_on_true_plant.csv"
+"$mt" metrics "$out/tuned_on_true_plant.csv" --u-max 12
+echo
+echo "Report: $(pwd)/$out/report.html   (model.json and gains.json beside it)"
+exit "$status"
