@@ -1,1 +1,466 @@
+// Tests of plant identification (identify.hpp, io/identify_json.hpp): round trips on simulated logs
+// with known truth (seeded noise and encoder quantization), closed loop, velocity-only, irregular and
+// delayed logs, bad data, uncertainty, and the real datasets in MOTORTUNE_SHARED_DATASETS.
+#include "motortune/identify.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
 #include <gtest/gtest.h>
+
+#include "motortune/error.hpp"
+#include "motortune/io/csv.hpp"
+#include "motortune/io/identify_json.hpp"
+#include "motortune/io/json_files.hpp"
+#include "motortune/pid.hpp"
+#include "motortune/simulation.hpp"
+
+namespace motortune {
+namespace {
+
+// Issue 3 acceptance tolerances.
+constexpr double kGainTolerance = 0.01;     // K and τ within 1 %
+constexpr double kCoulombTolerance = 0.05;  // Coulomb within 5 %
+constexpr double kOffsetTolerance = 0.02;   // offset within 0.02 V
+constexpr double kPi = 3.14159265358979323846;
+
+// The lab's plant (lab report: K 4.9 rad/(V·s), τ 0.085 s) with the friction and offset of a small
+// gear motor.
+PlantModel lab_truth() {
+  PlantModel truth;
+  truth.K = 4.9;
+  truth.tau = 0.085;
+  truth.coulomb = 0.4;
+  truth.static_friction = 0.4;
+  truth.offset = 0.1;
+  return truth;
+}
+
+// 2048-line quadrature encoder: 8192 counts/rev; noise 1 mrad.
+constexpr double kCountsPerRad = 8192.0 / (2.0 * kPi);
+constexpr double kNoise = 1e-3;  // [rad]
+
+Experiment to_experiment(const Trajectory& tr, const std::string& name) {
+  Experiment e;
+  e.source = name;
+  e.time = tr.time;
+  e.input = tr.input;
+  e.output = tr.output;
+  return e;
+}
+
+SimulationOptions noisy(std::uint64_t seed, double duration) {
+  SimulationOptions options;
+  options.duration = duration;
+  options.measurement.noise_stddev = kNoise;
+  options.measurement.counts_per_unit = kCountsPerRad;
+  options.measurement.seed = seed;
+  return options;
+}
+
+// Both polarities, several amplitudes (what the friction terms need).
+Signal staircase() {
+  return make_staircase({2.0, -2.0, 4.0, -4.0, 6.0, -3.0, 1.5, -6.0, 3.0, -1.0, 5.0, -5.0}, 0.5);
+}
+
+Trajectory staircase_log(const PlantModel& truth, std::uint64_t seed, double duration = 6.0) {
+  return simulate_open_loop(truth, staircase(), 0.001, noisy(seed, duration));
+}
+
+// PD designs of the lab report: kp = τωn²/K, kd = (2ζωnτ − 1)/K.
+PidGains lab_pd(double kp, double kd) {
+  PidGains gains;
+  gains.kp = kp;
+  gains.kd = kd;
+  gains.Ts = 0.001;
+  gains.Tf = 0.005;
+  return gains;
+}
+const PidGains kPdSlow = lab_pd(1.735, 0.0735);  // ζ 0.8, ωn 10
+const PidGains kPdFast = lab_pd(3.903, 0.108);   // ζ 0.6, ωn 15
+
+Trajectory closed_loop_log(const PlantModel& truth, const PidGains& gains, std::uint64_t seed,
+                           double duration = 8.0) {
+  const Signal reference = make_staircase({1.0, -1.0, 2.0, 0.0, -2.0, 0.5, 3.0, -0.5}, 1.0);
+  return simulate_closed_loop(truth, gains, reference, noisy(seed, duration));
+}
+
+void expect_round_trip(const IdentifyResult& r, const PlantModel& truth) {
+  EXPECT_EQ(r.status, IdentifyStatus::kConverged) << r.termination;
+  EXPECT_NEAR(r.plant.K, truth.K, kGainTolerance * truth.K);
+  EXPECT_NEAR(r.plant.tau, truth.tau, kGainTolerance * truth.tau);
+  EXPECT_NEAR(r.plant.coulomb, truth.coulomb, kCoulombTolerance * truth.coulomb);
+  EXPECT_NEAR(r.plant.offset, truth.offset, kOffsetTolerance);
+  EXPECT_NEAR(r.plant.delay, truth.delay, 1e-9);
+  std::printf("  K %+.3f %%  tau %+.3f %%  Vc %+.3f %%  offset %+.4f V  delay %d  fit %.2f %%  it %d\n",
+              100.0 * (r.plant.K / truth.K - 1.0), 100.0 * (r.plant.tau / truth.tau - 1.0),
+              100.0 * (r.plant.coulomb / truth.coulomb - 1.0), r.plant.offset - truth.offset,
+              r.delay_samples, r.fit.nrmse_fit_percent, r.iterations);
+}
+
+TEST(Identify, OpenLoopStaircaseRoundTrip) {
+  const PlantModel truth = lab_truth();
+  for (std::uint64_t seed : {11u, 12u}) {
+    const IdentifyResult r = identify({to_experiment(staircase_log(truth, seed), "staircase")}, {});
+    expect_round_trip(r, truth);
+    EXPECT_GT(r.fit.nrmse_fit_percent, 99.0);
+    EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+  }
+}
+
+TEST(Identify, ClosedLoopPdRoundTrip) {
+  const PlantModel truth = lab_truth();
+  for (const PidGains& gains : {kPdSlow, kPdFast}) {
+    const IdentifyResult r = identify({to_experiment(closed_loop_log(truth, gains, 21), "pd")}, {});
+    expect_round_trip(r, truth);
+    EXPECT_GT(r.fit.nrmse_fit_percent, 99.0);
+  }
+}
+
+TEST(Identify, FindsWholeSampleDelay) {
+  PlantModel truth = lab_truth();
+  truth.delay = 0.003;  // 3 samples at 1 kHz
+  const IdentifyResult r = identify({to_experiment(staircase_log(truth, 5), "delayed")}, {});
+  expect_round_trip(r, truth);
+  EXPECT_EQ(r.delay_samples, 3);
+}
+
+TEST(Identify, VelocityOnlyLogRoundTrip) {
+  const PlantModel truth = lab_truth();
+  const Trajectory tr = staircase_log(truth, 3);
+  Experiment e = to_experiment(tr, "velocity");
+  NormalNoise noise(99);
+  constexpr double kVelocityNoise = 0.05;  // [rad/s], a tachometer's ripple
+  for (std::size_t k = 0; k < tr.size(); ++k) e.output[k] = tr.velocity[k] + kVelocityNoise * noise.next();
+  IdentifyOptions options;
+  options.output_kind = OutputKind::kVelocity;
+  const IdentifyResult r = identify({e}, options);
+  expect_round_trip(r, truth);
+}
+
+TEST(Identify, IrregularSamplingUsesRealIntervals) {
+  // Keep a random half of the samples, always the first of each input level: the input is still
+  // exactly held between the remaining samples, at irregular intervals.
+  const PlantModel truth = lab_truth();
+  const Trajectory tr = staircase_log(truth, 8);
+  Experiment e;
+  e.source = "irregular";
+  NormalNoise pick(5);
+  for (std::size_t k = 0; k < tr.size(); ++k) {
+    const bool switching = k == 0 || tr.input[k] != tr.input[k - 1];
+    if (switching || pick.uniform() < 0.5) {
+      e.time.push_back(tr.time[k]);
+      e.input.push_back(tr.input[k]);
+      e.output.push_back(tr.output[k]);
+    }
+  }
+  ASSERT_LT(e.time.size(), tr.size() * 6 / 10);
+  IdentifyOptions options;
+  options.delay_samples = 0;  // a whole-sample delay is not meaningful at irregular intervals
+  const IdentifyResult r = identify({e}, options);
+  expect_round_trip(r, truth);
+}
+
+TEST(Identify, SeveralExperimentsFitJointly) {
+  const PlantModel truth = lab_truth();
+  const IdentifyResult r = identify({to_experiment(staircase_log(truth, 31, 3.0), "first"),
+                                     to_experiment(closed_loop_log(truth, kPdSlow, 32, 4.0), "second")},
+                                    {});
+  expect_round_trip(r, truth);
+  ASSERT_EQ(r.traces.size(), 2u);
+  EXPECT_EQ(r.traces[1].source, "second");
+}
+
+TEST(Identify, FrictionNoneOnLinearPlant) {
+  PlantModel truth = lab_truth();
+  truth.coulomb = truth.static_friction = 0.0;
+  IdentifyOptions options;
+  options.friction = FrictionModel::kNone;
+  const IdentifyResult r = identify({to_experiment(staircase_log(truth, 4), "linear")}, options);
+  EXPECT_NEAR(r.plant.K, truth.K, kGainTolerance * truth.K);
+  EXPECT_NEAR(r.plant.tau, truth.tau, kGainTolerance * truth.tau);
+  EXPECT_NEAR(r.plant.offset, truth.offset, kOffsetTolerance);
+  EXPECT_EQ(r.names, (std::vector<std::string>{"K", "tau", "offset"}));
+}
+
+TEST(Identify, StictionModelSeesBreakAwayAboveCoulomb) {
+  // The smooth model reproduces break-away only approximately (plant.hpp): its static level is not the
+  // Karnopp Vs (measured here: 0.95 for a true 0.6 on this closed-loop log), so only K, τ, Vc are held
+  // to the round-trip tolerances and Vs to "clearly above Vc".
+  PlantModel truth = lab_truth();
+  truth.static_friction = 0.6;
+  IdentifyOptions options;
+  options.friction = FrictionModel::kStiction;
+  const IdentifyResult r = identify({to_experiment(closed_loop_log(truth, kPdSlow, 22), "stiction")}, options);
+  ASSERT_EQ(r.names, (std::vector<std::string>{"K", "tau", "coulomb", "static", "offset"}));
+  std::printf("  stiction: K %.4g tau %.4g Vc %.4g Vs %.4g offset %.4g fit %.2f %%\n", r.plant.K, r.plant.tau,
+              r.plant.coulomb, r.plant.static_friction, r.plant.offset, r.fit.nrmse_fit_percent);
+  EXPECT_NEAR(r.plant.K, truth.K, kGainTolerance * truth.K);
+  EXPECT_NEAR(r.plant.tau, truth.tau, kGainTolerance * truth.tau);
+  EXPECT_NEAR(r.plant.coulomb, truth.coulomb, kCoulombTolerance * truth.coulomb);
+  EXPECT_NEAR(r.plant.offset, truth.offset, kOffsetTolerance);
+  EXPECT_GT(r.plant.static_friction, r.plant.coulomb + 0.1);
+}
+
+TEST(Identify, AsymmetricCoulombIsEquivalentCoulombAndOffset) {
+  // Vc+ = Vc + offset, Vc− = Vc − offset (header): 0.5 and 0.3 for the lab truth.
+  const PlantModel truth = lab_truth();
+  IdentifyOptions options;
+  options.friction = FrictionModel::kAsymmetric;
+  const IdentifyResult r = identify({to_experiment(staircase_log(truth, 6), "asym")}, options);
+  EXPECT_NEAR(r.coulomb_positive, 0.5, kCoulombTolerance * 0.5);
+  EXPECT_NEAR(r.coulomb_negative, 0.3, kCoulombTolerance * 0.3);
+  EXPECT_NEAR(r.plant.offset, truth.offset, kOffsetTolerance);
+}
+
+TEST(Identify, HuberLossResistsOutliers) {
+  const PlantModel truth = lab_truth();
+  Experiment e = to_experiment(staircase_log(truth, 9), "outliers");
+  for (std::size_t k = 100; k < e.output.size(); k += 250) e.output[k] += (k % 500 == 100 ? 0.5 : -0.5);
+  IdentifyOptions options;
+  options.huber_scale = 3.0 * kNoise;
+  const IdentifyResult robust = identify({e}, options);
+  expect_round_trip(robust, truth);
+}
+
+TEST(Identify, WindowRestrictsTheFit) {
+  const PlantModel truth = lab_truth();
+  IdentifyOptions options;
+  options.window_start = 1.0;
+  options.window_end = 4.0;
+  const IdentifyResult r = identify({to_experiment(staircase_log(truth, 13), "window")}, options);
+  EXPECT_EQ(r.fit.samples, 3001u);  // t = 1.000 … 4.000 at 1 kHz
+  EXPECT_NEAR(r.plant.K, truth.K, kGainTolerance * truth.K);
+}
+
+TEST(Identify, UncertaintyIsConsistent) {
+  const PlantModel truth = lab_truth();
+  const IdentifyResult r = identify({to_experiment(staircase_log(truth, 14), "cov")}, {});
+  ASSERT_EQ(r.names, (std::vector<std::string>{"K", "tau", "coulomb", "offset"}));
+  for (std::size_t i = 0; i < r.names.size(); ++i) {
+    EXPECT_TRUE(std::isfinite(r.stddev[i]) && r.stddev[i] > 0.0) << r.names[i];
+    EXPECT_NEAR(r.correlation[i][i], 1.0, 1e-12);
+    for (std::size_t j = 0; j < r.names.size(); ++j) {
+      EXPECT_NEAR(r.correlation[i][j], r.correlation[j][i], 1e-12);
+      EXPECT_LE(std::fabs(r.correlation[i][j]), 1.0 + 1e-12);
+    }
+  }
+  // The errors are a few σ at most (σ from the residual variance; 6σ leaves no flaky seed).
+  EXPECT_LT(std::fabs(r.plant.K - truth.K), 6.0 * r.stddev[0]);
+  EXPECT_LT(std::fabs(r.plant.tau - truth.tau), 6.0 * r.stddev[1]);
+  // Residual σ ≈ noise ⊕ quantization (1 mrad and 1/√12 count = 0.22 mrad).
+  const double expected = std::hypot(kNoise, 1.0 / (kCountsPerRad * std::sqrt(12.0)));
+  EXPECT_NEAR(r.residual_stddev, expected, 0.1 * expected);
+}
+
+TEST(Identify, OneDirectionWarnsAboutFrictionExcitation) {
+  const PlantModel truth = lab_truth();
+  const Trajectory tr =
+      simulate_open_loop(truth, make_staircase({2.0, 4.0, 1.0, 6.0, 3.0}, 0.5), 0.001, noisy(15, 2.5));
+  const IdentifyResult r = identify({to_experiment(tr, "forward")}, {});
+  bool excitation = false, correlation = false;
+  for (const std::string& w : r.warnings) {
+    excitation = excitation || w.find("too little excitation") != std::string::npos;
+    correlation = correlation || w.find("correlation(coulomb, offset)") != std::string::npos;
+  }
+  EXPECT_TRUE(excitation);
+  EXPECT_TRUE(correlation);
+}
+
+TEST(Identify, ValidationOnHeldOutLog) {
+  const PlantModel truth = lab_truth();
+  const IdentifyResult r = identify({to_experiment(staircase_log(truth, 16), "train")}, {});
+  IdentifyOptions options;
+  options.horizon = r.fit.horizon;
+  const FitFigures held_out =
+      evaluate_fit(r.plant, {to_experiment(closed_loop_log(truth, kPdSlow, 17), "test")}, options);
+  EXPECT_GT(held_out.nrmse_fit_percent, 99.0);
+  PlantModel wrong = r.plant;
+  wrong.K *= 1.3;
+  const FitFigures worse =
+      evaluate_fit(wrong, {to_experiment(closed_loop_log(truth, kPdSlow, 17), "test")}, options);
+  EXPECT_LT(worse.nrmse_fit_percent, held_out.nrmse_fit_percent);
+}
+
+// ----- bad data --------------------------------------------------------------------------------------
+
+Experiment small_log() {
+  Experiment e = to_experiment(staircase_log(lab_truth(), 1, 1.0), "log.csv");
+  for (std::size_t k = 0; k < e.time.size(); ++k) e.line.push_back(k + 2);  // header on line 1
+  e.time_column = 1;
+  e.input_column = 2;
+  e.output_column = 3;
+  return e;
+}
+
+std::string data_error(const Experiment& e, IdentifyOptions options = {}) {
+  try {
+    (void)identify({e}, options);
+  } catch (const DataError& error) {
+    return error.what();
+  }
+  return "(no DataError)";
+}
+
+TEST(Identify, RefusesConstantInputNamingTheInseparableParameters) {
+  Experiment e = small_log();
+  for (double& u : e.input) u = 3.0;
+  const std::string message = data_error(e);
+  EXPECT_NE(message.find("log.csv"), std::string::npos) << message;
+  EXPECT_NE(message.find("never changes"), std::string::npos) << message;
+  EXPECT_NE(message.find("cannot be separated from the friction and the offset"), std::string::npos) << message;
+  EXPECT_NE(message.find("both polarities and several amplitudes"), std::string::npos) << message;
+}
+
+TEST(Identify, RefusesAnOutputThatNeverMoves) {
+  Experiment e = small_log();
+  for (double& y : e.output) y = 0.25;
+  const std::string message = data_error(e);
+  EXPECT_NE(message.find("log.csv: the output (column 3) never changes"), std::string::npos) << message;
+}
+
+TEST(Identify, RefusesTimeNotIncreasingWithLineAndColumn) {
+  Experiment e = small_log();
+  e.time[10] = e.time[9];
+  const std::string message = data_error(e);
+  EXPECT_NE(message.find("log.csv:12:1: time"), std::string::npos) << message;
+  EXPECT_NE(message.find("strictly increasing"), std::string::npos) << message;
+}
+
+TEST(Identify, RefusesTooFewSamples) {
+  Experiment e = small_log();
+  e.time.resize(5);
+  e.input.resize(5);
+  e.output.resize(5);
+  e.line.resize(5);
+  EXPECT_NE(data_error(e).find("too few samples (5)"), std::string::npos) << data_error(e);
+}
+
+TEST(Identify, RefusesNonFiniteValues) {
+  Experiment e = small_log();
+  e.output[7] = std::nan("");
+  EXPECT_NE(data_error(e).find("log.csv:9:3: output is not a finite number"), std::string::npos)
+      << data_error(e);
+}
+
+TEST(Identify, RejectsOptionsOutOfDomain) {
+  IdentifyOptions options;
+  options.huber_scale = -1.0;
+  EXPECT_THROW((void)identify({small_log()}, options), InvalidArgument);
+  options = {};
+  options.window_start = 2.0;
+  options.window_end = 1.0;
+  EXPECT_THROW((void)identify({small_log()}, options), InvalidArgument);
+  EXPECT_THROW((void)identify({}, {}), InvalidArgument);
+}
+
+// ----- model.json ------------------------------------------------------------------------------------
+
+TEST(IdentifyJson, ModelFileCarriesUncertaintyAndFitAndReadsBack) {
+  const IdentifyResult r = identify({to_experiment(staircase_log(lab_truth(), 18, 3.0), "a.csv")}, {});
+  const nlohmann::json doc = io::identify_result_to_json(r, {}, {"a.csv"});
+  const io::ModelDocument back = io::parse_model_json(io::dump_json(doc), "model.json");
+  EXPECT_DOUBLE_EQ(back.plant.K, r.plant.K);
+  EXPECT_DOUBLE_EQ(back.plant.tau, r.plant.tau);
+  EXPECT_DOUBLE_EQ(back.plant.coulomb, r.plant.coulomb);
+  EXPECT_DOUBLE_EQ(back.plant.offset, r.plant.offset);
+  EXPECT_DOUBLE_EQ(back.document["stddev"]["K"].get<double>(), r.stddev[0]);
+  EXPECT_EQ(back.document["correlation"]["names"].size(), 4u);
+  EXPECT_EQ(back.document["correlation"]["matrix"][1].size(), 4u);
+  EXPECT_DOUBLE_EQ(back.document["fit"]["nrmse_fit_percent"].get<double>(), r.fit.nrmse_fit_percent);
+  EXPECT_EQ(back.document["fit"]["samples"].get<std::size_t>(), r.fit.samples);
+  EXPECT_TRUE(back.document["fit"]["termination"].is_string());
+  EXPECT_TRUE(back.document["warnings"].is_array());
+  const std::string csv = io::fit_traces_to_csv(r.traces);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "experiment,time,measured,simulated,residual");
+}
+
+// ----- real datasets -----------------------------------------------------------------------------------
+
+const std::string kDatasets = MOTORTUNE_SHARED_DATASETS;
+
+bool have(const std::string& path) { return std::filesystem::exists(kDatasets + "/" + path); }
+
+// Builds one experiment per distinct value of the text column that `keep` accepts.
+std::vector<Experiment> split(const io::CsvData& data, const std::vector<std::string>& keep, double time_scale,
+                              double input_scale, double output_scale) {
+  std::vector<Experiment> out;
+  for (const std::string& label : keep) {
+    Experiment e;
+    e.source = data.source + " [" + label + "]";
+    for (std::size_t i = 0; i < data.rows(); ++i) {
+      if (!data.text.empty() && data.text[i] != label) continue;
+      e.time.push_back(data.numeric[0][i] * time_scale);
+      e.input.push_back(data.numeric[1][i] * input_scale);
+      e.output.push_back(data.numeric[2][i] * output_scale);
+    }
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+TEST(IdentifyDatasets, FrcDynamicStepsFitAbove95Percent) {
+  if (!have("frc-sysidopt-simple/sysid_data.csv")) GTEST_SKIP() << "shared dataset frc-sysidopt-simple absent";
+  const io::CsvData data = io::read_csv(kDatasets + "/frc-sysidopt-simple/sysid_data.csv",
+                                        {{"t_s", "voltage_V", "position_rad"}, "test"});
+  // Fitted on all four runs (the ramps separate K from the Coulomb friction; the ±7 V steps alone
+  // have one amplitude per direction), judged on the dynamic steps simulated open loop from their
+  // start, one segment per run (no re-initialization).
+  const IdentifyResult r =
+      identify(split(data, {"slow-forward", "slow-backward", "fast-forward", "fast-backward"}, 1.0, 1.0, 1.0), {});
+  IdentifyOptions whole_run;
+  whole_run.horizon = 100.0;  // [s], longer than any run
+  const FitFigures steps =
+      evaluate_fit(r.plant, split(data, {"fast-forward", "fast-backward"}, 1.0, 1.0, 1.0), whole_run);
+  std::printf("  FRC: K %.4g ± %.2g  tau %.4g ± %.2g  Vc %.4g ± %.2g  offset %.4g ± %.2g  delay %d  fit %.2f %%; "
+              "dynamic steps open loop: %.2f %% (%zu segments)\n", r.values[0], r.stddev[0], r.values[1],
+              r.stddev[1], r.values[2], r.stddev[2], r.values[3], r.stddev[3], r.delay_samples,
+              r.fit.nrmse_fit_percent, steps.nrmse_fit_percent, steps.segments);
+  EXPECT_EQ(steps.segments, 2u);
+  EXPECT_GE(steps.nrmse_fit_percent, 95.0);
+  EXPECT_GT(r.plant.coulomb, 5.0 * r.stddev[2]);
+}
+
+TEST(IdentifyDatasets, Rob421MotorsShowADeadBand) {
+  if (!have("rob421-drive-pwm-steps/steps.csv")) GTEST_SKIP() << "shared dataset rob421-drive-pwm-steps absent";
+  for (const char* column : {"vel1_in_per_s", "vel2_in_per_s", "vel3_in_per_s"}) {
+    const io::CsvData data =
+        io::read_csv(kDatasets + "/rob421-drive-pwm-steps/steps.csv", {{"t_us", "pwm_cmd", column}, ""});
+    // PWM → V (12 V supply, 8-bit PWM); the first minute: plateaus up to |pwm| 60, before the speed
+    // curve saturates (a soft limit the linear model does not have).
+    IdentifyOptions options;
+    options.output_kind = OutputKind::kVelocity;
+    options.window_end = 60.0;
+    const IdentifyResult r = identify(split(data, {""}, 1e-6, 12.0 / 255.0, 1.0), options);
+    std::printf("  rob421 %s: K %.4g ± %.2g  tau %.4g ± %.2g  Vc %.4g ± %.2g V  offset %.4g  delay %d  "
+                "fit %.2f %%\n", column, r.values[0], r.stddev[0], r.values[1], r.stddev[1], r.values[2],
+                r.stddev[2], r.values[3], r.delay_samples, r.fit.nrmse_fit_percent);
+    EXPECT_GT(r.plant.coulomb, 5.0 * r.stddev[2]) << column;  // a dead band, well resolved
+    EXPECT_GT(r.fit.nrmse_fit_percent, 90.0) << column;
+  }
+}
+
+TEST(IdentifyDatasets, GkeielClosedLoopPidFitAbove90Percent) {
+  if (!have("gkeiel-dc-motor-position/pid_step_data.csv"))
+    GTEST_SKIP() << "shared dataset gkeiel-dc-motor-position absent";
+  const io::CsvData data = io::read_csv(kDatasets + "/gkeiel-dc-motor-position/pid_step_data.csv",
+                                        {{"Channel 4", "Channel 2"}, ""});
+  Experiment e;
+  e.source = data.source;
+  for (std::size_t i = 0; i < data.rows(); ++i) {
+    e.time.push_back(0.002 * static_cast<double>(i));  // 500 Hz, no time column
+    e.input.push_back(data.numeric[0][i]);                 // % PWM
+    e.output.push_back(data.numeric[1][i] * kPi / 180.0);  // degrees → rad
+  }
+  const IdentifyResult r = identify({e}, {});
+  std::printf("  gkeiel PID: K %.4g ± %.2g rad/(%%·s)  tau %.4g ± %.2g  Vc %.4g ± %.2g %%  offset %.4g  delay %d  "
+              "fit %.2f %%\n", r.values[0], r.stddev[0], r.values[1], r.stddev[1], r.values[2], r.stddev[2],
+              r.values[3], r.delay_samples, r.fit.nrmse_fit_percent);
+  EXPECT_GE(r.fit.nrmse_fit_percent, 90.0);
+}
+
+}  // namespace
+}  // namespace motortune

@@ -97,10 +97,10 @@ class KarnoppMotor {
   /// Advances `x` over the hold interval `h` with the net drive v = u_a + d − offset held constant.
   /// Allocation-free, no exceptions; at most 3 passes of the loop.
   MotorState advance(MotorState x, double v, const Hold& h) const {
+    double decay = h.decay;      // e^{−remaining/τ}
+    double lag = h.lag;          // τ(1 − e^{−remaining/τ})
     double remaining = h.length;
-    double decay = h.decay;  // e^{−remaining/τ}; recomputed only after a crossing
-    double lag = h.lag;      // τ(1 − e^{−remaining/τ})
-    for (int pass = 0; pass < 3 && remaining > 0.0; ++pass) {
+    for (int pass = 0; pass < 3; ++pass) {
       double direction;
       if (x.velocity == 0.0) {
         if (std::fabs(v) <= static_) return x;  // stuck for the rest of the interval
@@ -117,7 +117,7 @@ class KarnoppMotor {
           x.position += w * t_cross + tau_ * (x.velocity - w) * (1.0 - crossing_decay);
           x.velocity = 0.0;
           remaining -= t_cross;
-          decay = std::exp(-remaining / tau_);
+          decay /= crossing_decay;  // e^{−(remaining − t*)/τ} without another exp()
           lag = tau_ * (1.0 - decay);
           continue;  // stick test at the crossing instant
         }

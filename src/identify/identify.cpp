@@ -1,1 +1,1014 @@
-// placeholder: identification is being written
+// motortune — plant identification with Ceres (the only translation unit that includes Ceres).
+//
+// Steps of identify():
+//   1. check and window the experiments; median sampling interval; shooting segments;
+//   2. initial guess by linear least squares on filtered differences; the filter span and then the
+//      delay are chosen among candidates by the exact model's simulated (shooting) cost;
+//   3. multiple-shooting output-error fit (smooth friction, automatic derivatives, DENSE_SCHUR with the
+//      segment states eliminated) in two stages of ε: a smoother one (3ε) on which the delay is
+//      hill-climbed by whole samples (probes of a few warm iterations), then the final one at ε;
+//   4. covariance (ceres::Covariance, scaled by the residual variance), correlation, warnings;
+//   5. exact-model (KarnoppMotor) fit figures and traces on the same segments.
+#include "motortune/identify.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+
+#include "motortune/error.hpp"
+
+namespace motortune {
+namespace {
+
+// Canonical parameters p = (K, τ, c1, c2, offset); the meaning of c1, c2 per FrictionModel (see
+// smooth_plant); the Ceres block holds only the slots a model uses (kSlots).
+constexpr int kParameters = 5;
+constexpr std::size_t kMinSamples = 20;
+constexpr double kGapFactor = 5.0;             // an interval this many medians long splits a segment
+constexpr double kEpsilonFraction = 5e-4;      // ε = this × velocity scale (Monte Carlo: bias < 0.2σ)
+constexpr double kStribeckFactor = 10.0;       // ωs = this × ε
+constexpr double kSubstepFraction = 0.1;       // integrator sub-step ≤ this × τ̂
+constexpr double kCorrelationWarning = 0.99;
+constexpr double kCoarseEpsilon = 3.0;         // ε multiplier of the first (delay-search) stage
+constexpr int kProbeIterations = 3;            // warm iterations that judge a delay candidate
+constexpr double kCoarseTolerance = 1e-6;      // relative cost change ending the coarse stage
+constexpr double kFineTolerance = 1e-8;        // … and the final stage
+constexpr int kCrossingSubsteps = 8;           // sub-steps per interval where the velocity may reverse
+constexpr std::size_t kMinSegmentSamples = 4;
+
+double scalar(double x) { return x; }
+template <typename T, int N>
+double scalar(const ceres::Jet<T, N>& x) {
+  return x.a;
+}
+
+std::string format_number(double value) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.6g", value);
+  return buffer;
+}
+
+// "SOURCE:LINE:COLUMN" of sample i in column `column` of an experiment.
+std::string where(const Experiment& e, std::size_t i, std::size_t column) {
+  std::string s = e.source;
+  if (!e.line.empty() && i < e.line.size()) {
+    s += ":" + std::to_string(e.line[i]);
+    if (column > 0) s += ":" + std::to_string(column);
+  } else {
+    s += ": sample " + std::to_string(i + 1);
+  }
+  return s;
+}
+
+std::string column_name(const char* what, std::size_t column) {
+  return column > 0 ? std::string(what) + " (column " + std::to_string(column) + ")" : std::string(what);
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+double quantile_abs(const std::vector<double>& v, double q) {
+  std::vector<double> a;
+  a.reserve(v.size());
+  for (double x : v) a.push_back(std::fabs(x));
+  if (a.empty()) return 0.0;
+  const auto index = static_cast<std::size_t>(q * static_cast<double>(a.size() - 1));
+  std::nth_element(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(index), a.end());
+  return a[index];
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Data prepared for fitting.
+
+struct Segment {
+  std::size_t series = 0;
+  std::size_t begin = 0;  // first sample
+  std::size_t end = 0;    // one past the last sample
+};
+
+struct Series {
+  const Experiment* source = nullptr;
+  std::vector<double> t, u, y;
+  std::vector<double> omega;    // velocity estimate (smoothed differences, or y for velocity logs)
+  std::vector<double> shifted;  // u_{k−d} for the current delay candidate
+};
+
+struct Prepared {
+  std::vector<Series> series;
+  std::vector<Segment> segments;
+  double sample_time = 0.0;
+  double horizon = 0.0;
+};
+
+// Parameters of the smooth model from p, per friction model.
+template <typename T>
+SmoothPlant<T> smooth_plant(const T* p, FrictionModel friction) {
+  SmoothPlant<T> plant{p[0], p[1], T(0.0), T(0.0), p[4]};
+  switch (friction) {
+    case FrictionModel::kNone:
+      break;
+    case FrictionModel::kCoulomb:
+      plant.coulomb = p[2];
+      plant.static_friction = p[2];
+      break;
+    case FrictionModel::kStiction:
+      plant.coulomb = p[2];
+      plant.static_friction = p[2] + p[3];
+      break;
+    case FrictionModel::kAsymmetric:
+      plant.coulomb = T(0.5) * (p[2] + p[3]);
+      plant.static_friction = plant.coulomb;
+      plant.offset = p[4] + T(0.5) * (p[2] - p[3]);
+      break;
+  }
+  return plant;
+}
+
+PlantModel exact_plant(const double* p, FrictionModel friction) {
+  const SmoothPlant<double> s = smooth_plant(p, friction);
+  PlantModel m;
+  m.K = s.K;
+  m.tau = s.tau;
+  m.coulomb = std::max(0.0, s.coulomb);
+  m.static_friction = std::max(m.coulomb, s.static_friction);
+  m.offset = s.offset;
+  return m;
+}
+
+// Layout of the Ceres parameter block per friction model: block entry i is canonical slot
+// kSlots[model][i] of p = (K, τ, c1, c2, offset). Only what a model uses enters the block, so the
+// Jets stay short (1 segment state + 3..5 parameters).
+constexpr int kSlots[4][5] = {{0, 1, 4, -1, -1},   // none: K, τ, offset
+                              {0, 1, 2, 4, -1},    // coulomb: K, τ, Vc, offset
+                              {0, 1, 2, 3, 4},     // stiction: K, τ, Vc, Vs − Vc, offset
+                              {0, 1, 2, 3, -1}};   // asymmetric: K, τ, Vc+, Vc−
+constexpr int kBlockSize[4] = {3, 4, 5, 4};
+
+int model_index(FrictionModel friction) { return static_cast<int>(friction); }
+
+// Residuals of one shooting segment: ŷ_k − y_k, ŷ simulated with smooth_advance from the segment's
+// own initial state. The state block is ω0 alone: θ enters the model additively (θ_k = θ0 + θ̃_k,
+// nothing feeds back from θ), so the optimal θ0 = mean(y − θ̃) is eliminated in closed form
+// (variable projection) — exact, and one Jet dimension less per sample.
+template <int kBlock>
+struct SegmentResidual {
+  const double* t;
+  const double* u;  // shifted input
+  const double* y;
+  int n;
+  FrictionModel friction;
+  OutputKind kind;
+  Regularization reg;
+  double substep;  // target sub-step length [s]
+  double huber;    // 0 = none
+  int crossing_substeps;  // sub-step multiplier near velocity reversals
+
+  template <typename T>
+  T robust(const T& r) const {
+    using std::sqrt;
+    if (huber <= 0.0) return r;
+    const double a = std::fabs(scalar(r));
+    if (a <= huber) return r;
+    // ρ(r²) = 2δ|r| − δ²; returning sign(r)·sqrt(ρ) makes ½Σ r̃² the Huber cost.
+    const T magnitude = sqrt(T(2.0 * huber) * (r < T(0.0) ? -r : r) - T(huber * huber));
+    return r < T(0.0) ? -magnitude : magnitude;
+  }
+
+  template <typename T>
+  bool operator()(const T* state, const T* block, T* residual) const {
+    T p[5] = {T(0.0), T(0.0), T(0.0), T(0.0), T(0.0)};
+    for (int i = 0; i < kBlock; ++i) p[kSlots[model_index(friction)][i]] = block[i];
+    const SmoothPlant<T> plant = smooth_plant(p, friction);
+    const bool position = kind == OutputKind::kPosition;
+    T theta(0.0);
+    T omega = state[0];
+    residual[0] = (position ? theta : omega) - T(y[0]);
+    for (int k = 1; k < n; ++k) {
+      const double h = t[k] - t[k - 1];
+      int substeps = std::max(1, static_cast<int>(std::ceil(h / substep - 1e-9)));
+      // Where the velocity may reach zero within the interval (|ω| below what the largest
+      // acceleration covers in h), the friction switches: resolve it with finer steps, or the
+      // crossing lags by a step and biases τ and the friction.
+      const double w = std::fabs(scalar(omega));
+      const double acceleration =
+          (std::fabs(scalar(plant.K)) * (std::fabs(u[k - 1]) + std::fabs(scalar(plant.offset)) +
+                                         std::fabs(scalar(plant.static_friction))) + w) / scalar(plant.tau);
+      // At rest with a drive the static friction holds, the motor sticks: nothing to resolve.
+      const bool stuck = w < 10.0 * reg.epsilon &&
+                         std::fabs(u[k - 1] - scalar(plant.offset)) < 0.9 * scalar(plant.static_friction);
+      if (w < acceleration * h && !stuck) substeps *= crossing_substeps;
+      smooth_advance(plant, theta, omega, u[k - 1], h, substeps, reg);
+      residual[k] = (position ? theta : omega) - T(y[k]);
+    }
+    if (position) {
+      T mean(0.0);
+      for (int k = 0; k < n; ++k) mean += residual[k];
+      mean /= T(static_cast<double>(n));
+      for (int k = 0; k < n; ++k) residual[k] -= mean;
+    }
+    if (huber > 0.0)
+      for (int k = 0; k < n; ++k) residual[k] = robust(residual[k]);
+    return true;
+  }
+};
+
+// Centered difference of v over ±m samples with the real intervals (one-sided at the ends).
+std::vector<double> central_difference(const std::vector<double>& t, const std::vector<double>& v,
+                                       std::size_t m) {
+  const std::size_t n = v.size();
+  std::vector<double> d(n, 0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t a = k >= m ? k - m : 0;
+    const std::size_t b = std::min(n - 1, k + m);
+    d[k] = b > a ? (v[b] - v[a]) / (t[b] - t[a]) : 0.0;
+  }
+  return d;
+}
+
+std::vector<double> moving_average(const std::vector<double>& v, std::size_t m) {
+  const std::size_t n = v.size();
+  std::vector<double> prefix(n + 1, 0.0);
+  for (std::size_t k = 0; k < n; ++k) prefix[k + 1] = prefix[k] + v[k];
+  std::vector<double> out(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t a = k >= m ? k - m : 0;
+    const std::size_t b = std::min(n - 1, k + m);
+    out[k] = (prefix[b + 1] - prefix[a]) / static_cast<double>(b + 1 - a);
+  }
+  return out;
+}
+
+// Exact-model simulation of one segment from ω0 (θ starts at 0 and is then shifted by the optimal
+// θ0 = mean(y − θ̃) for position logs, as in the fit); writes ŷ into `out` (size n).
+void simulate_exact(const PlantModel& m, const Series& s, const Segment& seg, double omega0,
+                    OutputKind kind, double* out) {
+  const KarnoppMotor motor(m);
+  MotorState x;
+  x.velocity = omega0;
+  const std::size_t n = seg.end - seg.begin;
+  for (std::size_t k = seg.begin; k < seg.end; ++k) {
+    out[k - seg.begin] = kind == OutputKind::kPosition ? x.position : x.velocity;
+    if (k + 1 < seg.end) x = motor.advance(x, s.shifted[k] - m.offset, s.t[k + 1] - s.t[k]);
+  }
+  if (kind != OutputKind::kPosition) return;
+  double theta0 = 0.0;
+  for (std::size_t k = 0; k < n; ++k) theta0 += s.y[seg.begin + k] - out[k];
+  theta0 /= static_cast<double>(n);
+  for (std::size_t k = 0; k < n; ++k) out[k] += theta0;
+}
+
+void shift_inputs(Prepared& data, int delay) {
+  for (Series& s : data.series) {
+    s.shifted.resize(s.u.size());
+    for (std::size_t k = 0; k < s.u.size(); ++k) {
+      s.shifted[k] = s.u[k >= static_cast<std::size_t>(delay) ? k - static_cast<std::size_t>(delay) : 0];
+    }
+  }
+}
+
+// Sum of squared exact-model residuals over all segments, each started from the data's velocity
+// estimate: the cheap criterion that picks the initial guess among candidates.
+double shooting_cost(Prepared& data, const double* p, FrictionModel friction, OutputKind kind) {
+  if (!(p[0] > 0.0) || !(p[1] > 0.0) || !std::isfinite(p[0] + p[1] + p[2] + p[3] + p[4]))
+    return std::numeric_limits<double>::infinity();
+  const PlantModel m = exact_plant(p, friction);
+  double sse = 0.0;
+  std::vector<double> yhat;
+  for (const Segment& seg : data.segments) {
+    const Series& s = data.series[seg.series];
+    yhat.resize(seg.end - seg.begin);
+    simulate_exact(m, s, seg, s.omega[seg.begin], kind, yhat.data());
+    for (std::size_t k = seg.begin; k < seg.end; ++k) sse += (yhat[k - seg.begin] - s.y[k]) * (yhat[k - seg.begin] - s.y[k]);
+  }
+  return std::isfinite(sse) ? sse : std::numeric_limits<double>::infinity();
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Initial guess: ω = K ū − τ ω' − K Vc sign ω − K offset over moving samples, by least squares on
+// differences filtered over ±m samples (ū: the delayed input averaged over the same window).
+
+struct Derivatives {
+  std::vector<std::vector<double>> omega, accel;
+  double velocity_scale = 1.0;
+};
+
+Derivatives differences(const Prepared& data, OutputKind kind, std::size_t m) {
+  Derivatives d;
+  std::vector<double> all;
+  for (const Series& s : data.series) {
+    d.omega.push_back(kind == OutputKind::kPosition ? central_difference(s.t, s.y, m) : moving_average(s.y, m));
+    d.accel.push_back(central_difference(s.t, d.omega.back(), m));
+    all.insert(all.end(), d.omega.back().begin(), d.omega.back().end());
+  }
+  d.velocity_scale = std::max(quantile_abs(all, 0.9), 1e-300);
+  return d;
+}
+
+// Returns false when the regression is singular (too little motion).
+bool linear_guess(const Prepared& data, const Derivatives& der, const IdentifyOptions& options,
+                  std::size_t m, int delay, double* p) {
+  const bool use_sign = options.friction != FrictionModel::kNone;
+  const bool use_bias = options.fit_offset || options.friction == FrictionModel::kAsymmetric;
+  const int columns = 2 + (use_sign ? 1 : 0) + (use_bias ? 1 : 0);
+  const double moving = 0.05 * der.velocity_scale;
+  Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d atb = Eigen::Vector4d::Zero();
+  std::size_t rows = 0;
+  for (std::size_t i = 0; i < data.series.size(); ++i) {
+    const Series& s = data.series[i];
+    const std::size_t n = s.u.size();
+    std::vector<double> prefix(n + 1, 0.0);
+    for (std::size_t k = 0; k < n; ++k)
+      prefix[k + 1] = prefix[k] + s.u[k >= static_cast<std::size_t>(delay) ? k - static_cast<std::size_t>(delay) : 0];
+    for (std::size_t k = m; k + m < n; ++k) {
+      const double w = der.omega[i][k];
+      if (std::fabs(w) < moving) continue;  // at rest the friction force is unknown
+      Eigen::Vector4d row = Eigen::Vector4d::Zero();
+      int c = 0;
+      row(c++) = (prefix[k + m + 1] - prefix[k - m]) / static_cast<double>(2 * m + 1);
+      row(c++) = der.accel[i][k];
+      if (use_sign) row(c++) = w > 0.0 ? 1.0 : -1.0;
+      if (use_bias) row(c++) = 1.0;
+      ata.noalias() += row * row.transpose();
+      atb.noalias() += row * w;
+      ++rows;
+    }
+  }
+  if (rows < static_cast<std::size_t>(columns) * 5) return false;
+  const Eigen::MatrixXd A = ata.topLeftCorner(columns, columns);
+  const Eigen::VectorXd b = atb.head(columns);
+  const Eigen::VectorXd x = A.ldlt().solve(b);
+  if (!x.allFinite()) return false;
+  int c = 0;
+  const double K = x(c++);
+  const double tau = -x(c++);
+  const double kvc = use_sign ? -x(c++) : 0.0;
+  const double koff = use_bias ? -x(c++) : 0.0;
+  if (K == 0.0) return false;
+  const double vc = kvc / K, off = koff / K;
+  p[0] = K;
+  p[1] = tau;
+  p[2] = vc;
+  p[3] = 0.0;
+  p[4] = off;
+  if (options.friction == FrictionModel::kAsymmetric) {
+    p[2] = vc + off;  // Vc+ (see header: offset ≡ (Vc+ − Vc−)/2)
+    p[3] = vc - off;  // Vc−
+    p[4] = 0.0;
+  }
+  return true;
+}
+
+// Projects a raw guess onto the model's domain.
+void clamp_guess(double* p, const IdentifyOptions& options, double Ts, double span) {
+  p[1] = std::clamp(p[1], 2.0 * Ts, std::max(4.0 * Ts, span));
+  p[2] = std::max(0.0, p[2]);
+  p[3] = std::max(0.0, p[3]);
+  if (options.friction == FrictionModel::kStiction) p[3] = 0.1 * p[2];
+  if (options.friction == FrictionModel::kNone) p[2] = p[3] = 0.0;
+  if (!options.fit_offset) p[4] = 0.0;
+}
+
+// ---------------------------------------------------------------------------------------------------
+
+struct Fit {
+  double p[kParameters] = {0.0, 0.0, 0.0, 0.0, 0.0};
+  std::vector<double> omega0;  // segment initial velocities
+  double cost = 0.0;
+  int iterations = 0;
+  ceres::TerminationType termination = ceres::FAILURE;
+  std::string message;
+};
+
+struct Setup {
+  Prepared& data;
+  const IdentifyOptions& options;
+  Regularization reg;
+  double substep = 0.0;
+  double tau_lower = 0.0;
+};
+
+template <int kBlock>
+void add_segments(ceres::Problem& problem, const Setup& setup, double* block, std::vector<double>& omega0) {
+  for (std::size_t j = 0; j < setup.data.segments.size(); ++j) {
+    const Segment& seg = setup.data.segments[j];
+    const Series& s = setup.data.series[seg.series];
+    const int n = static_cast<int>(seg.end - seg.begin);
+    auto* f = new SegmentResidual<kBlock>{&s.t[seg.begin], &s.shifted[seg.begin],
+                                          &s.y[seg.begin], n, setup.options.friction,
+                                          setup.options.output_kind, setup.reg, setup.substep,
+                                          setup.options.huber_scale, kCrossingSubsteps};
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<SegmentResidual<kBlock>, ceres::DYNAMIC, 1, kBlock>(f, n), nullptr,
+        &omega0[j], block);
+  }
+}
+
+// Adds the residual blocks; `block` (5 doubles, first kBlockSize used) and omega0 must outlive it.
+void build(ceres::Problem& problem, const Setup& setup, double* block, std::vector<double>& omega0,
+           bool parameters_constant) {
+  const FrictionModel friction = setup.options.friction;
+  const int size = kBlockSize[model_index(friction)];
+  switch (size) {
+    case 3: add_segments<3>(problem, setup, block, omega0); break;
+    case 4: add_segments<4>(problem, setup, block, omega0); break;
+    default: add_segments<5>(problem, setup, block, omega0); break;
+  }
+  if (parameters_constant) {
+    problem.SetParameterBlockConstant(block);
+    return;
+  }
+  problem.SetParameterLowerBound(block, 1, setup.tau_lower);
+  for (int i = 0; i < size; ++i) {
+    const int slot = kSlots[model_index(friction)][i];
+    if (slot == 2 || slot == 3) problem.SetParameterLowerBound(block, i, 0.0);
+    if (slot == 4 && !setup.options.fit_offset)
+      problem.SetManifold(block, new ceres::SubsetManifold(size, {i}));
+  }
+}
+
+void to_block(const double* p, FrictionModel friction, double* block) {
+  for (int i = 0; i < kBlockSize[model_index(friction)]; ++i) block[i] = p[kSlots[model_index(friction)][i]];
+}
+void from_block(const double* block, FrictionModel friction, double* p) {
+  for (int i = 0; i < kBlockSize[model_index(friction)]; ++i) p[kSlots[model_index(friction)][i]] = block[i];
+}
+
+ceres::Solver::Options solver_options(const IdentifyOptions& options, double* block,
+                                      std::vector<double>& omega0) {
+  ceres::Solver::Options o;
+  o.linear_solver_type = ceres::DENSE_SCHUR;
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (double& w : omega0) ordering->AddElementToGroup(&w, 0);  // eliminated first
+  ordering->AddElementToGroup(block, 1);
+  o.linear_solver_ordering = ordering;
+  o.max_num_iterations = options.max_iterations;
+  o.num_threads = 1;
+  o.logging_type = ceres::SILENT;
+  o.minimizer_progress_to_stdout = false;
+  // Relative cost change 1e-8 moves the parameters by ~1e-4·sqrt(N) of their σ: far below noise.
+  o.function_tolerance = 1e-8;
+  o.gradient_tolerance = 1e-12;
+  o.parameter_tolerance = 1e-8;
+  return o;
+}
+
+Fit solve(const Setup& setup, const double* p0, const std::vector<double>& omega0, int max_iterations,
+          double function_tolerance = kFineTolerance) {
+  Fit fit;
+  std::copy(p0, p0 + kParameters, fit.p);
+  fit.omega0 = omega0;
+  double block[kParameters];
+  to_block(fit.p, setup.options.friction, block);
+  ceres::Problem problem;
+  build(problem, setup, block, fit.omega0, false);
+  ceres::Solver::Options o = solver_options(setup.options, block, fit.omega0);
+  o.max_num_iterations = max_iterations;
+  o.function_tolerance = function_tolerance;
+  ceres::Solver::Summary summary;
+  ceres::Solve(o, &problem, &summary);
+  from_block(block, setup.options.friction, fit.p);
+  fit.cost = summary.final_cost;
+  fit.iterations = static_cast<int>(summary.num_successful_steps + summary.num_unsuccessful_steps);
+  fit.termination = summary.termination_type;
+  fit.message = summary.message;
+  return fit;
+}
+
+void quiet_glog() {
+  // The library never prints: Ceres reports through glog; keep only errors that abort.
+  static const bool done = [] {
+    FLAGS_minloglevel = std::max(FLAGS_minloglevel, 2);
+    return true;
+  }();
+  (void)done;
+}
+
+// Windows and validates the experiments.
+Prepared prepare(const std::vector<Experiment>& experiments, const IdentifyOptions& options) {
+  Prepared data;
+  std::vector<double> intervals;
+  for (const Experiment& e : experiments) {
+    check_experiment(e, options.output_kind);
+    Series s;
+    s.source = &e;
+    for (std::size_t k = 0; k < e.time.size(); ++k) {
+      if (e.time[k] < options.window_start || e.time[k] > options.window_end) continue;
+      s.t.push_back(e.time[k]);
+      s.u.push_back(e.input[k]);
+      s.y.push_back(e.output[k]);
+    }
+    if (s.t.size() < kMinSamples) {
+      throw DataError(e.source + ": only " + std::to_string(s.t.size()) +
+                      " samples inside the fit window; at least " + std::to_string(kMinSamples) +
+                      " are needed");
+    }
+    for (std::size_t k = 1; k < s.t.size(); ++k) intervals.push_back(s.t[k] - s.t[k - 1]);
+    data.series.push_back(std::move(s));
+  }
+  data.sample_time = median(intervals);
+  return data;
+}
+
+void make_segments(Prepared& data, double horizon) {
+  data.horizon = horizon;
+  data.segments.clear();
+  const double gap = kGapFactor * data.sample_time;
+  for (std::size_t i = 0; i < data.series.size(); ++i) {
+    const Series& s = data.series[i];
+    std::size_t begin = 0;
+    auto close = [&](std::size_t end) {
+      if (end - begin >= kMinSegmentSamples) {
+        data.segments.push_back(Segment{i, begin, end});
+      } else if (!data.segments.empty() && data.segments.back().series == i &&
+                 data.segments.back().end == begin) {
+        data.segments.back().end = end;  // a short remnant joins its predecessor
+      }
+      begin = end;
+    };
+    for (std::size_t k = 1; k < s.t.size(); ++k) {
+      if (s.t[k] - s.t[k - 1] > gap) {
+        close(k);
+      } else if (s.t[k] - s.t[begin] >= horizon && s.t.back() - s.t[k] >= 0.5 * horizon) {
+        close(k);  // (no remnant shorter than half a horizon at the end)
+      }
+    }
+    close(s.t.size());
+  }
+  if (data.segments.empty())
+    throw DataError(data.series.front().source->source +
+                    ": no stretch of the log without sampling gaps is long enough to fit");
+}
+
+std::vector<double> initial_omega(const Prepared& data) {
+  std::vector<double> omega0;
+  for (const Segment& seg : data.segments) omega0.push_back(data.series[seg.series].omega[seg.begin]);
+  return omega0;
+}
+
+FitFigures exact_figures(const PlantModel& m, Prepared& data, const std::vector<double>& omega0,
+                         OutputKind kind, std::vector<FitTrace>* traces) {
+  FitFigures f;
+  f.segments = data.segments.size();
+  f.horizon = data.horizon;
+  std::vector<double> mean(data.series.size(), 0.0);
+  std::vector<std::size_t> count(data.series.size(), 0);
+  for (const Segment& seg : data.segments) {
+    const Series& s = data.series[seg.series];
+    for (std::size_t k = seg.begin; k < seg.end; ++k) mean[seg.series] += s.y[k];
+    count[seg.series] += seg.end - seg.begin;
+  }
+  for (std::size_t i = 0; i < mean.size(); ++i)
+    mean[i] /= static_cast<double>(std::max<std::size_t>(1, count[i]));
+  if (traces) {
+    traces->assign(data.series.size(), FitTrace{});
+    for (std::size_t i = 0; i < data.series.size(); ++i) (*traces)[i].source = data.series[i].source->source;
+  }
+  double sse = 0.0, sst = 0.0;
+  std::vector<double> yhat;
+  for (std::size_t j = 0; j < data.segments.size(); ++j) {
+    const Segment& seg = data.segments[j];
+    const Series& s = data.series[seg.series];
+    yhat.resize(seg.end - seg.begin);
+    simulate_exact(m, s, seg, omega0[j], kind, yhat.data());
+    for (std::size_t k = seg.begin; k < seg.end; ++k) {
+      const double r = yhat[k - seg.begin] - s.y[k];
+      sse += r * r;
+      sst += (s.y[k] - mean[seg.series]) * (s.y[k] - mean[seg.series]);
+      if (traces) {
+        FitTrace& tr = (*traces)[seg.series];
+        tr.time.push_back(s.t[k]);
+        tr.measured.push_back(s.y[k]);
+        tr.simulated.push_back(yhat[k - seg.begin]);
+      }
+    }
+    f.samples += seg.end - seg.begin;
+  }
+  f.rmse = std::sqrt(sse / static_cast<double>(std::max<std::size_t>(1, f.samples)));
+  f.nrmse_fit_percent = sst > 0.0 ? 100.0 * (1.0 - std::sqrt(sse / sst)) : 0.0;
+  return f;
+}
+
+void validate_options(const IdentifyOptions& o) {
+  if (o.max_delay_samples < 0 || o.max_delay_samples > 10000)
+    throw InvalidArgument("max delay must be between 0 and 10000 samples");
+  if (o.delay_samples < -1 || o.delay_samples > 10000)
+    throw InvalidArgument("delay must be between 0 and 10000 samples (or -1 to search)");
+  if (!std::isfinite(o.horizon) || o.horizon < 0.0) throw InvalidArgument("horizon must be finite and >= 0");
+  if (!std::isfinite(o.huber_scale) || o.huber_scale < 0.0)
+    throw InvalidArgument("huber scale must be finite and >= 0");
+  if (std::isnan(o.window_start) || std::isnan(o.window_end) || !(o.window_start < o.window_end))
+    throw InvalidArgument("fit window: start must be before end");
+  if (o.max_iterations < 1) throw InvalidArgument("max iterations must be >= 1");
+  if (!std::isfinite(o.epsilon) || o.epsilon < 0.0) throw InvalidArgument("epsilon must be finite and >= 0");
+  if (std::isnan(o.u_max) || o.u_max <= 0.0) throw InvalidArgument("u_max must be > 0");
+}
+
+// Index of the parameter slots that are fitted, with their model.json names.
+std::vector<std::pair<int, std::string>> fitted_names(FrictionModel friction, bool fit_offset) {
+  std::vector<std::pair<int, std::string>> names = {{0, "K"}, {1, "tau"}};
+  switch (friction) {
+    case FrictionModel::kNone:
+      break;
+    case FrictionModel::kCoulomb:
+      names.push_back({2, "coulomb"});
+      break;
+    case FrictionModel::kStiction:
+      names.push_back({2, "coulomb"});
+      names.push_back({3, "static_excess"});
+      break;
+    case FrictionModel::kAsymmetric:
+      names.push_back({2, "coulomb_positive"});
+      names.push_back({3, "coulomb_negative"});
+      break;
+  }
+  if (fit_offset && friction != FrictionModel::kAsymmetric) names.push_back({4, "offset"});
+  return names;
+}
+
+// σ² (JᵀJ)⁻¹ of the reported parameters at (p, ω0), marginal over the segment states (Ceres
+// covariance); false when J is rank deficient.
+bool parameter_covariance(const Setup& setup, const double* p, const std::vector<double>& omega0_in,
+                          const std::vector<std::pair<int, std::string>>& names, double sigma2,
+                          std::vector<double>& stddev, std::vector<std::vector<double>>& correlation) {
+  const FrictionModel friction = setup.options.friction;
+  const int size = kBlockSize[model_index(friction)];
+  const std::size_t np = names.size();
+  double block[kParameters];
+  to_block(p, friction, block);
+  std::vector<double> omega0 = omega0_in;
+  ceres::Problem problem;
+  build(problem, setup, block, omega0, false);
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::SPARSE_QR;
+  co.num_threads = 1;
+  ceres::Covariance covariance(co);
+  const std::vector<std::pair<const double*, const double*>> blocks = {{block, block}};
+  if (!covariance.Compute(blocks, &problem)) return false;
+  std::vector<double> full(static_cast<std::size_t>(size * size));
+  covariance.GetCovarianceBlock(block, block, full.data());
+  // Reported parameter i = A_i · block; "static" = Vc + (Vs − Vc).
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(np), size);
+  auto block_index = [&](int slot) {
+    for (int i = 0; i < size; ++i)
+      if (kSlots[model_index(friction)][i] == slot) return i;
+    return -1;
+  };
+  for (std::size_t i = 0; i < np; ++i) {
+    const auto row = static_cast<Eigen::Index>(i);
+    A(row, block_index(names[i].first)) = 1.0;
+    if (names[i].second == "static_excess") A(row, block_index(2)) = 1.0;
+  }
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> C(
+      full.data(), size, size);
+  const Eigen::MatrixXd cov = sigma2 * A * C * A.transpose();
+  stddev.assign(np, 0.0);
+  correlation.assign(np, std::vector<double>(np, 0.0));
+  for (std::size_t i = 0; i < np; ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    stddev[i] = std::sqrt(std::max(0.0, cov(ii, ii)));
+  }
+  for (std::size_t i = 0; i < np; ++i)
+    for (std::size_t j = 0; j < np; ++j) {
+      const auto ii = static_cast<Eigen::Index>(i), jj = static_cast<Eigen::Index>(j);
+      const double denom = std::sqrt(cov(ii, ii) * cov(jj, jj));
+      correlation[i][j] = denom > 0.0 ? cov(ii, jj) / denom : (i == j ? 1.0 : 0.0);
+    }
+  return true;
+}
+
+// Segment initial velocities that fit the data best for fixed plant parameters p (canonical).
+std::vector<double> fit_states(const Setup& setup, const double* p) {
+  double block[kParameters];
+  to_block(p, setup.options.friction, block);
+  std::vector<double> omega0 = initial_omega(setup.data);
+  ceres::Problem problem;
+  build(problem, setup, block, omega0, true);
+  ceres::Solver::Options o = solver_options(setup.options, block, omega0);
+  ceres::Solver::Summary summary;
+  ceres::Solve(o, &problem, &summary);
+  return omega0;
+}
+
+// Data prepared for a known plant (validation, Cramér–Rao): derivatives, segments, regularization.
+Setup known_plant_setup(Prepared& data, const PlantModel& plant, const IdentifyOptions& options) {
+  const double Ts = data.sample_time;
+  const std::size_t m = static_cast<std::size_t>(std::clamp(std::round(0.25 * plant.tau / Ts), 1.0, 50.0));
+  const Derivatives der = differences(data, options.output_kind, m);
+  for (std::size_t i = 0; i < data.series.size(); ++i) data.series[i].omega = der.omega[i];
+  const double horizon =
+      options.horizon > 0.0 ? options.horizon : std::clamp(5.0 * plant.tau, std::max(0.2, 20.0 * Ts), 1.0);
+  make_segments(data, std::max(horizon, 3.0 * Ts));
+  Setup setup{data, options, {}, 0.0, 0.05 * Ts};
+  setup.reg.epsilon = options.epsilon > 0.0 ? options.epsilon : kEpsilonFraction * der.velocity_scale;
+  setup.reg.stribeck_velocity = kStribeckFactor * setup.reg.epsilon;
+  setup.substep = std::max(kSubstepFraction * plant.tau, 0.25 * Ts);
+  shift_inputs(data, static_cast<int>(std::lround(plant.delay / Ts)));
+  return setup;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------------
+
+void check_experiment(const Experiment& e, OutputKind kind) {
+  const std::size_t n = e.time.size();
+  if (e.input.size() != n || e.output.size() != n || (!e.line.empty() && e.line.size() != n))
+    throw DataError(e.source + ": time, input and output columns have different lengths");
+  if (n < kMinSamples) {
+    throw DataError(e.source + ": too few samples (" + std::to_string(n) + "); at least " +
+                    std::to_string(kMinSamples) + " are needed to fit the plant");
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!std::isfinite(e.time[k])) throw DataError(where(e, k, e.time_column) + ": time is not a finite number");
+    if (!std::isfinite(e.input[k])) throw DataError(where(e, k, e.input_column) + ": input is not a finite number");
+    if (!std::isfinite(e.output[k])) throw DataError(where(e, k, e.output_column) + ": output is not a finite number");
+    if (k > 0 && !(e.time[k] > e.time[k - 1])) {
+      throw DataError(where(e, k, e.time_column) + ": time " + format_number(e.time[k]) +
+                      " is not after the previous sample's " + format_number(e.time[k - 1]) +
+                      "; time must be strictly increasing (several runs in one file: use --segment)");
+    }
+  }
+  const auto [lo, hi] = std::minmax_element(e.output.begin(), e.output.end());
+  if (*hi - *lo <= 1e-12 * std::max(1.0, std::fabs(*hi))) {
+    throw DataError(e.source + ": the " + column_name("output", e.output_column) + " never changes (" +
+                    format_number(*lo) + " throughout): the " +
+                    (kind == OutputKind::kPosition ? "motor never moved" : "velocity is constant") +
+                    ", there is nothing to fit; check the column choice and that the motor was powered");
+  }
+}
+
+IdentifyResult identify(const std::vector<Experiment>& experiments, const IdentifyOptions& options_in) {
+  quiet_glog();
+  validate_options(options_in);
+  if (experiments.empty()) throw InvalidArgument("identify needs at least one experiment");
+  IdentifyOptions options = options_in;
+  if (options.friction == FrictionModel::kAsymmetric) options.fit_offset = false;
+  Prepared data = prepare(experiments, options);
+  const FrictionModel friction = options.friction;
+  const OutputKind kind = options.output_kind;
+
+  // An input that never changes: K·(u − offset − f) is all the data shows.
+  double u_lo = std::numeric_limits<double>::infinity(), u_hi = -u_lo;
+  for (const Series& s : data.series)
+    for (double u : s.u) u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u);
+  {
+    const bool separable = friction == FrictionModel::kNone && !options.fit_offset;
+    if (u_hi - u_lo <= 1e-12 * std::max(1.0, std::fabs(u_hi)) && !separable) {
+      const Experiment& e = *data.series.front().source;
+      throw DataError(e.source + ": the " + column_name("input", e.input_column) + " never changes (" +
+                      format_number(u_lo) +
+                      " throughout): with a constant input only K·(u − offset − friction) is observed, so "
+                      "the gain K cannot be separated from the friction and the offset; record steps of "
+                      "both polarities and several amplitudes (or fit with --friction none --no-offset)");
+    }
+  }
+
+  IdentifyResult result;
+  result.friction = friction;
+  result.output_kind = kind;
+  const double Ts = data.sample_time;
+  result.sample_time = Ts;
+  double span = 0.0;
+  std::size_t shortest = std::numeric_limits<std::size_t>::max();
+  for (const Series& s : data.series) {
+    span = std::max(span, s.t.back() - s.t.front());
+    shortest = std::min(shortest, s.t.size());
+  }
+  const int min_delay = options.delay_samples >= 0 ? options.delay_samples : 0;
+  const int max_delay = options.delay_samples >= 0 ? options.delay_samples : options.max_delay_samples;
+
+  // 2. Initial guess: the filter span and then the delay that give the lowest simulated (exact
+  //    model, provisional segments) cost.
+  make_segments(data, options.horizon > 0.0 ? options.horizon : std::max(0.5, 20.0 * Ts));
+  double guess[kParameters] = {0.0, 0.0, 0.0, 0.0, 0.0};
+  double best_cost = std::numeric_limits<double>::infinity();
+  std::size_t best_m = 0;
+  int guess_delay = min_delay;
+  Derivatives best_der;
+  for (std::size_t m : {1, 2, 3, 5, 8, 12, 20, 30, 50}) {
+    if (4 * (2 * m + 1) > shortest) break;
+    Derivatives der = differences(data, kind, m);
+    double p[kParameters];
+    if (!linear_guess(data, der, options, m, min_delay, p) || !(p[0] > 0.0)) continue;
+    clamp_guess(p, options, Ts, span);
+    for (std::size_t i = 0; i < data.series.size(); ++i) data.series[i].omega = der.omega[i];
+    shift_inputs(data, min_delay);
+    const double cost = shooting_cost(data, p, friction, kind);
+    if (cost < best_cost) {
+      best_cost = cost;
+      best_m = m;
+      std::copy(p, p + kParameters, guess);
+      best_der = std::move(der);
+    }
+  }
+  if (best_m == 0) {
+    // Nothing usable: either no motion to regress on, or the output moves against the input.
+    Derivatives der = differences(data, kind, 2);
+    double p[kParameters];
+    if (linear_guess(data, der, options, 2, min_delay, p) && p[0] < 0.0) {
+      throw DataError(data.series.front().source->source +
+                      ": the output moves against the input (negative gain); check the wiring or pass "
+                      "--output-scale with a negative factor");
+    }
+    throw DataError(data.series.front().source->source +
+                    ": the motor hardly moves in this log; a fit needs stretches of clear motion");
+  }
+  for (std::size_t i = 0; i < data.series.size(); ++i) data.series[i].omega = best_der.omega[i];
+  for (int d = min_delay + 1; d <= max_delay; ++d) {
+    double p[kParameters];
+    if (!linear_guess(data, best_der, options, best_m, d, p) || !(p[0] > 0.0)) continue;
+    clamp_guess(p, options, Ts, span);
+    shift_inputs(data, d);
+    const double cost = shooting_cost(data, p, friction, kind);
+    if (cost < best_cost) {
+      best_cost = cost;
+      guess_delay = d;
+      std::copy(p, p + kParameters, guess);
+    }
+  }
+
+  // 3. Multiple-shooting fit on the final segments.
+  const double horizon =
+      options.horizon > 0.0 ? options.horizon : std::clamp(5.0 * guess[1], std::max(0.2, 20.0 * Ts), 1.0);
+  make_segments(data, std::max(horizon, 3.0 * Ts));
+  Setup setup{data, options, {}, 0.0, 0.0};
+  setup.reg.epsilon = options.epsilon > 0.0 ? options.epsilon : kEpsilonFraction * best_der.velocity_scale;
+  setup.reg.stribeck_velocity = kStribeckFactor * setup.reg.epsilon;
+  setup.substep = std::max(kSubstepFraction * guess[1], 0.25 * Ts);  // (a floor against a wild guess)
+  setup.tau_lower = 0.05 * Ts;
+  result.epsilon = setup.reg.epsilon;
+
+  // Continuation in ε: the delay is chosen on a smoother cost (ε × kCoarseEpsilon, quick convergence),
+  // the final refinement uses ε (small model error). Delay candidates are probed with a few warm
+  // iterations and only followed when they lower the cost.
+  const double fine_epsilon = setup.reg.epsilon;
+  setup.reg.epsilon = kCoarseEpsilon * fine_epsilon;
+  setup.reg.stribeck_velocity = kStribeckFactor * setup.reg.epsilon;
+  shift_inputs(data, guess_delay);
+  Fit best = solve(setup, guess, initial_omega(data), options.max_iterations, kCoarseTolerance);
+  int best_delay = guess_delay;
+  int iterations = best.iterations;
+  for (int direction : {+1, -1}) {
+    for (int d = best_delay + direction; d >= min_delay && d <= max_delay; d += direction) {
+      shift_inputs(data, d);
+      Fit candidate = solve(setup, best.p, best.omega0, kProbeIterations, kCoarseTolerance);
+      iterations += candidate.iterations;
+      if (candidate.termination == ceres::FAILURE || !(candidate.cost < best.cost)) break;
+      if (candidate.termination == ceres::NO_CONVERGENCE) {
+        const Fit more = solve(setup, candidate.p, candidate.omega0, options.max_iterations, kCoarseTolerance);
+        iterations += more.iterations;
+        candidate = more;
+      }
+      best = std::move(candidate);
+      best_delay = d;
+    }
+  }
+  shift_inputs(data, best_delay);
+  setup.reg.epsilon = fine_epsilon;
+  setup.reg.stribeck_velocity = kStribeckFactor * setup.reg.epsilon;
+  {
+    Fit fine = solve(setup, best.p, best.omega0, options.max_iterations);
+    iterations += fine.iterations;
+    if (fine.termination != ceres::FAILURE) best = std::move(fine);
+  }
+  shift_inputs(data, best_delay);
+  result.iterations = iterations;
+  result.termination = best.message;
+  result.status = best.termination == ceres::CONVERGENCE      ? IdentifyStatus::kConverged
+                  : best.termination == ceres::NO_CONVERGENCE ? IdentifyStatus::kNoConvergence
+                                                              : IdentifyStatus::kFailed;
+  result.delay_samples = best_delay;
+
+  PlantModel plant = exact_plant(best.p, friction);
+  plant.delay = best_delay * Ts;
+  plant.u_max = options.u_max;
+  result.plant = plant;
+  if (friction == FrictionModel::kAsymmetric) {
+    result.coulomb_positive = best.p[2];
+    result.coulomb_negative = best.p[3];
+  }
+
+  // 4. Covariance of the fitted parameters, marginal over the segment states.
+  const auto names = fitted_names(friction, options.fit_offset);
+  const std::size_t np = names.size();
+  std::size_t residuals = 0;
+  for (const Segment& seg : data.segments) residuals += seg.end - seg.begin;
+  const std::size_t per_segment = kind == OutputKind::kPosition ? 2 : 1;  // (θ0, ω0) or ω0
+  const std::size_t unknowns = np + per_segment * data.segments.size();
+  const double dof = residuals > unknowns ? static_cast<double>(residuals - unknowns) : 1.0;
+  const double sigma2 = 2.0 * best.cost / dof;
+  result.residual_stddev = std::sqrt(sigma2);
+  for (const auto& [index, name] : names) {
+    result.names.push_back(name == "static_excess" ? "static" : name);
+    result.values.push_back(name == "static_excess" ? best.p[2] + best.p[3] : best.p[index]);
+  }
+  result.stddev.assign(np, std::numeric_limits<double>::quiet_NaN());
+  result.correlation.assign(np, std::vector<double>(np, std::numeric_limits<double>::quiet_NaN()));
+  if (!parameter_covariance(setup, best.p, best.omega0, names, sigma2, result.stddev, result.correlation)) {
+    result.warnings.push_back(
+        "the covariance could not be computed (the Jacobian is rank deficient): some parameters are "
+        "not identifiable from this log; excite the motor with steps of both polarities and several "
+        "amplitudes");
+  }
+
+  // Warnings.
+  for (std::size_t i = 0; i < np; ++i)
+    for (std::size_t j = i + 1; j < np; ++j) {
+      const double c = result.correlation[i][j];
+      if (std::isfinite(c) && std::fabs(c) > kCorrelationWarning) {
+        result.warnings.push_back("|correlation(" + result.names[i] + ", " + result.names[j] + ")| = " +
+                                  format_number(std::fabs(c)) + " > " + format_number(kCorrelationWarning) +
+                                  ": this log hardly separates them; their individual values are unreliable");
+      }
+    }
+  if (best.p[1] <= setup.tau_lower * 1.001)
+    result.warnings.push_back("tau is at its lower bound (" + format_number(setup.tau_lower) +
+                              " s): the time constant is not resolved at this sampling rate");
+  const double u_scale = std::max(std::fabs(u_lo), std::fabs(u_hi));
+  if (friction != FrictionModel::kNone) {
+    const bool asym = friction == FrictionModel::kAsymmetric;
+    if (best.p[2] <= 1e-6 * u_scale)
+      result.warnings.push_back(std::string(asym ? "coulomb_positive" : "coulomb") +
+                                " is at its bound 0: no such friction is visible in this log");
+    if (friction != FrictionModel::kCoulomb && best.p[3] <= 1e-6 * u_scale)
+      result.warnings.push_back(asym ? "coulomb_negative is at its bound 0: no such friction is visible in this log"
+                                     : "static is at its bound (static = coulomb): no stiction is visible in this log");
+    const double moving = 0.05 * best_der.velocity_scale;
+    bool positive = false, negative = false;
+    for (const auto& w : best_der.omega)
+      for (double v : w) positive = positive || v > moving, negative = negative || v < -moving;
+    if (!(positive && negative)) {
+      result.warnings.push_back(
+          "too little excitation for the friction terms: the motor never reverses, so Coulomb friction "
+          "and offset act alike; record motion in both directions");
+    }
+  }
+  if (result.status != IdentifyStatus::kConverged)
+    result.warnings.push_back("the optimizer did not converge: " + best.message);
+
+  // 5. Exact-model figures.
+  result.fit = exact_figures(plant, data, best.omega0, kind, &result.traces);
+  return result;
+}
+
+FitFigures evaluate_fit(const PlantModel& plant, const std::vector<Experiment>& experiments,
+                        const IdentifyOptions& options_in, std::vector<FitTrace>* traces) {
+  quiet_glog();
+  validate_options(options_in);
+  const std::string problem_text = plant_model_problem(plant);
+  if (!problem_text.empty()) throw InvalidArgument("plant model: " + problem_text);
+  if (experiments.empty()) throw InvalidArgument("validation needs at least one experiment");
+  IdentifyOptions options = options_in;
+  options.friction = FrictionModel::kStiction;  // the general layout: c1 = Vc, c2 = Vs − Vc
+  options.fit_offset = true;
+  Prepared data = prepare(experiments, options);
+  const Setup setup = known_plant_setup(data, plant, options);
+  const double p[kParameters] = {plant.K, plant.tau, plant.coulomb,
+                                 std::max(0.0, plant.static_friction - plant.coulomb), plant.offset};
+  const std::vector<double> omega0 = fit_states(setup, p);
+  return exact_figures(plant, data, omega0, options.output_kind, traces);
+}
+
+std::vector<double> cramer_rao_stddev(const PlantModel& plant, const std::vector<Experiment>& experiments,
+                                      const IdentifyOptions& options_in, double noise_stddev) {
+  quiet_glog();
+  validate_options(options_in);
+  const std::string problem_text = plant_model_problem(plant);
+  if (!problem_text.empty()) throw InvalidArgument("plant model: " + problem_text);
+  if (experiments.empty()) throw InvalidArgument("the bound needs at least one experiment");
+  IdentifyOptions options = options_in;
+  if (options.friction == FrictionModel::kAsymmetric) options.fit_offset = false;
+  Prepared data = prepare(experiments, options);
+  const Setup setup = known_plant_setup(data, plant, options);
+  double p[kParameters] = {plant.K, plant.tau, plant.coulomb,
+                           std::max(0.0, plant.static_friction - plant.coulomb), plant.offset};
+  if (options.friction == FrictionModel::kAsymmetric) {
+    p[2] = plant.coulomb + plant.offset;
+    p[3] = plant.coulomb - plant.offset;
+    p[4] = 0.0;
+  }
+  const std::vector<double> omega0 = fit_states(setup, p);
+  const auto names = fitted_names(options.friction, options.fit_offset);
+  std::vector<double> stddev;
+  std::vector<std::vector<double>> correlation;
+  if (!parameter_covariance(setup, p, omega0, names, noise_stddev * noise_stddev, stddev, correlation))
+    stddev.assign(names.size(), std::numeric_limits<double>::quiet_NaN());
+  return stddev;
+}
+
+}  // namespace motortune

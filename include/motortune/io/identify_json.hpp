@@ -1,0 +1,37 @@
+// motortune I/O — the identification result as a model.json document and as fit-data CSV.
+//
+// model.json (motortune.model/1, read back by read_model_file, which ignores the extra keys):
+//   "plant", "units"      as model_to_json (json_files.hpp);
+//   "stddev"              {"K": σ, "tau": σ, …} per fitted parameter (Ceres covariance scaled by the
+//                         residual variance); null when the covariance is unavailable;
+//   "correlation"         {"names": [...], "matrix": [[...]]};
+//   "fit"                 {"rmse", "nrmse_fit_percent", "samples", "segments", "horizon", "iterations",
+//                         "termination", "status", "residual_stddev"};
+//   "identification"      {"friction", "output_kind", "delay_samples", "sample_time", "epsilon",
+//                         "sources": [...], optional "coulomb_positive"/"coulomb_negative"};
+//   "validation"          optional, the same figures as "fit" on a held-out log;
+//   "warnings"            [...] advice strings.
+// fit-data CSV: source index, time, measured, simulated, residual (= measured − simulated).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "motortune/identify.hpp"
+#include "motortune/io/json_files.hpp"
+
+namespace motortune::io {
+
+nlohmann::json fit_figures_to_json(const FitFigures& figures);
+
+/// The model.json document of an identification; `validation` may be null.
+nlohmann::json identify_result_to_json(const IdentifyResult& result, const Units& units,
+                                       const std::vector<std::string>& sources,
+                                       const FitFigures* validation = nullptr);
+
+/// CSV with header experiment,time,measured,simulated,residual (experiment: 1-based index).
+std::string fit_traces_to_csv(const std::vector<FitTrace>& traces);
+
+}  // namespace motortune::io

@@ -1,0 +1,52 @@
+// motortune CLI — the options that describe logged runs, shared by identify, report and autotune.
+//
+//   FILE...                 one or more CSV logs (fitted jointly)
+//   --time COL              time column (name or 1-based index)             default "time"
+//   --input COL             input column                                     default "input"
+//   --output COL            output column                                    default "output"
+//   --output-kind KIND      position | velocity                              default position
+//   --input-scale F         input unit conversion (e.g. 12/255 for 8-bit PWM → V)
+//   --output-scale F        output conversion (e.g. 0.0174533 for degrees → rad)
+//   --time-scale F          time conversion to seconds (e.g. 1e-6 for microseconds)
+//   --sample-time TS        no time column: t = row · TS [s]
+//   --segment COL           text/number column whose value labels separate experiments in one file
+// Scales accept a number or a quotient "A/B".
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "motortune/identify.hpp"
+
+namespace motortune::cli {
+
+struct LogOptions {
+  std::vector<std::string> files;
+  std::string time = "time";
+  std::string input = "input";
+  std::string output = "output";
+  std::string output_kind = "position";
+  std::string input_scale = "1";
+  std::string output_scale = "1";
+  std::string time_scale = "1";
+  double sample_time = 0.0;  ///< [s]; 0 = read the time column
+  std::string segment;       ///< "" = one experiment per file
+};
+
+/// Registers the options on `cmd`; `files_required` makes the positional FILE list mandatory.
+void add_log_options(CLI::App& cmd, LogOptions& options, bool files_required = true);
+
+/// Parses the output kind (InvalidArgument for an unknown name).
+OutputKind log_output_kind(const LogOptions& options);
+
+/// Reads the files into experiments (one per file, or per segment label). Throws DataError with
+/// FILE:LINE:COLUMN, InvalidArgument for bad option values.
+std::vector<Experiment> read_experiments(const LogOptions& options);
+
+/// Reads other files with the same column options (e.g. --validate).
+std::vector<Experiment> read_experiments(const LogOptions& options, const std::vector<std::string>& files);
+
+}  // namespace motortune::cli

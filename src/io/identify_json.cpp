@@ -1,0 +1,74 @@
+#include "motortune/io/identify_json.hpp"
+
+#include <cmath>
+
+#include "motortune/io/csv.hpp"
+
+namespace motortune::io {
+namespace {
+
+// NaN has no JSON spelling; an unavailable figure is null.
+nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
+
+}  // namespace
+
+nlohmann::json fit_figures_to_json(const FitFigures& f) {
+  return {{"rmse", f.rmse},
+          {"nrmse_fit_percent", f.nrmse_fit_percent},
+          {"samples", f.samples},
+          {"segments", f.segments},
+          {"horizon", f.horizon}};
+}
+
+nlohmann::json identify_result_to_json(const IdentifyResult& r, const Units& units,
+                                       const std::vector<std::string>& sources, const FitFigures* validation) {
+  nlohmann::json out = model_to_json(r.plant, units);
+  nlohmann::json stddev = nlohmann::json::object();
+  for (std::size_t i = 0; i < r.names.size(); ++i) stddev[r.names[i]] = number_or_null(r.stddev[i]);
+  out["stddev"] = stddev;
+  nlohmann::json matrix = nlohmann::json::array();
+  for (const auto& row : r.correlation) {
+    nlohmann::json values = nlohmann::json::array();
+    for (double c : row) values.push_back(number_or_null(c));
+    matrix.push_back(values);
+  }
+  out["correlation"] = {{"names", r.names}, {"matrix", matrix}};
+  nlohmann::json fit = fit_figures_to_json(r.fit);
+  fit["iterations"] = r.iterations;
+  fit["termination"] = r.termination;
+  fit["status"] = to_string(r.status);
+  fit["residual_stddev"] = r.residual_stddev;
+  out["fit"] = fit;
+  nlohmann::json id = {{"friction", to_string(r.friction)},
+                       {"output_kind", to_string(r.output_kind)},
+                       {"delay_samples", r.delay_samples},
+                       {"sample_time", r.sample_time},
+                       {"epsilon", r.epsilon},
+                       {"sources", sources}};
+  if (r.friction == FrictionModel::kAsymmetric) {
+    id["coulomb_positive"] = r.coulomb_positive;
+    id["coulomb_negative"] = r.coulomb_negative;
+  }
+  out["identification"] = id;
+  if (validation) out["validation"] = fit_figures_to_json(*validation);
+  out["warnings"] = r.warnings;
+  return out;
+}
+
+std::string fit_traces_to_csv(const std::vector<FitTrace>& traces) {
+  std::vector<double> index, time, measured, simulated, residual;
+  for (std::size_t i = 0; i < traces.size(); ++i) {
+    const FitTrace& t = traces[i];
+    for (std::size_t k = 0; k < t.time.size(); ++k) {
+      index.push_back(static_cast<double>(i + 1));
+      time.push_back(t.time[k]);
+      measured.push_back(t.measured[k]);
+      simulated.push_back(t.simulated[k]);
+      residual.push_back(t.measured[k] - t.simulated[k]);
+    }
+  }
+  return format_csv({"experiment", "time", "measured", "simulated", "residual"},
+                    {&index, &time, &measured, &simulated, &residual});
+}
+
+}  // namespace motortune::io
