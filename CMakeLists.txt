@@ -60,6 +60,12 @@ target_link_libraries(motortune_report PUBLIC motortune_io motortune_identify mo
 add_executable(motortune_cli ${cli_sources})
 set_target_properties(motortune_cli PROPERTIES OUTPUT_NAME motortune)
 target_link_libraries(motortune_cli PRIVATE motortune_report CLI11::CLI11 motortune_warnings)
+# Ceres logs some solver failures through glog even when told to be silent; the command line
+# reports outcomes itself, so it raises glog's threshold (the library leaves global logging alone).
+if(TARGET glog::glog)
+  target_link_libraries(motortune_cli PRIVATE glog::glog)
+  target_compile_definitions(motortune_cli PRIVATE MOTORTUNE_HAVE_GLOG=1)
+endif()
 
 # Everything of the library, for tests, benchmarks and experiments.
 add_library(motortune_all INTERFACE)

@@ -2,11 +2,18 @@
 #include <exception>
 #include <iostream>
 
+#if defined(MOTORTUNE_HAVE_GLOG)
+#include <glog/logging.h>
+#endif
+
 #include "cli_common.hpp"
 #include "motortune/error.hpp"
 
 int main(int argc, char** argv) {
   using namespace motortune;
+#if defined(MOTORTUNE_HAVE_GLOG)
+  FLAGS_minloglevel = google::GLOG_FATAL;  // solver chatter would interleave with the command's output
+#endif
   CLI::App app{"motortune: identify a DC motor from a logged run, tune its PID controller, report."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "motortune 0.1.0");
