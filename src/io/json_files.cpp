@@ -14,6 +14,56 @@
 // plant or the controller.
 
 namespace motortune::io {
+
+using nlohmann::json;
+
+namespace {
+
+/// 1-based line and column of the 1-based byte position `byte` (nlohmann: the last byte read).
+std::string text_position(std::string_view text, std::size_t byte) {
+  const std::size_t end = std::min(byte == 0 ? 0 : byte - 1, text.size());
+  std::size_t line = 1;
+  std::size_t column = 1;
+  for (std::size_t i = 0; i < end; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return std::to_string(line) + ":" + std::to_string(column);
+}
+
+}  // namespace
+
+json parse_json_text(std::string_view text, const std::string& source) {
+  json document;
+  try {
+    document = json::parse(text.begin(), text.end());
+  } catch (const json::parse_error& e) {
+    // what() is "[json.exception.parse_error.101] parse error at line L, column C: <detail>".
+    std::string detail = e.what();
+    const std::size_t column = detail.find("column ");
+    const std::size_t colon = column == std::string::npos ? std::string::npos : detail.find(": ", column);
+    if (colon != std::string::npos) detail = detail.substr(colon + 2);
+    throw DataError(source + ":" + text_position(text, e.byte) + ": invalid JSON: " + detail);
+  } catch (const json::out_of_range& e) {
+    // A number beyond the double range: "[json.exception.out_of_range.406] number overflow parsing '1e999'".
+    // nlohmann gives no position; the first occurrence of the literal is where it is.
+    const std::string what = e.what();
+    const std::size_t open = what.find('\'');
+    const std::size_t close = open == std::string::npos ? std::string::npos : what.find('\'', open + 1);
+    if (close == std::string::npos) throw DataError(source + ": invalid JSON: " + what);
+    const std::string literal = what.substr(open + 1, close - open - 1);
+    const std::size_t at = text.find(literal);
+    const std::string position = at == std::string_view::npos ? "" : ":" + text_position(text, at + 1);
+    throw DataError(source + position + ": number '" + literal + "' is not a finite double (out of range)");
+  } catch (const json::exception& e) {
+    throw DataError(source + ": invalid JSON: " + e.what());
+  }
+  return document;
+}
 namespace {
 
 using nlohmann::json;
@@ -101,48 +151,9 @@ class Section {
   std::string name_;
 };
 
-/// 1-based line and column of the 1-based byte position `byte` (nlohmann: the last byte read).
-std::string text_position(std::string_view text, std::size_t byte) {
-  const std::size_t end = std::min(byte == 0 ? 0 : byte - 1, text.size());
-  std::size_t line = 1;
-  std::size_t column = 1;
-  for (std::size_t i = 0; i < end; ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return std::to_string(line) + ":" + std::to_string(column);
-}
-
 /// Parses `text` as a JSON object of the expected format.
 json parse_document(std::string_view text, const std::string& source, const char* expected_format) {
-  json document;
-  try {
-    document = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    // what() is "[json.exception.parse_error.101] parse error at line L, column C: <detail>".
-    std::string detail = e.what();
-    const std::size_t column = detail.find("column ");
-    const std::size_t colon = column == std::string::npos ? std::string::npos : detail.find(": ", column);
-    if (colon != std::string::npos) detail = detail.substr(colon + 2);
-    throw DataError(source + ":" + text_position(text, e.byte) + ": invalid JSON: " + detail);
-  } catch (const json::out_of_range& e) {
-    // A number beyond the double range: "[json.exception.out_of_range.406] number overflow parsing '1e999'".
-    // nlohmann gives no position; the first occurrence of the literal is where it is.
-    const std::string what = e.what();
-    const std::size_t open = what.find('\'');
-    const std::size_t close = open == std::string::npos ? std::string::npos : what.find('\'', open + 1);
-    if (close == std::string::npos) throw DataError(source + ": invalid JSON: " + what);
-    const std::string literal = what.substr(open + 1, close - open - 1);
-    const std::size_t at = text.find(literal);
-    const std::string position = at == std::string_view::npos ? "" : ":" + text_position(text, at + 1);
-    throw DataError(source + position + ": number '" + literal + "' is not a finite double (out of range)");
-  } catch (const json::exception& e) {
-    throw DataError(source + ": invalid JSON: " + e.what());
-  }
+  json document = parse_json_text(text, source);
   if (!document.is_object())
     throw DataError(source + ": the top level must be a JSON object, found " + type_name(document));
   const auto format = document.find("format");

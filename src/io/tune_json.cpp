@@ -18,20 +18,6 @@ using nlohmann::json;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string position(std::string_view text, std::size_t byte) {
-  const std::size_t end = std::min(byte == 0 ? 0 : byte - 1, text.size());
-  std::size_t line = 1, column = 1;
-  for (std::size_t i = 0; i < end; ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return std::to_string(line) + ":" + std::to_string(column);
-}
-
 const char* type_name(const json& v) {
   if (v.is_null()) return "null";
   if (v.is_boolean()) return "a boolean";
@@ -91,18 +77,7 @@ std::string format_number(double x) {
 }  // namespace
 
 TuneSpec parse_tune_spec_json(std::string_view text, const std::string& source, const TuneSpec& base) {
-  json document;
-  try {
-    document = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    std::string detail = e.what();
-    const std::size_t column = detail.find("column ");
-    const std::size_t colon = column == std::string::npos ? std::string::npos : detail.find(": ", column);
-    if (colon != std::string::npos) detail = detail.substr(colon + 2);
-    throw DataError(source + ":" + position(text, e.byte) + ": invalid JSON: " + detail);
-  } catch (const json::exception& e) {
-    throw DataError(source + ": invalid JSON: " + e.what());
-  }
+  const json document = parse_json_text(text, source);
   if (!document.is_object()) throw DataError(source + ": must be a JSON object of spec fields");
   const SpecReader r(source);
   TuneSpec s = base;

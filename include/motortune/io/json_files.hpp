@@ -57,6 +57,10 @@ GainsDocument read_gains_file(const std::string& path);
 /// {"format", "controller"}; callers add their own keys before writing.
 nlohmann::json gains_to_json(const PidGains& gains);
 
+/// Parses JSON text; a syntax error is a DataError "SOURCE:LINE:COLUMN: invalid JSON: …" and a number
+/// beyond the double range names the literal and its position. Shared by every JSON reader.
+nlohmann::json parse_json_text(std::string_view text, const std::string& source);
+
 /// Serializes a JSON value for files: 2-space indent, non-finite numbers as null, trailing newline.
 std::string dump_json(const nlohmann::json& value);
 
