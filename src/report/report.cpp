@@ -382,11 +382,21 @@ void baselines_section(Html& h, const ReportInputs& in, const io::Units& u, cons
   overlay.y_label = "angle [" + u.output + "]";
   const char* palette[] = {"#E69F00", "#56B4E9", "#009E73", "#F0E442", "#CC79A7", "#D55E00", "#999999"};
   std::vector<std::vector<std::string>> rows;
+  // A figure that misses its spec limit is marked in red, so the table shows where each design fails.
+  const double sse_limit = effective_steady_state_error(spec);
+  auto cell = [](double v, bool miss) {
+    return miss ? "<span class=\"miss\">" + num(v, 3) + "</span>" : num(v, 3);
+  };
+  auto over = [](double v, double limit) { return std::isfinite(limit) && !(v <= limit); };  // NaN misses
   auto metric_cells = [&](const json& m) {
-    return std::vector<std::string>{num(jnum(m, "overshoot"), 3), num(jnum(m, "rise_time"), 3), num(jnum(m, "settling_time"), 3),
-                                    num(jnum(m, "steady_state_error"), 3), num(jnum(m, "iae"), 3),
+    const double os = jnum(m, "overshoot"), rise = jnum(m, "rise_time"), settle = jnum(m, "settling_time");
+    const double sse = jnum(m, "steady_state_error");
+    const bool hunting = m.is_object() && m.value("hunting", false);
+    return std::vector<std::string>{cell(os, over(os, spec.max_overshoot)), cell(rise, over(rise, spec.max_rise_time)),
+                                    cell(settle, over(settle, spec.max_settling_time)),
+                                    cell(sse, over(std::fabs(sse), sse_limit)), num(jnum(m, "iae"), 3),
                                     num(jnum(m, "max_abs_input"), 3),
-                                    m.is_object() && m.value("hunting", false) ? "<span class=\"miss\">yes</span>" : "no"};
+                                    hunting ? "<span class=\"miss\">yes</span>" : "no"};
   };
   std::size_t colour = 0;
   for (const auto& b : gd["baselines"]) {
