@@ -366,7 +366,9 @@ void controller_section(Html& h, const ReportInputs& in, const io::Units& u, con
     const json dm = metrics.contains("disturbance") ? metrics["disturbance"] : json();
     h.raw(figure(dist, "Load step of " + num(spec.disturbance_amplitude) + " " + escape(u.input) + " (input-equivalent) at " +
                            num(spec.disturbance_time) + " s; peak deviation " + num(jnum(dm, "peak")) + " " +
-                           escape(u.output) + ", recovery " + num(jnum(dm, "recovery_time")) + " s."));
+                           escape(u.output) + (jnum(dm, "recovery_time") == 0.0
+                                                   ? ", never outside the settling band."
+                                                   : ", recovery into the settling band " + num(jnum(dm, "recovery_time")) + " s.")));
   }
 }
 
@@ -529,9 +531,13 @@ void convergence_section(Html& h, const ReportInputs& in) {
   p.y_label = "log10 cost [-]";
   p.series.push_back({"cost of each candidate", e, cost, "#BBBBBB", false, 0.8});
   p.series.push_back({"best so far", e, best, kTunedColor, false, 2.0});
-  const std::string search = gd.contains("search") ? escape(gd["search"].dump()) : "";
-  h.raw(figure(p, num(jnum(gd, "evaluations"), 10) + " evaluations; final cost " + num(jnum(gd, "cost"), 6) + ". Search: <code>" +
-                      search + "</code>"));
+  std::string search;
+  if (gd.contains("search") && gd["search"].is_object()) {
+    const json& sj = gd["search"];
+    search = " Search: global " + escape(sj.value("algorithm", "?")) + ", local " + escape(sj.value("local_algorithm", "?")) +
+             ", seed " + num(jnum(sj, "seed"), 20) + " (the same seed reproduces the gains).";
+  }
+  h.raw(figure(p, num(jnum(gd, "evaluations"), 10) + " evaluations; final cost " + num(jnum(gd, "cost"), 6) + "." + search));
 }
 
 constexpr const char* kStyle = R"(
