@@ -220,3 +220,26 @@ TEST(AutotuneArguments, ClashingOptionNamesAreRenamed) {
 
 }  // namespace
 }  // namespace motortune
+
+namespace motortune {
+namespace {
+
+// With --robust the report shows the responses over the sampled plants and the fraction meeting the spec,
+// which is the gains file's figure.
+TEST(AutotuneRobust, ReportShowsTheSpreadOverSampledPlants) {
+  const fs::path dir = testing::scratch_dir("autotune_robust") / "run";
+  fs::remove_all(dir);
+  const auto r = run_cli("autotune " + sh_quote(kDatasets / "open_loop_staircase.csv") +
+                         " --u-max 12 --max-overshoot 3 --max-settling-time 0.3 --robust 6 --out " + sh_quote(dir) +
+                         " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string html = slurp(dir / "report.html");
+  const json gains = json::parse(slurp(dir / "gains.json"));
+  EXPECT_EQ(gains["robust"]["plants"].get<int>(), 6);
+  EXPECT_NE(html.find("Step responses over 6 plants"), std::string::npos);
+  EXPECT_NE(html.find(g(100 * gains["robust"]["fraction_satisfied"].get<double>(), 3) + " % of the sampled plants"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace motortune
