@@ -462,5 +462,95 @@ TEST(IdentifyDatasets, GkeielClosedLoopPidFitAbove90Percent) {
   EXPECT_GE(r.fit.nrmse_fit_percent, 90.0);
 }
 
+// ----- bundled datasets (datasets/, made by `motortune simulate` on datasets/lab_plant.model.json) ---
+
+// datasets/README.md: K 4.9, τ 0.085, Vc = Vs = 0.3 V, 12 V limit, 162.97 counts/rad, no delay.
+constexpr double kBundledK = 4.9;
+constexpr double kBundledTau = 0.085;
+
+Experiment bundled(const std::string& name) {
+  const io::CsvData data =
+      io::read_csv(std::string(MOTORTUNE_SOURCE_DIR) + "/datasets/" + name, {{"time", "input", "output"}, ""});
+  return split(data, {""}, 1.0, 1.0, 1.0).front();
+}
+
+// A result that says the log does not determine K and τ (the acceptable outcome when it cannot).
+bool flags_gain_and_time_constant(const IdentifyResult& r) {
+  for (const std::string& w : r.warnings) {
+    if (w.find("covariance could not be computed") != std::string::npos ||
+        w.find("halves of the log disagree") != std::string::npos ||
+        w.find("longer than the shooting horizon") != std::string::npos ||
+        w.find("correlation(K, tau)") != std::string::npos)
+      return true;
+  }
+  return false;
+}
+
+TEST(IdentifyDatasets, BundledLogsFitOrSayWhyNot) {
+  struct Case {
+    const char* file;
+    double gain_tolerance;  // relative, on K
+    double tau_tolerance;   // relative, on τ
+    bool must_fit;          // false: a warning that K, τ are not determined is acceptable instead
+  };
+  // Open loop, both polarities, 0.002 rad noise: σ(K)/K ≈ 5e-5, so the issue 3 acceptance tolerance.
+  // Closed loop, one 1 rad step and no noise, through a 6 mrad encoder: ~150 count changes in 3 s, the
+  // rest stuck by friction; the quantization error is not white and the input delay trades off against
+  // K and τ along a flat valley (root_locus.csv: a spurious 5-sample delay lowers the cost by ~12 % and
+  // costs 4 % of K, measured). 5 % on K and 2 % on τ cover that and still catch the former misses
+  // (K 4.16 at a spurious 9-sample delay on pd_z06_wn15, K 3.80 on pid_p0_1 with ε 100× too small).
+  // The disturbance logs hold an unlogged −1.5 V load step at 3 s that the model cannot express: a fit
+  // within tolerance, or a warning that says K and τ are not determined.
+  const Case cases[] = {
+      {"open_loop_staircase.csv", kGainTolerance, kGainTolerance, true},
+      {"pd_z08_wn10.csv", 0.05, 0.02, true},
+      {"pd_z06_wn15.csv", 0.05, 0.02, true},
+      {"pid_p0_1.csv", 0.05, 0.02, true},
+      {"pid_p0_2.csv", 0.05, 0.02, true},
+      {"root_locus.csv", 0.05, 0.02, true},
+      {"disturbance_pd.csv", 0.05, 0.02, false},
+      {"disturbance_pid.csv", 0.05, 0.02, false},
+  };
+  for (const Case& c : cases) {
+    const Experiment e = bundled(c.file);
+    // The library never prints (formerly SuiteSparse's "CHOLMOD error: invalid xtype" on pd_z06_wn15).
+    testing::internal::CaptureStdout();
+    testing::internal::CaptureStderr();
+    IdentifyResult r;
+    bool threw = false;
+    try {
+      r = identify({e}, {});
+    } catch (const std::exception&) {
+      threw = true;
+    }
+    const std::string printed = testing::internal::GetCapturedStdout() + testing::internal::GetCapturedStderr();
+    ASSERT_FALSE(threw) << c.file;
+    EXPECT_EQ(printed, "") << c.file;
+    EXPECT_NE(r.status, IdentifyStatus::kFailed) << c.file << ": " << r.termination;
+    const double gain_error = std::fabs(r.plant.K / kBundledK - 1.0);
+    const double tau_error = std::fabs(r.plant.tau / kBundledTau - 1.0);
+    const bool fits = gain_error <= c.gain_tolerance && tau_error <= c.tau_tolerance;
+    const bool flagged = flags_gain_and_time_constant(r);
+    std::printf("  %s: K %.4g ± %.2g  tau %.4g ± %.2g  delay %d  fit %.2f %%  %s%s\n", c.file, r.values[0],
+                r.stddev[0], r.values[1], r.stddev[1], r.delay_samples, r.fit.nrmse_fit_percent,
+                to_string(r.status), flagged ? "  (flagged: K, tau not determined)" : "");
+    if (c.must_fit) {
+      EXPECT_TRUE(fits) << c.file << ": K " << r.plant.K << ", tau " << r.plant.tau;
+    } else {
+      EXPECT_TRUE(fits || flagged) << c.file << ": K " << r.plant.K << ", tau " << r.plant.tau << " without a warning";
+    }
+    // Where the answer is off, the reported uncertainty must not claim otherwise: the truth within
+    // 3 stddev, or no stddev at all.
+    if (!fits) {
+      for (const auto& [index, truth] : {std::pair<int, double>{0, kBundledK}, {1, kBundledTau}}) {
+        const double sd = r.stddev[static_cast<std::size_t>(index)];
+        if (std::isfinite(sd)) {
+          EXPECT_LE(std::fabs(r.values[static_cast<std::size_t>(index)] - truth), 3.0 * sd) << c.file;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace motortune

@@ -25,7 +25,9 @@
 // re-simulate every segment with the exact KarnoppMotor from the fitted segment states.
 // Initial guess, with nothing from the user: ω = K ū − τ ω' − K Vc sign ω − K·offset by linear least
 // squares on differences filtered over several spans, each candidate judged by its simulated cost.
-// Delay: hill climb over whole samples from the guess's best candidate, within 0..max_delay_samples.
+// Delay: hill climb over whole samples from the guess's best candidate, within 0..max_delay_samples,
+// then the shortest delay whose cost is within 2 % of the lowest (in closed loop the delay trades off
+// against K and τ along a nearly flat valley; a real delay gains far more per sample).
 //
 // Friction models (--friction):
 //   none        f = 0                       parameters K, τ, offset
@@ -40,8 +42,13 @@
 //               constant while moving and shift both break-away thresholds alike), so asymmetric
 //               fits Vc+ and Vc− without a separate offset and reports the equivalent PlantModel.
 //
-// Uncertainty. stddev = sqrt(diag(σ² (JᵀJ)⁻¹)) marginalized over the segment states (Ceres
-// covariance), σ² = Σ r² / (m − n) the residual variance; correlation from the same matrix.
+// Uncertainty. stddev = sqrt(diag(σ² (JᵀJ)⁻¹)) marginalized over the segment states (SVD of the
+// column-scaled Jacobian; rank deficient below σmin/σmax 1e-10: NaN and a warning),
+// σ² = Σ r² / (m − n) the residual variance; correlation from the same matrix. Split-half check: the
+// first and second half of the segments (each with ≥ 20 % of the motion) are refitted; K, τ, friction
+// or offset that differ by > 5 combined σ and > 10 % give a warning (the model does not explain the
+// whole log: an unlogged load, a changing plant), and the stddev of K and τ is widened to reach both
+// halves' values. A fitted τ longer than the shooting horizon is warned about (only K/τ is seen).
 //
 // Fit figures: rmse = sqrt(mean r²), nrmse_fit_percent = 100 (1 − ‖y − ŷ‖ / ‖y − ȳ‖) with ȳ the mean of
 // each experiment, over all fitted samples; ŷ from the exact model on the same shooting segments.

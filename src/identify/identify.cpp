@@ -7,7 +7,8 @@
 //   3. multiple-shooting output-error fit (smooth friction, automatic derivatives, DENSE_SCHUR with the
 //      segment states eliminated) in two stages of ε: a smoother one (3ε) on which the delay is
 //      hill-climbed by whole samples (probes of a few warm iterations), then the final one at ε;
-//   4. covariance (ceres::Covariance, scaled by the residual variance), correlation, warnings;
+//   4. covariance (SVD of the column-scaled Jacobian, scaled by the residual variance), correlation,
+//      split-half consistency, warnings;
 //   5. exact-model (KarnoppMotor) fit figures and traces on the same segments.
 #include "motortune/identify.hpp"
 
@@ -39,10 +40,25 @@ constexpr double kEpsilonFraction = 5e-4;      // ε = this × velocity scale (M
 constexpr double kStribeckFactor = 10.0;       // ωs = this × ε
 constexpr double kSubstepFraction = 0.1;       // integrator sub-step ≤ this × τ̂
 constexpr double kCorrelationWarning = 0.99;
+// σ_min/σ_max of the column-scaled Jacobian below which it is rank deficient: far above the SVD's
+// rounding (1e-16), low enough that a nearly collinear pair (Coulomb and offset when the motor never
+// reverses) still gets its covariance and the correlation warning.
+constexpr double kRankTolerance = 1e-10;
 constexpr double kCoarseEpsilon = 3.0;         // ε multiplier of the first (delay-search) stage
 constexpr int kProbeIterations = 3;            // warm iterations that judge a delay candidate
+// A shorter delay is preferred while its cost is at most this fraction above the lowest: on the bundled
+// closed-loop logs spurious delays gained 0.08–2 % (quantized residuals, far from white), a real one
+// gains far more per sample on any log that resolves it.
+constexpr double kDelayPreference = 0.02;
+// Split-half check: K or τ refitted on each half of the segments that differ by more than this many
+// combined σ and by more than kConsistencyRelative of the value flag a log the model does not explain.
+constexpr double kConsistencySigmas = 5.0;
+constexpr double kConsistencyRelative = 0.1;
+constexpr double kConsistencyMotion = 0.2;     // … when each half holds this share of the moving samples
 constexpr double kCoarseTolerance = 1e-6;      // relative cost change ending the coarse stage
 constexpr double kFineTolerance = 1e-8;        // … and the final stage
+constexpr int kStallIterations = 10;           // a fit whose cost changed by less than
+constexpr double kStallTolerance = 1e-6;       // … this (relative) over that many iterations converged
 constexpr int kCrossingSubsteps = 8;           // sub-steps per interval where the velocity may reverse
 constexpr std::size_t kMinSegmentSamples = 4;
 
@@ -314,7 +330,14 @@ Derivatives differences(const Prepared& data, OutputKind kind, std::size_t m) {
     d.accel.push_back(central_difference(s.t, d.omega.back(), m));
     all.insert(all.end(), d.omega.back().begin(), d.omega.back().end());
   }
-  d.velocity_scale = std::max(quantile_abs(all, 0.9), 1e-300);
+  // The scale of the motion, over the samples that move: a closed-loop log rests most of the time
+  // (stuck by friction, encoder still), and a percentile over all samples came out exactly 0 (ε = 0,
+  // the smooth friction's slope infinite, non-finite residuals: bundled pd_z06_wn15.csv) or a single
+  // count per window (ε 100× too small: pid_p0_1.csv fitted K 22 % low).
+  std::vector<double> moving;
+  for (double w : all)
+    if (w != 0.0) moving.push_back(w);
+  d.velocity_scale = std::max(quantile_abs(moving, 0.9), 1e-300);
   return d;
 }
 
@@ -486,17 +509,36 @@ Fit solve(const Setup& setup, const double* p0, const std::vector<double>& omega
   fit.iterations = static_cast<int>(summary.num_successful_steps + summary.num_unsuccessful_steps);
   fit.termination = summary.termination_type;
   fit.message = summary.message;
+  // The cost is not smooth everywhere (the sub-step count switches where the velocity may reverse),
+  // so Levenberg–Marquardt can creep on at a relative change just above the tolerance for the whole
+  // iteration budget (closed-loop PD round trip: 100 iterations, parameters settled to 1e-4).
+  // A cost that stalled over the last kStallIterations counts as converged.
+  const auto& steps = summary.iterations;
+  if (fit.termination == ceres::NO_CONVERGENCE && steps.size() > static_cast<std::size_t>(kStallIterations)) {
+    const double before = steps[steps.size() - 1 - static_cast<std::size_t>(kStallIterations)].cost;
+    if (before - fit.cost <= kStallTolerance * fit.cost) {
+      fit.termination = ceres::CONVERGENCE;
+      fit.message = "Cost stalled: relative change " + format_number((before - fit.cost) / fit.cost) + " over the last " +
+                    std::to_string(kStallIterations) + " iterations (" + summary.message + ")";
+    }
+  }
   return fit;
 }
 
-void quiet_glog() {
-  // The library never prints: Ceres reports through glog; keep only errors that abort.
-  static const bool done = [] {
-    FLAGS_minloglevel = std::max(FLAGS_minloglevel, 2);
-    return true;
-  }();
-  (void)done;
-}
+// The library never prints: Ceres reports some solver failures through glog. While a public function
+// runs, only errors that abort get through; the caller's threshold is restored afterwards, so an
+// application that uses glog itself keeps its own setting. (glog's flag is process-global: concurrent
+// identify calls are not supported, which the single-threaded CLI and tests do not need.)
+class QuietGlog {
+ public:
+  QuietGlog() : saved_(FLAGS_minloglevel) { FLAGS_minloglevel = std::max(saved_, 3); }
+  ~QuietGlog() { FLAGS_minloglevel = saved_; }
+  QuietGlog(const QuietGlog&) = delete;
+  QuietGlog& operator=(const QuietGlog&) = delete;
+
+ private:
+  int saved_;
+};
 
 // Windows and validates the experiments.
 Prepared prepare(const std::vector<Experiment>& experiments, const IdentifyOptions& options) {
@@ -640,8 +682,8 @@ std::vector<std::pair<int, std::string>> fitted_names(FrictionModel friction, bo
   return names;
 }
 
-// σ² (JᵀJ)⁻¹ of the reported parameters at (p, ω0), marginal over the segment states (Ceres
-// covariance); false when J is rank deficient.
+// σ² (JᵀJ)⁻¹ of the reported parameters at (p, ω0), marginal over the segment states; false when J
+// is rank deficient or not finite.
 bool parameter_covariance(const Setup& setup, const double* p, const std::vector<double>& omega0_in,
                           const std::vector<std::pair<int, std::string>>& names, double sigma2,
                           std::vector<double>& stddev, std::vector<std::vector<double>>& correlation) {
@@ -653,14 +695,59 @@ bool parameter_covariance(const Setup& setup, const double* p, const std::vector
   std::vector<double> omega0 = omega0_in;
   ceres::Problem problem;
   build(problem, setup, block, omega0, false);
-  ceres::Covariance::Options co;
-  co.algorithm_type = ceres::SPARSE_QR;
-  co.num_threads = 1;
-  ceres::Covariance covariance(co);
-  const std::vector<std::pair<const double*, const double*>> blocks = {{block, block}};
-  if (!covariance.Compute(blocks, &problem)) return false;
-  std::vector<double> full(static_cast<std::size_t>(size * size));
-  covariance.GetCovarianceBlock(block, block, full.data());
+  // The covariance from the Jacobian directly (one state per segment + the plant: a few dozen to a few
+  // hundred columns): columns scaled to unit norm, so the rank test does not depend on the units of
+  // the states and parameters, then an SVD. (ceres::Covariance printed through SuiteSparse — "CHOLMOD
+  // error" — or glog, and judged rank on the unscaled matrix.)
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks.push_back(block);
+  for (double& w : omega0) evaluate.parameter_blocks.push_back(&w);
+  double cost = 0.0;
+  ceres::CRSMatrix jacobian;
+  if (!problem.Evaluate(evaluate, &cost, nullptr, nullptr, &jacobian) || !std::isfinite(cost)) return false;
+  const int tangent = jacobian.num_cols - static_cast<int>(omega0.size());  // plant columns (offset fixed: one less)
+  // Column norms, then R of the column-scaled J by QR over chunks of rows (memory n² + chunk·n, not
+  // m·n: a long log has 10⁵ residuals); J and R have the same singular values and right vectors.
+  const int columns = jacobian.num_cols;
+  Eigen::VectorXd norm = Eigen::VectorXd::Zero(columns);
+  for (std::size_t k = 0; k < jacobian.values.size(); ++k) {
+    const double v = jacobian.values[k];
+    if (!std::isfinite(v)) return false;
+    norm(jacobian.cols[k]) += v * v;
+  }
+  norm = norm.cwiseSqrt();
+  if (!(norm.minCoeff() > 0.0)) return false;
+  Eigen::MatrixXd R(0, columns);
+  const int chunk = std::max(256, 4 * columns);
+  for (int r0 = 0; r0 < jacobian.num_rows; r0 += chunk) {
+    const int r1 = std::min(jacobian.num_rows, r0 + chunk);
+    Eigen::MatrixXd stack = Eigen::MatrixXd::Zero(R.rows() + (r1 - r0), columns);
+    stack.topRows(R.rows()) = R;
+    for (int r = r0; r < r1; ++r)
+      for (int k = jacobian.rows[static_cast<std::size_t>(r)]; k < jacobian.rows[static_cast<std::size_t>(r) + 1]; ++k) {
+        const int c = jacobian.cols[static_cast<std::size_t>(k)];
+        stack(R.rows() + (r - r0), c) = jacobian.values[static_cast<std::size_t>(k)] / norm(c);
+      }
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(stack);
+    const Eigen::Index kept = std::min<Eigen::Index>(stack.rows(), columns);
+    R = qr.matrixQR().topRows(kept).triangularView<Eigen::Upper>();
+  }
+  if (R.rows() < columns) return false;  // fewer residuals than unknowns
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullV);
+  const Eigen::VectorXd& singular = svd.singularValues();
+  if (!(singular(singular.size() - 1) > kRankTolerance * singular(0))) return false;
+  const Eigen::MatrixXd Vp = norm.head(tangent).cwiseInverse().asDiagonal() * svd.matrixV().topRows(tangent);
+  const Eigen::MatrixXd tangent_covariance =
+      Vp * singular.array().square().inverse().matrix().asDiagonal() * Vp.transpose();
+  std::vector<int> block_of_tangent;
+  for (int i = 0; i < size; ++i)
+    if (!(kSlots[model_index(friction)][i] == 4 && !setup.options.fit_offset)) block_of_tangent.push_back(i);
+  if (static_cast<int>(block_of_tangent.size()) != tangent) return false;  // (a layout this code does not know)
+  std::vector<double> full(static_cast<std::size_t>(size * size), 0.0);
+  for (int a = 0; a < tangent; ++a)
+    for (int b = 0; b < tangent; ++b)
+      full[static_cast<std::size_t>(block_of_tangent[static_cast<std::size_t>(a)] * size +
+                                    block_of_tangent[static_cast<std::size_t>(b)])] = tangent_covariance(a, b);
   // Reported parameter i = A_i · block; "static" = Vc + (Vs − Vc).
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(np), size);
   auto block_index = [&](int slot) {
@@ -753,7 +840,7 @@ void check_experiment(const Experiment& e, OutputKind kind) {
 }
 
 IdentifyResult identify(const std::vector<Experiment>& experiments, const IdentifyOptions& options_in) {
-  quiet_glog();
+  const QuietGlog quiet;
   validate_options(options_in);
   if (experiments.empty()) throw InvalidArgument("identify needs at least one experiment");
   IdentifyOptions options = options_in;
@@ -878,6 +965,36 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
       best_delay = d;
     }
   }
+  // Occam: a longer delay must earn its place. In closed loop the delay trades off against K and τ
+  // along a nearly flat valley (the bundled PD log: cost 0.08 % lower at 9 samples than at the true 0,
+  // with K 15 % low), and the climb can start anywhere in it; take the shortest delay whose converged
+  // cost is within kDelayPreference of the lowest found.
+  {
+    const double lowest = best.cost;
+    bool shorter = false;
+    for (int d = best_delay - 1; d >= min_delay; --d) {
+      shift_inputs(data, d);
+      // A few warm iterations usually suffice to show the cost is within reach; only otherwise
+      // converge before rejecting.
+      Fit candidate = solve(setup, best.p, best.omega0, kProbeIterations, kCoarseTolerance);
+      iterations += candidate.iterations;
+      if (candidate.termination == ceres::NO_CONVERGENCE && !(candidate.cost <= lowest * (1.0 + kDelayPreference))) {
+        const Fit more = solve(setup, candidate.p, candidate.omega0, options.max_iterations, kCoarseTolerance);
+        iterations += more.iterations;
+        candidate = more;
+      }
+      if (candidate.termination == ceres::FAILURE || !(candidate.cost <= lowest * (1.0 + kDelayPreference))) break;
+      best = std::move(candidate);
+      best_delay = d;
+      shorter = true;
+    }
+    if (shorter) {  // (an accepted probe ran a few iterations only)
+      shift_inputs(data, best_delay);
+      Fit more = solve(setup, best.p, best.omega0, options.max_iterations, kCoarseTolerance);
+      iterations += more.iterations;
+      if (more.termination != ceres::FAILURE) best = std::move(more);
+    }
+  }
   shift_inputs(data, best_delay);
   setup.reg.epsilon = fine_epsilon;
   setup.reg.stribeck_velocity = kStribeckFactor * setup.reg.epsilon;
@@ -926,7 +1043,94 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
         "amplitudes");
   }
 
+  // Split-half consistency: refit each half of the segments (in time order) from the joint fit. Where
+  // the model holds, the halves agree within their σ; an unlogged load, a plant that changes during
+  // the log or friction the model lacks make them disagree while the joint fit may still look good
+  // (bundled disturbance_pid.csv, a −1.5 V load step halfway: 96 % fit at τ 8× the truth). Then the
+  // σ of the joint fit is not the error: the half-to-half spread is reported instead where larger.
+  std::vector<std::string> inconsistent;
+  {
+    std::size_t split = 0, counted = 0;
+    while (split < data.segments.size() && 2 * counted < residuals)
+      counted += data.segments[split].end - data.segments[split].begin, ++split;
+    const std::size_t count = data.segments.size();
+    // Both halves must show motion: at rest the friction is only bounded (stuck: Vc ≥ |drive|) and the
+    // smooth model's value there means nothing (bundled root_locus.csv rests from 1.5 s on).
+    std::size_t motion[2] = {0, 0};
+    const double moving = 0.05 * best_der.velocity_scale;
+    for (std::size_t j = 0; j < count; ++j) {
+      const Segment& seg = data.segments[j];
+      for (std::size_t k = seg.begin; k < seg.end; ++k)
+        if (std::fabs(best_der.omega[seg.series][k]) > moving) ++motion[j < split ? 0 : 1];
+    }
+    const std::size_t total_motion = motion[0] + motion[1];
+    const bool both_move = total_motion > 0 && static_cast<double>(std::min(motion[0], motion[1])) >=
+                                                   kConsistencyMotion * static_cast<double>(total_motion);
+    if (split >= 2 && count - split >= 2 && both_move) {
+      std::vector<double> half_value[2], half_stddev[2];
+      bool usable = true;
+      for (int h = 0; h < 2 && usable; ++h) {
+        const std::size_t from = h == 0 ? 0 : split, to = h == 0 ? split : count;
+        Prepared part = data;
+        part.segments.assign(data.segments.begin() + static_cast<std::ptrdiff_t>(from),
+                             data.segments.begin() + static_cast<std::ptrdiff_t>(to));
+        const std::vector<double> omega0(best.omega0.begin() + static_cast<std::ptrdiff_t>(from),
+                                         best.omega0.begin() + static_cast<std::ptrdiff_t>(to));
+        const Setup part_setup{part, options, setup.reg, setup.substep, setup.tau_lower};
+        const Fit f = solve(part_setup, best.p, omega0, options.max_iterations);
+        if (f.termination == ceres::FAILURE) {
+          usable = false;
+          break;
+        }
+        std::size_t m = 0;
+        for (const Segment& seg : part.segments) m += seg.end - seg.begin;
+        const std::size_t n = np + per_segment * part.segments.size();
+        const double part_sigma2 = 2.0 * f.cost / (m > n ? static_cast<double>(m - n) : 1.0);
+        std::vector<std::vector<double>> unused;
+        usable = parameter_covariance(part_setup, f.p, f.omega0, names, part_sigma2, half_stddev[h], unused);
+        for (const auto& [index, name] : names)
+          half_value[h].push_back(name == "static_excess" ? f.p[2] + f.p[3] : f.p[index]);
+      }
+      // What difference matters: a fraction of the smaller half's value for K and τ; for the
+      // friction and offset (input units) a fraction of the friction level (or of the input range).
+      double friction_level = 0.01 * std::max(std::fabs(u_lo), std::fabs(u_hi));
+      for (std::size_t i = 2; usable && i < np; ++i)
+        if (result.names[i] != "offset")
+          friction_level = std::max({friction_level, std::fabs(half_value[0][i]), std::fabs(half_value[1][i])});
+      for (std::size_t i = 0; usable && i < np; ++i) {
+        const double a = half_value[0][i], b = half_value[1][i];
+        const bool gain = result.names[i] == "K" || result.names[i] == "tau";
+        const double scale = gain ? std::min(std::fabs(a), std::fabs(b)) : friction_level;
+        const double combined = std::hypot(half_stddev[0][i], half_stddev[1][i]);
+        const double difference = std::fabs(a - b);
+        if (!(difference > kConsistencySigmas * combined) || !(difference > kConsistencyRelative * scale))
+          continue;
+        inconsistent.push_back(result.names[i] + " " + format_number(a) + " vs " + format_number(b));
+        if (!gain) continue;  // (friction/offset σ stay statistical; the warning names them)
+        // Honest spread: the joint value can lie outside both halves' (it fits neither), so the
+        // reported σ covers the distance to the farther half.
+        const double spread = std::max(std::fabs(result.values[i] - a), std::fabs(result.values[i] - b));
+        if (!(result.stddev[i] >= spread)) result.stddev[i] = spread;
+      }
+    }
+  }
+
   // Warnings.
+  if (!inconsistent.empty()) {
+    std::string list;
+    for (const std::string& item : inconsistent) list += (list.empty() ? "" : ", ") + item;
+    result.warnings.push_back(
+        "the two halves of the log disagree (" + list +
+        "; first vs second half): the model does not explain the whole log (an unlogged load or "
+        "disturbance, a plant that changes, or friction the model lacks); the fitted values are "
+        "unreliable (the stddev of K and tau is widened to reach both halves' values, the others "
+        "cover noise only); fit a window where the model holds");
+  }
+  if (best.p[1] > data.horizon)
+    result.warnings.push_back("tau (" + format_number(best.p[1]) + " s) is longer than the shooting horizon (" +
+                              format_number(data.horizon) +
+                              " s): within a segment only K/tau is seen, so K and tau are not resolved "
+                              "separately; check the log (or give a longer --horizon)");
   for (std::size_t i = 0; i < np; ++i)
     for (std::size_t j = i + 1; j < np; ++j) {
       const double c = result.correlation[i][j];
@@ -968,7 +1172,7 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
 
 FitFigures evaluate_fit(const PlantModel& plant, const std::vector<Experiment>& experiments,
                         const IdentifyOptions& options_in, std::vector<FitTrace>* traces) {
-  quiet_glog();
+  const QuietGlog quiet;
   validate_options(options_in);
   const std::string problem_text = plant_model_problem(plant);
   if (!problem_text.empty()) throw InvalidArgument("plant model: " + problem_text);
@@ -986,7 +1190,7 @@ FitFigures evaluate_fit(const PlantModel& plant, const std::vector<Experiment>& 
 
 std::vector<double> cramer_rao_stddev(const PlantModel& plant, const std::vector<Experiment>& experiments,
                                       const IdentifyOptions& options_in, double noise_stddev) {
-  quiet_glog();
+  const QuietGlog quiet;
   validate_options(options_in);
   const std::string problem_text = plant_model_problem(plant);
   if (!problem_text.empty()) throw InvalidArgument("plant model: " + problem_text);
