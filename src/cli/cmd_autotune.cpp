@@ -107,11 +107,7 @@ void run(AutotuneArgs& a, Context& context) {
   io::write_file_atomic(gains_path, gains_text);
   io::write_file_atomic(report_path, html);
   std::cout << "\nwrote " << model_path << ", " << gains_path << " and " << report_path << "\n";
-  if (!tuned.satisfied) {
-    std::cerr << "motortune: the spec cannot be met:" << describe_misses(tuned, model.units)
-              << " best compromise written with \"satisfied\": false\n";
-    context.exit_code = kExitInfeasible;
-  }
+  if (const int code = report_infeasible(tuned, model.units); code != kExitOk) context.exit_code = code;
 }
 
 }  // namespace

@@ -54,11 +54,7 @@ void run(TuneArgs& a, Context& context) {
     if (!a.output_path.empty()) summary << "\nwrote " << a.output_path << "\n";
     if (!a.export_format.empty() && !export_to_stdout) summary << "wrote " << a.export_path << "\n";
   }
-  if (!result.satisfied) {
-    std::cerr << "motortune: the spec cannot be met:" << describe_misses(result, model.units)
-              << " best compromise written with \"satisfied\": false\n";
-    context.exit_code = kExitInfeasible;
-  }
+  if (const int code = report_infeasible(result, model.units); code != kExitOk) context.exit_code = code;
 }
 
 }  // namespace

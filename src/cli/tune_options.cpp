@@ -1,10 +1,13 @@
 #include "tune_options.hpp"
 
+#include <iostream>
+
 #include <cmath>
 #include <cstdio>
 #include <iterator>
 #include <sstream>
 
+#include "cli_common.hpp"
 #include "motortune/error.hpp"
 #include "motortune/io/tune_json.hpp"
 
@@ -193,6 +196,13 @@ std::string describe_misses(const TuneResult& result, const io::Units& units) {
   for (const Requirement& q : result.requirements)
     if (!q.met) text += " " + q.name + " misses by " + number(q.miss) + " " + unit_of(q, units) + ";";
   return text;
+}
+
+int report_infeasible(const TuneResult& result, const io::Units& units) {
+  if (result.satisfied) return kExitOk;
+  std::cerr << "motortune: the spec cannot be met:" << describe_misses(result, units)
+            << " best compromise written with \"satisfied\": false\n";
+  return kExitInfeasible;
 }
 
 }  // namespace motortune::cli

@@ -53,4 +53,8 @@ void print_tune_summary(std::ostream& out, const std::string& model_path, const 
 /// One line per missed requirement for stderr ("settling_time misses by 0.03 s; …").
 std::string describe_misses(const TuneResult& result, const io::Units& units);
 
+/// When the spec is not met: says which requirements miss and by how much on stderr, and returns the
+/// exit code for it (kExitInfeasible); kExitOk otherwise.
+int report_infeasible(const TuneResult& result, const io::Units& units);
+
 }  // namespace motortune::cli
