@@ -1,9 +1,8 @@
 #include "tune_options.hpp"
 
-#include <iostream>
-
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <iterator>
 #include <sstream>
 
