@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "motortune/error.hpp"
+#include "support/error_message.hpp"
 #include "motortune/io/csv.hpp"
 #include "motortune/io/files.hpp"
 
@@ -31,17 +32,7 @@ using motortune::io::read_csv;
 
 const std::string kDatasets = MOTORTUNE_SHARED_DATASETS;
 
-/// The message of the DataError that `parse` throws; fails the test when it throws nothing.
-template <typename F>
-std::string data_error_message(F&& parse) {
-  try {
-    parse();
-  } catch (const DataError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected a DataError";
-  return "";
-}
+using motortune::testing::data_error_message;
 
 std::string parse_error(const std::string& content, const CsvRequest& request) {
   return data_error_message([&] { parse_csv(content, "log.csv", request); });

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "motortune/error.hpp"
+#include "support/error_message.hpp"
 #include "motortune/io/files.hpp"
 #include "motortune/io/json_files.hpp"
 
@@ -32,16 +33,7 @@ using nlohmann::json;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-template <typename F>
-std::string data_error_message(F&& parse) {
-  try {
-    parse();
-  } catch (const DataError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected a DataError";
-  return "";
-}
+using motortune::testing::data_error_message;
 
 std::string model_error(const std::string& text) {
   return data_error_message([&] { parse_model_json(text, "model.json"); });
