@@ -109,11 +109,16 @@ std::size_t count(const std::string& s, const std::string& what) {
   return n;
 }
 
+// The d attribute of every <path>. Scanned by hand: libstdc++'s std::regex recurses once per character
+// of a match, and a decimated 25,000-sample path is long enough to overflow the stack.
 std::vector<std::string> path_data(const std::string& svg) {
   std::vector<std::string> d;
-  const std::regex path_re("<path [^>]* d=\"([^\"]*)\"");
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), path_re); it != std::sregex_iterator(); ++it) {
-    d.push_back((*it)[1]);
+  for (std::size_t at = svg.find("<path "); at != std::string::npos; at = svg.find("<path ", at + 1)) {
+    const std::size_t end = svg.find('>', at);
+    const std::size_t attr = svg.find(" d=\"", at);
+    if (attr == std::string::npos || attr > end) continue;
+    const std::size_t begin = attr + 4;
+    d.push_back(svg.substr(begin, svg.find('"', begin) - begin));
   }
   return d;
 }
