@@ -373,21 +373,24 @@ void append_series_path(std::string& d, const Series& s, const Mapper& map) {
   const bool decimate = static_cast<double>(usable) > 2.0 * map.f.width;
   bool in_segment = false;
   double last_py = 0.0;
+  // The next vertex: a move after a gap, else a line (horizontal then vertical for a staircase).
+  auto vertex = [&](double x, double y) {
+    if (!in_segment) {
+      path.point('M', x, y);
+    } else if (s.staircase) {
+      path.single('H', x);
+      path.single('V', y);
+    } else {
+      path.point('L', x, y);
+    }
+  };
   if (!decimate) {
     for (std::size_t i = 0; i < s.x.size(); ++i) {
       if (!usable_x(s.x[i], log_x) || !std::isfinite(s.y[i])) {
         in_segment = false;
         continue;
       }
-      const double x = map.px(s.x[i]), y = map.py(s.y[i]);
-      if (!in_segment) {
-        path.point('M', x, y);
-      } else if (s.staircase) {
-        path.single('H', x);
-        path.single('V', y);
-      } else {
-        path.point('L', x, y);
-      }
+      vertex(map.px(s.x[i]), map.py(s.y[i]));
       in_segment = true;
     }
     return;
@@ -410,14 +413,7 @@ void append_series_path(std::string& d, const Series& s, const Mapper& map) {
       previous = idx;
       const double y = ys[idx];
       if (first) {
-        if (!in_segment) {
-          path.point('M', x, y);
-        } else if (s.staircase) {
-          path.single('H', x);
-          path.single('V', y);
-        } else {
-          path.point('L', x, y);
-        }
+        vertex(x, y);
         first = false;
       } else if (std::round(10.0 * y) != std::round(10.0 * last_py)) {  // not the same printed pixel
         path.single('V', y);
