@@ -56,10 +56,16 @@ add_library(motortune_report STATIC ${report_sources})
 target_link_libraries(motortune_report PUBLIC motortune_io motortune_identify motortune_tune
                       PRIVATE motortune_warnings)
 
-# Thin command-line layer.
-add_executable(motortune_cli ${cli_sources})
+# Thin command-line layer: the commands as a library (run_cli, also driven by the CLI fuzz target in
+# parse-only mode) and main() on top, so the commands compile once.
+set(cli_library_sources ${cli_sources})
+list(FILTER cli_library_sources EXCLUDE REGEX "/main\\.cpp$")
+add_library(motortune_cli_lib STATIC ${cli_library_sources})
+target_include_directories(motortune_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
+target_link_libraries(motortune_cli_lib PUBLIC motortune_report CLI11::CLI11 PRIVATE motortune_warnings)
+add_executable(motortune_cli src/cli/main.cpp)
 set_target_properties(motortune_cli PROPERTIES OUTPUT_NAME motortune)
-target_link_libraries(motortune_cli PRIVATE motortune_report CLI11::CLI11 motortune_warnings)
+target_link_libraries(motortune_cli PRIVATE motortune_cli_lib motortune_warnings)
 # Ceres logs some solver failures through glog even when told to be silent; the command line
 # reports outcomes itself, so it raises glog's threshold (the library leaves global logging alone).
 if(TARGET glog::glog)
@@ -67,14 +73,61 @@ if(TARGET glog::glog)
   target_compile_definitions(motortune_cli PRIVATE MOTORTUNE_HAVE_GLOG=1)
 endif()
 
-# Everything of the library, for tests, benchmarks and experiments.
-add_library(motortune_all INTERFACE)
-target_link_libraries(motortune_all INTERFACE motortune_io motortune_report motortune_identify
+# Everything of the library: what an installed package's users link (motortune::motortune), and what
+# the tests, benchmarks and experiments link in-tree (motortune_all).
+add_library(motortune INTERFACE)
+target_link_libraries(motortune INTERFACE motortune_io motortune_report motortune_identify
                       motortune_tune)
+add_library(motortune::motortune ALIAS motortune)
+add_library(motortune_all ALIAS motortune)
+
+# Sanitizer builds (CI's second build directory): one switch, on the interface every target links.
+option(MOTORTUNE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+if(MOTORTUNE_SANITIZE)
+  set(motortune_sanitizer_flags -fsanitize=address,undefined -fno-sanitize-recover=undefined
+      -fno-omit-frame-pointer)
+  target_compile_options(motortune_cxx INTERFACE $<BUILD_INTERFACE:${motortune_sanitizer_flags}>)
+  target_link_options(motortune_cxx INTERFACE $<BUILD_INTERFACE:${motortune_sanitizer_flags}>)
+  # Targets that do not link the library (none today) would miss the flags; the CLI links it.
+endif()
+
+# `cmake --install`: the static libraries, the public headers, the CLI, and a package config so that
+# `find_package(motortune)` gives motortune::motortune (tests/consumer builds against it in CI).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set_target_properties(motortune_core PROPERTIES EXPORT_NAME core)
+set_target_properties(motortune_io PROPERTIES EXPORT_NAME io)
+set_target_properties(motortune_identify PROPERTIES EXPORT_NAME identify)
+set_target_properties(motortune_tune PROPERTIES EXPORT_NAME tune)
+set_target_properties(motortune_report PROPERTIES EXPORT_NAME report)
+set_target_properties(motortune_cxx PROPERTIES EXPORT_NAME cxx)
+set_target_properties(motortune_warnings PROPERTIES EXPORT_NAME warnings)
+install(TARGETS motortune motortune_core motortune_io motortune_identify motortune_tune
+                motortune_report motortune_cxx motortune_warnings
+        EXPORT motortune_targets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS motortune_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/motortune DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(motortune_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/motortune)
+install(EXPORT motortune_targets NAMESPACE motortune:: FILE motortune-targets.cmake
+        DESTINATION ${motortune_cmake_dir})
+configure_package_config_file(cmake/motortune-config.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/motortune-config.cmake INSTALL_DESTINATION ${motortune_cmake_dir})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/motortune-config-version.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/motortune-config.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/motortune-config-version.cmake
+        DESTINATION ${motortune_cmake_dir})
 
 if(MOTORTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+# libFuzzer targets (clang; scripts/fuzz.sh). Off: tests/ replays their corpora as ordinary tests.
+option(MOTORTUNE_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+if(MOTORTUNE_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 if(MOTORTUNE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -55,6 +55,31 @@ void run_loop(benchmark::State& state, double delay) {
       static_cast<double>(state.iterations() * samples), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
+// The same loop through SampledPlant::run (what CandidateEvaluator uses): the motor state stays in
+// registers instead of going through the object every sample.
+void run_loop_in_run(benchmark::State& state, double delay) {
+  const std::int64_t samples = state.range(0);
+  SimulationOptions options;
+  options.duration = static_cast<double>(samples) * 0.001;
+  double checksum = 0.0;
+  for (auto _ : state) {
+    SampledPlant plant(friction_plant(delay), 0.001, options);
+    PidController controller(lab_pid());
+    plant.run(static_cast<std::size_t>(samples), [&](std::size_t k, double y) {
+      const double r = (k + 1) / 500 % 2 == 0 ? 1.0 : -1.0;  // the square wave of run_loop
+      return controller.update(r, y);
+    });
+    checksum += plant.state().position;
+  }
+  benchmark::DoNotOptimize(checksum);
+  state.SetItemsProcessed(state.iterations() * samples);
+  state.counters["ns_per_sample"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * samples), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void BM_ClosedLoopSampleRun(benchmark::State& state) { run_loop_in_run(state, 0.0); }
+void BM_ClosedLoopSampleFractionalDelayRun(benchmark::State& state) { run_loop_in_run(state, 0.0025); }
+
 void BM_ClosedLoopSample(benchmark::State& state) { run_loop(state, 0.0); }
 void BM_ClosedLoopSampleFractionalDelay(benchmark::State& state) { run_loop(state, 0.0025); }
 
@@ -71,6 +96,8 @@ void BM_SimulateClosedLoopTrajectory(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_ClosedLoopSample)->Arg(10'000);
+BENCHMARK(BM_ClosedLoopSampleRun)->Arg(10'000);
 BENCHMARK(BM_ClosedLoopSampleFractionalDelay)->Arg(10'000);
+BENCHMARK(BM_ClosedLoopSampleFractionalDelayRun)->Arg(10'000);
 BENCHMARK(BM_SimulateClosedLoopTrajectory)->Arg(10'000);
 BENCHMARK_MAIN();

@@ -79,6 +79,25 @@ void BM_BareClosedLoop1000_LabPid(benchmark::State& state) {
 }
 BENCHMARK(BM_BareClosedLoop1000_LabPid)->Unit(benchmark::kMicrosecond);
 
+// The same through SampledPlant::run, the path CandidateEvaluator takes (state in registers).
+void BM_BareClosedLoop1000Run_LabPid(benchmark::State& state) {
+  const PlantModel plant = lab_plant();
+  const PidGains gains = make_controller(resolve_spec(lab_spec(), plant), plant, 4.528, 7.806, 0.1429, 0.0);
+  SimulationOptions options;
+  options.duration = 0.999;
+  for (auto _ : state) {
+    SampledPlant sampled(plant, gains.Ts, options);
+    PidController controller(gains);
+    double sum = 0.0;
+    sampled.run(1000, [&](std::size_t, double y) {
+      sum += y;
+      return controller.update(1.0, y);
+    });
+    benchmark::DoNotOptimize(sum);
+  }
+}
+BENCHMARK(BM_BareClosedLoop1000Run_LabPid)->Unit(benchmark::kMicrosecond);
+
 void whole_tune(benchmark::State& state, const TuneSpec& spec) {
   int evaluations = 0;
   for (auto _ : state) {

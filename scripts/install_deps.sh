@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages motortune needs, only those that are missing.
 # Non-interactive; runs `apt-get update` once, and only when something must be installed.
-# Usage: scripts/install_deps.sh [--with-browser]
+# Usage: scripts/install_deps.sh [--with-browser] [--with-fuzz]
 #   --with-browser  also installs chromium (for the report screenshot test)
+#   --with-fuzz     also installs clang and its runtimes (libFuzzer, sanitizers) for scripts/fuzz.sh
 set -euo pipefail
 
 packages=(cmake g++ make zlib1g-dev libceres-dev libnlopt-cxx-dev libeigen3-dev libgtest-dev
@@ -10,6 +11,7 @@ packages=(cmake g++ make zlib1g-dev libceres-dev libnlopt-cxx-dev libeigen3-dev 
 for arg in "$@"; do
   case "$arg" in
     --with-browser) packages+=(chromium) ;;
+    --with-fuzz) packages+=(clang libclang-rt-14-dev) ;;
     *) echo "install_deps.sh: unknown option '$arg'" >&2; exit 2 ;;
   esac
 done

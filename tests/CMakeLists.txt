@@ -18,3 +18,19 @@ endforeach()
 # The screenshot test decodes Chromium's PNG with zlib.
 find_package(ZLIB REQUIRED)
 target_link_libraries(test_cli_autotune PRIVATE ZLIB::ZLIB)
+
+# The installed package, used from outside the tree (tests/consumer). Not in sanitizer builds: the
+# consumer is a plain build and could not link sanitized static libraries.
+if(NOT MOTORTUNE_SANITIZE)
+  add_test(NAME InstallConsumer COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+  set_tests_properties(InstallConsumer PROPERTIES TIMEOUT 600)
+endif()
+
+# The fuzz targets' corpora and regression inputs, replayed (tests/fuzz; with MOTORTUNE_BUILD_FUZZERS the
+# top level builds the fuzzers there instead).
+if(NOT MOTORTUNE_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()

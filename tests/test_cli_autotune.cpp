@@ -243,3 +243,19 @@ TEST(AutotuneRobust, ReportShowsTheSpreadOverSampledPlants) {
 
 }  // namespace
 }  // namespace motortune
+
+namespace motortune {
+namespace {
+
+// An --out path the system refuses (here longer than NAME_MAX) is a usage error naming --out (found while
+// writing the CLI fuzz target: it was "internal error: filesystem error: status: File name too long", exit 1).
+TEST(AutotuneArguments, OutFolderTheSystemRefusesIsAUsageError) {
+  const std::string too_long(5000, 'a');
+  const auto r = run_cli("autotune " + sh_quote(kDatasets / "pd_z08_wn10.csv") + " --out " + too_long + " -q");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--out: cannot use"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace motortune

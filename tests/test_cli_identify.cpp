@@ -243,3 +243,16 @@ TEST_F(CliIdentify, AFailingSecondFileWritesNothing) {
 
 }  // namespace
 }  // namespace motortune
+
+namespace motortune {
+namespace {
+
+// A header name made of digits is that column, as the reader resolves it, not the column with that
+// index (found while writing the CSV fuzz target: the message named column 2 for the time column 1).
+TEST_F(CliIdentify, DigitHeaderNameNamesItsOwnColumnInMessages) {
+  const std::string csv = "2,input,output\n" + rows(30) + rows(30, 29);
+  expect_refused("\"" + write("digits.csv", csv) + "\" --time 2", kExitDataError, "digits.csv:32:1: time");
+}
+
+}  // namespace
+}  // namespace motortune

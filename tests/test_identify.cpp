@@ -554,3 +554,26 @@ TEST(IdentifyDatasets, BundledLogsFitOrSayWhyNot) {
 
 }  // namespace
 }  // namespace motortune
+
+namespace motortune {
+namespace {
+
+// A long closed-loop log (issue 3's benchmark: 25,000 samples, resting most of the time between the
+// steps): the coarse stage runs on a stratified subset of the segments, the stuck segment starts carry
+// the state prior, and the fit must still meet the round-trip tolerances without creeping.
+TEST(Identify, LongClosedLoopLogFitsWithoutCreeping) {
+  const PlantModel truth = lab_truth();
+  std::vector<double> levels;
+  for (int i = 0; i < 25; ++i) levels.push_back((i % 2 ? -1.0 : 1.0) * (0.5 + 0.25 * (i % 7)));
+  const Trajectory tr = simulate_closed_loop(truth, kPdSlow, make_staircase(levels, 1.0), noisy(7, 24.999));
+  const IdentifyResult r = identify({to_experiment(tr, "long")}, {});
+  expect_round_trip(r, truth);
+  EXPECT_GT(r.fit.nrmse_fit_percent, 99.0);
+  // Before the stuck-state prior and the inner iterations the final fit alone took ~40 iterations
+  // (59 in all) to creep through the nuisance states; the whole fit now takes ~20.
+  constexpr int kIterationBudget = 40;
+  EXPECT_LE(r.iterations, kIterationBudget);
+}
+
+}  // namespace
+}  // namespace motortune

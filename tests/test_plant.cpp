@@ -142,6 +142,34 @@ TEST(KarnoppMotor, PrecomputedDecayGivesTheSameResult) {
   EXPECT_EQ(a.velocity, b.velocity);
 }
 
+// The closed loop's fast path folds the bias (load − offset) and the Coulomb term into per-direction
+// offsets once (BiasedHold); it must be the same arithmetic as advance(x, drive, bias, h), and equal to
+// advancing with the summed drive up to rounding. Seeded, across stuck, sliding, stopping and
+// reversing intervals.
+TEST(KarnoppMotor, BiasedHoldMatchesTheUnbiasedAdvance) {
+  constexpr double kRoundingTolerance = 1e-12;  // relative: one re-association of a sum of O(1) terms
+  std::mt19937_64 rng(20261214);
+  std::uniform_real_distribution<double> state(-3.0, 3.0), drive(-2.0, 2.0), bias(-0.6, 0.6);
+  const KarnoppMotor motor(lab_plant(0.3, 0.45));
+  const KarnoppMotor::Hold h = motor.hold(0.001);
+  int stuck = 0, sliding = 0;
+  for (int i = 0; i < 5000; ++i) {
+    const MotorState x{state(rng), i % 4 == 0 ? 0.0 : state(rng)};
+    const double d = drive(rng), b = bias(rng);
+    const MotorState with_bias = motor.advance(x, d, b, h);
+    const MotorState folded = motor.advance(x, d, motor.biased(h, b));
+    EXPECT_EQ(with_bias.position, folded.position) << "case " << i;
+    EXPECT_EQ(with_bias.velocity, folded.velocity) << "case " << i;
+    const MotorState summed = motor.advance(x, d + b, h);
+    EXPECT_NEAR(summed.position, folded.position, kRoundingTolerance * (1.0 + std::fabs(x.position)));
+    EXPECT_NEAR(summed.velocity, folded.velocity, kRoundingTolerance * (1.0 + std::fabs(x.velocity)));
+    if (folded.velocity == 0.0) ++stuck;
+    if (folded.velocity * x.velocity > 0.0) ++sliding;
+  }
+  EXPECT_GT(stuck, 100);     // the seeded cases do reach both regular paths
+  EXPECT_GT(sliding, 1000);
+}
+
 TEST(SmoothAdvance, IsExactForTheLinearPlant) {
   // Without friction the exponential Rosenbrock–Euler step solves the linear ODE exactly.
   const SmoothPlant<double> p{kLabK, kLabTau, 0.0, 0.0, 0.1};

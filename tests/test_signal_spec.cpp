@@ -190,4 +190,41 @@ TEST(Prbs, IsMaximalLengthForOrders2To16) {
   }
 }
 
+// Found by the signal_spec fuzz target ("prbs:amplitude=2,period=0.021e-300,order=6,seed=0"): with a bit
+// period this short the bit count exceeds every integer, and Signal::at converted it to size_t
+// (undefined behaviour; UBSan: "4.7619e+298 is outside the range of representable values"). The
+// value must stay one of the two levels, also when the count overflows to +inf (the second spec at
+// t = 1e6 s, found next).
+TEST(SignalSpec, PrbsWithATinyBitPeriodStaysOnItsTwoLevels) {
+  for (const char* spec : {"prbs:amplitude=2,period=0.021e-300,order=6,seed=0",
+                           "prbs:amplitude=2,period=0021e-305,order=6,seed=0"}) {
+    const Signal s = parse_signal_spec(spec);
+    for (double t : {0.0, 1e-3, 1.0, 1e6}) {
+      const double value = s.at(t);
+      EXPECT_TRUE(value == 2.0 || value == -2.0) << spec << " at t = " << t << ": " << value;
+    }
+  }
+}
+
+// Just inside the start tolerance (1 ns) the bit count is slightly negative; that instant belongs to
+// the first bit. It was converted to size_t as a negative number, which picked another bit (in a plain
+// build: -1 instead of +1 here). Same conversion as above, seen while fixing it.
+TEST(SignalSpec, PrbsWithinTheStartToleranceIsTheFirstBit) {
+  const Signal s = parse_signal_spec("prbs:amplitude=1,period=1e-12,start=1");
+  EXPECT_EQ(s.at(1.0 - 0.5e-9), s.at(1.0));
+}
+
+// Found by the signal_spec fuzz target: a chirp whose phase overflows (f0 = 0.51e308 Hz) was accepted
+// and then evaluated to NaN at every instant. It is refused with a message naming the cause.
+TEST(SignalSpec, ChirpWhosePhaseOverflowsIsRefused) {
+  try {
+    parse_signal_spec("chirp:amplitude=1,f0=0.51e308,f1=20,duration=4,start=0.21e-300,bias=0");
+    FAIL() << "accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("overflow"), std::string::npos) << e.what();
+  }
+  const Signal ok = parse_signal_spec("chirp:amplitude=1,f0=1e3,f1=2e3,duration=4");
+  for (double t : {0.0, 1.0, 3.999}) EXPECT_TRUE(std::isfinite(ok.at(t)));
+}
+
 }  // namespace

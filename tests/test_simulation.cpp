@@ -262,6 +262,74 @@ TEST(ClosedLoopProperty, AntiWindupReducesOvershootAfterSaturation) {
   }
 }
 
+// SampledPlant::run() keeps the state in registers and has its own loops for no delay, whole-sample
+// and fractional delays; it must give exactly what measure()/apply() give, sample for sample, in
+// every feature combination (and fall back correctly around noise and a disturbance).
+TEST(ClosedLoopProperty, RunMatchesMeasureAndApplyBitForBit) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 48; ++trial) {
+    PlantModel plant = lab_plant(0.3 * unit(rng), trial % 3 == 0 ? 12.0 : 4.0);
+    plant.static_friction = plant.coulomb * (1.0 + unit(rng));
+    plant.offset = 0.2 * (unit(rng) - 0.5);
+    const double Ts = 0.001;
+    switch (trial % 4) {  // no delay, whole samples, fractional, less than one sample
+      case 0: plant.delay = 0.0; break;
+      case 1: plant.delay = 3 * Ts; break;
+      case 2: plant.delay = 2.4 * Ts; break;
+      default: plant.delay = 0.6 * Ts; break;
+    }
+    if (trial % 5 == 0) plant.counts_per_unit = 162.97;
+    SimulationOptions options;
+    options.duration = 1.0;
+    if (trial % 6 == 1) options.measurement.noise_stddev = 1e-3;
+    if (trial % 7 == 2) options.disturbance = {0.4003, -1.5};
+    PidGains gains = pid(0.6, 15.0, trial % 2 == 0 ? 1.0 : 2.0, Ts);
+    gains.Tf = 0.002;
+    if (trial % 8 == 3) gains.anti_windup = AntiWindup::kBackCalculation;
+    const std::size_t n = 1000;
+
+    SampledPlant by_call(plant, Ts, options);
+    PidController controller_a(gains);
+    std::vector<double> y_call, u_call;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double y = by_call.measure();
+      const double u = controller_a.update(1.0, y);
+      y_call.push_back(y);
+      u_call.push_back(u);
+      by_call.apply(u);
+    }
+    SampledPlant by_run(plant, Ts, options);
+    PidController controller_b(gains);
+    std::vector<double> y_run, u_run;
+    const std::size_t applied = by_run.run(n, [&](std::size_t, double y) {
+      const double u = controller_b.update(1.0, y);
+      y_run.push_back(y);
+      u_run.push_back(u);
+      return u;
+    });
+    ASSERT_EQ(applied, n) << "trial " << trial;
+    ASSERT_EQ(y_run.size(), n);
+    for (std::size_t k = 0; k < n; ++k) {
+      ASSERT_EQ(y_call[k], y_run[k]) << "trial " << trial << " sample " << k;
+      ASSERT_EQ(u_call[k], u_run[k]) << "trial " << trial << " sample " << k;
+    }
+    EXPECT_EQ(by_call.state().position, by_run.state().position) << "trial " << trial;
+    EXPECT_EQ(by_call.state().velocity, by_run.state().velocity) << "trial " << trial;
+  }
+}
+
+TEST(ClosedLoopProperty, RunStopsWhereTheControllerReturnsNaN) {
+  SimulationOptions options;
+  SampledPlant plant(lab_plant(0.3, 12.0), 0.001, options);
+  PidController controller(pid(0.6, 15.0, 1.0, 0.001));
+  const std::size_t applied = plant.run(500, [&](std::size_t i, double y) {
+    return i == 123 ? std::numeric_limits<double>::quiet_NaN() : controller.update(1.0, y);
+  });
+  EXPECT_EQ(applied, 123u);
+  EXPECT_EQ(plant.sample_index(), 123);
+}
+
 TEST(Signals, StaircaseAndStepValues) {
   const Signal s = make_staircase({1.0, -2.0, 3.0}, 0.5, 0.1);
   EXPECT_EQ(s.at(0.0), 0.0);

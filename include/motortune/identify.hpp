@@ -21,11 +21,14 @@
 //
 // Friction while fitting is the smooth model (smooth_advance, regularization ε = 5e-4 × the log's
 // velocity scale, the 90th percentile of |ω|; intervals where the velocity may reverse are
-// integrated in 8 sub-steps so the switch of the friction is resolved); the reported fit figures
-// re-simulate every segment with the exact KarnoppMotor from the fitted segment states.
+// integrated in 8 sub-steps so the switch of the friction is resolved, the count decided at the start
+// of each fit); the reported fit figures re-simulate every segment with the exact KarnoppMotor from
+// the fitted segment states. A segment that starts stuck (at rest, with a drive its static friction
+// holds) has an initial velocity the output hardly shows; a prior holds it at the data's estimate.
 // Initial guess, with nothing from the user: ω = K ū − τ ω' − K Vc sign ω − K·offset by linear least
 // squares on differences filtered over several spans, each candidate judged by its simulated cost.
-// Delay: hill climb over whole samples from the guess's best candidate, within 0..max_delay_samples,
+// Delay: hill climb over whole samples from the guess's best candidate, within 0..max_delay_samples
+// (on a log longer than ~6,000 samples on a subset of the segments stratified by mean velocity),
 // then the shortest delay whose cost is within 2 % of the lowest (in closed loop the delay trades off
 // against K and τ along a nearly flat valley; a real delay gains far more per sample).
 //

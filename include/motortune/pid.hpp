@@ -57,6 +57,12 @@ bool parse_derivative_on(const std::string& name, DerivativeOn& mode);
 const char* pid_gains_problem(const PidGains& gains);
 
 /// The discrete controller. Construct once, call update() once per sample; no allocation.
+///
+/// The output is evaluated as u_k = clamp(c_k − g·y_k), g = kp + ki·Ts + kd/(Tf+Ts) and c_k the part
+/// of P_k + I_k + D_k that does not depend on y_k (the reference, I_{k−1}, D_{k−1}, s_{k−1}): equal to
+/// P + I + D up to rounding, but y_k reaches u_k through one multiply and one subtraction, which is
+/// what bounds a closed-loop simulation (the measurement depends on the previous output). The states
+/// I_k and D_k follow the equations above term by term.
 class PidController {
  public:
   explicit PidController(const PidGains& gains) : g_(gains) {
@@ -66,6 +72,10 @@ class PidController {
     double tt = g_.tracking_time;
     if (!(tt > 0.0) && g_.ki > 0.0) tt = g_.kd > 0.0 ? std::sqrt(g_.kd / g_.ki) : g_.kp / g_.ki;
     back_gain_ = tt > 0.0 ? g_.Ts / tt : 0.0;
+    ki_ts_ = g_.ki * g_.Ts;
+    reference_gain_ = g_.kp * g_.setpoint_weight + ki_ts_;
+    output_gain_ = g_.kp + ki_ts_ + d_gain_;
+    on_measurement_ = g_.derivative_on == DerivativeOn::kMeasurement;
   }
 
   /// Clears the controller's memory (integrator, filter, previous sample).
@@ -82,16 +92,22 @@ class PidController {
   /// One controller sample: returns u_k for reference r and measurement y.
   double update(double r, double y) {
     const double e = r - y;
-    const double s = g_.derivative_on == DerivativeOn::kMeasurement ? -y : e;
-    if (first_) {
+    const double s = on_measurement_ ? -y : e;
+    double unclamped;
+    if (first_) [[unlikely]] {
+      // s_{−1} := s_0, so D_0 = Tf/(Tf+Ts)·D_{−1}; the y-free split below assumes a previous sample.
       previous_s_ = s;
       first_ = false;
+      unclamped = g_.kp * (g_.setpoint_weight * r - y) + (integral_ + ki_ts_ * e) + d_pole_ * derivative_;
+    } else {
+      const double s_reference = on_measurement_ ? 0.0 : r;  // s = s_reference − y
+      const double y_free = reference_gain_ * r + integral_ + d_pole_ * derivative_ +
+                            d_gain_ * (s_reference - previous_s_);
+      unclamped = y_free - output_gain_ * y;
     }
     derivative_ = d_pole_ * derivative_ + d_gain_ * (s - previous_s_);
     previous_s_ = s;
-    const double p = g_.kp * (g_.setpoint_weight * r - y);
-    const double candidate = integral_ + g_.ki * g_.Ts * e;
-    const double unclamped = p + candidate + derivative_;
+    const double candidate = integral_ + ki_ts_ * e;
     const double u = clamp(unclamped);
     switch (g_.anti_windup) {
       case AntiWindup::kNone:
@@ -99,12 +115,12 @@ class PidController {
         break;
       case AntiWindup::kClamping: {
         const bool saturated = unclamped != u;
-        const bool drives_further = (unclamped > 0.0) == (g_.ki * e > 0.0);
-        if (!(saturated && drives_further)) {
-          integral_ = candidate;
+        if (!saturated || (unclamped > 0.0) != (g_.ki * e > 0.0)) [[likely]] {
+          integral_ = candidate;  // not saturated, or e drives the output back out of saturation
           return u;
         }
-        return clamp(p + integral_ + derivative_);  // integrator held: u = clamp(P + I_{k−1} + D)
+        // Integrator held: u = clamp(P + I_{k−1} + D).
+        return clamp(g_.kp * (g_.setpoint_weight * r - y) + integral_ + derivative_);
       }
       case AntiWindup::kBackCalculation:
         integral_ = candidate + back_gain_ * (u - unclamped);
@@ -116,12 +132,20 @@ class PidController {
   const PidGains& gains() const { return g_; }
 
  private:
-  double clamp(double v) const { return v > g_.u_max ? g_.u_max : (v < -g_.u_max ? -g_.u_max : v); }
+  // A compare and a branch rather than minsd/maxsd, which would lengthen the closed loop's critical path.
+  double clamp(double v) const {
+    if (std::fabs(v) > g_.u_max) return std::copysign(g_.u_max, v);
+    return v;
+  }
 
   PidGains g_;
   double d_pole_ = 0.0;
   double d_gain_ = 0.0;
   double back_gain_ = 0.0;
+  double ki_ts_ = 0.0;           // ki·Ts
+  double reference_gain_ = 0.0;  // kp·b + ki·Ts: weight of r_k in the output
+  double output_gain_ = 0.0;     // kp + ki·Ts + kd/(Tf+Ts): weight of −y_k in the output
+  bool on_measurement_ = true;
   double integral_ = 0.0;
   double derivative_ = 0.0;
   double previous_s_ = 0.0;

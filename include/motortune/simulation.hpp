@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -113,6 +114,13 @@ class SampledPlant {
   double measure();
   /// Holds u_k over [t_k, t_{k+1}) (after the input delay) and advances to t_{k+1}.
   void apply(double u);
+  /// The closed loop for up to n samples from the current one: y = measure(), u = controller(i, y),
+  /// apply(u), i = 0 … n−1 counted from the call. The controller returns NaN to stop; that sample is
+  /// not applied. Returns the number of samples applied. Same results as the three calls, but in the
+  /// common case (no delay, noise or pending disturbance) the motor state stays in registers for the
+  /// whole run instead of going through the object's memory every sample.
+  template <typename Controller>
+  std::size_t run(std::size_t n, Controller&& controller);
 
   double time() const { return static_cast<double>(k_) * Ts_; }  ///< t_k [s]
   std::int64_t sample_index() const { return k_; }
@@ -121,6 +129,11 @@ class SampledPlant {
  private:
   void hold(double u_delayed, const KarnoppMotor::Hold& h);  // one sub-interval
   void hold_across_disturbance(double drive, double start, const KarnoppMotor::Hold& h);  // the rare case
+  void apply_delayed(double u);  // apply() with an input delay or a pending disturbance
+  template <bool kSplit, typename Controller>
+  std::size_t run_locally(std::size_t i, std::size_t n, Controller& controller);  // run() with a delay
+  double add_noise(double y);    // y + σ·n_k
+  static double nearest_integer(double v);  // std::nearbyint without a library call
 
   PlantModel model_;
   KarnoppMotor motor_;
@@ -137,15 +150,28 @@ class SampledPlant {
   double time_within_ = 0.0;     // position inside the current sample interval [s]
   double load_minus_offset_ = 0.0;  // d − offset currently acting [in]
   bool disturbance_pending_ = false;  // the load step is still to come
-  NormalNoise noise_;
+  bool direct_ = false;          // no delay and no pending disturbance: u_k acts over the whole interval
+  bool noisy_ = false;           // noise_stddev > 0
+  std::optional<NormalNoise> noise_;  // seeded only when noisy_ (seeding mt19937_64 costs ~3k instructions)
 };
 
 // The per-sample methods are inline: they are the inner loop of tuning, called from other translation
-// units, and a call per sample would move the state through memory on the loop's critical path.
+// units, and a call per sample would move the state through memory on the loop's critical path. The
+// common case (no delay, no pending disturbance, no noise) contains no call at all, so the compiler
+// can keep the loop's state in registers.
+inline double SampledPlant::nearest_integer(double v) {
+  // Baseline x86-64 has no rounding instruction, and nearbyint() is a call. Adding and subtracting
+  // 1.5·2^52 rounds to the nearest integer (ties to even) in the default rounding mode, exactly as
+  // nearbyint does; |v| ≥ 2^51 is left to the library. copysign keeps nearbyint's −0 for v ∈ (−0.5, 0).
+  constexpr double kShift = 6755399441055744.0;  // 1.5·2^52
+  if (!(std::fabs(v) < 2251799813685248.0)) [[unlikely]] return std::nearbyint(v);  // 2^51
+  return std::copysign((v + kShift) - kShift, v);
+}
+
 inline double SampledPlant::measure() {
   double y = x_.position;
-  if (options_.measurement.noise_stddev > 0.0) y += options_.measurement.noise_stddev * noise_.next();
-  if (counts_per_unit_ > 0.0) y = std::nearbyint(y * counts_per_unit_) / counts_per_unit_;
+  if (noisy_) [[unlikely]] y = add_noise(y);
+  if (counts_per_unit_ > 0.0) y = nearest_integer(y * counts_per_unit_) / counts_per_unit_;
   return y;
 }
 
@@ -157,10 +183,10 @@ inline void SampledPlant::hold(double u_delayed, const KarnoppMotor::Hold& h) {
     hold_across_disturbance(drive, start, h);
     return;
   }
-  x_ = motor_.advance(x_, drive + load_minus_offset_, h);
+  x_ = motor_.advance(x_, drive, load_minus_offset_, h);
 }
 
-inline void SampledPlant::apply(double u) {
+inline void SampledPlant::apply_delayed(double u) {
   // Ring buffer of n + 2 commands: head_ holds u_k, head_ − n holds u_{k−n}, head_ − n − 1 u_{k−n−1}.
   // Indices wrap by comparison: an integer division per sample would cost more than the plant.
   const std::size_t size = history_.size();
@@ -176,6 +202,85 @@ inline void SampledPlant::apply(double u) {
   }
   if (++head_ == size) head_ = 0;
   ++k_;
+  // Once the load step has acted, an undelayed plant continues on the direct path.
+  direct_ = n == 0 && frac_ == 0.0 && !disturbance_pending_;
+}
+
+inline void SampledPlant::apply(double u) {
+  if (direct_) [[likely]] {
+    x_ = motor_.advance(x_, saturate(u, model_.u_max), load_minus_offset_, full_);
+    ++k_;
+    return;
+  }
+  apply_delayed(u);
+}
+
+template <typename Controller>
+std::size_t SampledPlant::run(std::size_t n, Controller&& controller) {
+  std::size_t i = 0;
+  for (; i < n && (noisy_ || disturbance_pending_); ++i) {
+    const double u = controller(i, measure());
+    if (std::isnan(u)) return i;
+    apply(u);
+  }
+  if (i == n) return n;
+  // The input path is fixed from here on: one loop per kind, chosen once.
+  if (frac_ > 0.0) return run_locally<true>(i, n, controller);
+  if (delay_samples_ > 0) return run_locally<false>(i, n, controller);
+  const KarnoppMotor motor = motor_;
+  const KarnoppMotor::BiasedHold h = motor.biased(full_, load_minus_offset_);
+  const double u_max = model_.u_max;
+  const double counts_per_unit = counts_per_unit_;
+  MotorState x = x_;
+  const std::size_t start = i;
+  for (; i < n; ++i) {
+    double y = x.position;  // measure(), without noise
+    if (counts_per_unit > 0.0) y = nearest_integer(y * counts_per_unit) / counts_per_unit;
+    const double u = controller(i, y);
+    if (std::isnan(u)) break;
+    x = motor.advance(x, saturate(u, u_max), h);  // apply(), direct path
+  }
+  x_ = x;
+  k_ += static_cast<std::int64_t>(i - start);
+  return i;
+}
+
+template <bool kSplit, typename Controller>
+std::size_t SampledPlant::run_locally(std::size_t i, std::size_t n, Controller& controller) {
+  // apply_delayed() with the state in locals: a whole-sample delay (kSplit = false) or a fractional
+  // one that splits each interval in two (kSplit).
+  const KarnoppMotor motor = motor_;
+  const KarnoppMotor::BiasedHold full = motor.biased(full_, load_minus_offset_);
+  const KarnoppMotor::BiasedHold first = kSplit ? motor.biased(first_, load_minus_offset_) : full;
+  const KarnoppMotor::BiasedHold second = kSplit ? motor.biased(second_, load_minus_offset_) : full;
+  const double u_max = model_.u_max;
+  const double counts_per_unit = counts_per_unit_;
+  double* const history = history_.data();
+  const std::size_t size = history_.size();
+  const std::size_t delay = delay_samples_;
+  std::size_t head = head_;
+  MotorState x = x_;
+  const std::size_t start = i;
+  for (; i < n; ++i) {
+    double y = x.position;
+    if (counts_per_unit > 0.0) y = nearest_integer(y * counts_per_unit) / counts_per_unit;
+    const double u = controller(i, y);
+    if (std::isnan(u)) break;
+    history[head] = u;
+    const std::size_t current = head >= delay ? head - delay : head + size - delay;
+    const double now = delay == 0 ? u : history[current];
+    if constexpr (kSplit) {
+      x = motor.advance(x, saturate(history[current == 0 ? size - 1 : current - 1], u_max), first);
+      x = motor.advance(x, saturate(now, u_max), second);
+    } else {
+      x = motor.advance(x, saturate(now, u_max), full);
+    }
+    if (++head == size) head = 0;
+  }
+  x_ = x;
+  head_ = head;
+  k_ += static_cast<std::int64_t>(i - start);
+  return i;
 }
 
 /// Closed-loop run of `gains` on `model` tracking `reference`. The sample time is gains.Ts.

@@ -14,9 +14,10 @@
 //   settling     last exit from |y − y_final| ≤ band·|Δ|, interpolated on the band edge;
 //   overshoot    100·max(0, (peak − y_final)·sign Δ)/|Δ|;   steady-state error  r − y_final;
 //   IAE, ITAE    trapezoidal ∫|e| dt and ∫t|e| dt, e = r − y;   effort  Σ u_k² Ts (u held per sample).
-// Crossing and band-exit instants need y_final, which is known only at the end; the evaluator keeps
-// the running-extremum records (prefix maxima for first crossings, suffix maxima/minima for the last
-// band exit) in preallocated buffers, so an evaluation neither stores the trajectory nor allocates.
+// Crossing and band-exit instants need y_final, which is known only at the end: the step run keeps
+// y_k in a buffer preallocated at construction (so an evaluation does not allocate) and reads IAE,
+// ITAE, the peak, the crossings, the last band exit and the hunting count off it afterwards; only the
+// figures of u (effort, max |u|, saturation) are accumulated while simulating.
 //
 // Hunting: in the second half of the horizon, every reversal of the direction of motion of y whose
 // swing since the previous reversal is at least hunting_threshold is counted; two or more is hunting.
@@ -149,9 +150,6 @@ class CandidateEvaluator {
   std::size_t samples() const { return samples_; }  ///< samples per step run
 
  private:
-  struct Record {
-    double t, y, neighbour;  // neighbour: y of the previous (prefix) or next (suffix) sample
-  };
   bool run_step(const PidGains& gains, TuneMetrics& m);
   bool run_disturbance(const PidGains& gains, TuneMetrics& m);
 
@@ -159,7 +157,9 @@ class CandidateEvaluator {
   TuneSpec spec_;
   std::size_t samples_ = 0;
   std::size_t disturbance_samples_ = 0;
-  std::vector<Record> rise_records_, fall_records_, upper_records_, lower_records_;
+  std::vector<double> output_;     // y_k of the step run (preallocated; the figures are read off it)
+  std::vector<double> time_;       // t_k = k·Ts of the step run [s]
+  std::vector<double> half_step_;  // 0.5·(t_k − t_{k−1}), 0 at k = 0: the trapezoid weights [s]
 };
 
 /// The controller a candidate stands for: the spec's Ts, output limit, anti-windup and Tf.

@@ -2,7 +2,7 @@
 //
 // Every subcommand lives in its own cmd_*.cpp and registers itself through an add_*_command()
 // function. Callbacks do their work by calling the library and printing; errors travel as the
-// library's exceptions and main() maps them to exit codes:
+// library's exceptions and run_cli() (app.hpp) maps them to exit codes:
 //   0  success
 //   1  data or runtime error (unreadable/malformed file, failed computation)      DataError, Error
 //   2  usage error (unknown option, missing argument, a parameter out of its domain) CLI11, InvalidArgument
@@ -20,6 +20,9 @@ enum ExitCode : int { kExitOk = 0, kExitDataError = 1, kExitUsage = 2, kExitInfe
 /// State shared by the commands of one invocation.
 struct Context {
   int exit_code = kExitOk;  ///< a command sets this for a non-error outcome such as kExitInfeasible
+  /// Stop after parsing and validating the options: read no file, write none, compute nothing (the
+  /// option-parsing fuzzer). Checks that need a file's content are skipped.
+  bool parse_only = false;
 };
 
 void add_design_command(CLI::App& app, Context& context);

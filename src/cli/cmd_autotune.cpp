@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <system_error>
 
 #include "cli_common.hpp"
 #include "identify_options.hpp"
@@ -50,7 +51,14 @@ void run(AutotuneArgs& a, Context& context) {
   progress.enabled = !a.quiet && ::isatty(STDERR_FILENO) == 1;
   namespace fs = std::filesystem;
   const fs::path dir(a.out_dir);
-  if (fs::exists(dir) && !fs::is_directory(dir)) throw InvalidArgument("--out: '" + a.out_dir + "' is not a folder");
+  // The non-throwing status: a path the system refuses (too long, no permission) is the user's to fix,
+  // not an internal error; "missing" is fine (created at the end).
+  std::error_code status_error;
+  const fs::file_status status = fs::status(dir, status_error);
+  if (status.type() == fs::file_type::none)
+    throw InvalidArgument("--out: cannot use '" + a.out_dir + "': " + status_error.message());
+  if (fs::exists(status) && !fs::is_directory(status))
+    throw InvalidArgument("--out: '" + a.out_dir + "' is not a folder");
   const std::string model_path = (dir / "model.json").string();
   const std::string gains_path = (dir / "gains.json").string();
   const std::string report_path = (dir / "report.html").string();
@@ -60,7 +68,13 @@ void run(AutotuneArgs& a, Context& context) {
     if (flag.field == &TuneSpec::u_max && flag.option->count() > 0) a.identify.u_max = flag.value;
   // Options first, so a usage error costs no computation.
   const IdentifyOptions identify_opts = identify_options(a.identify, a.log);
-  const TuneSpec spec = build_spec(a.tune);
+  const TuneSpec spec = build_spec(a.tune, !context.parse_only);
+  if (context.parse_only) {
+    validate_log_options(a.log);      // what read_experiments checks before it opens a file
+    validate_robust_flag(a.tune);     // the rest of prepare_robust needs the identified model
+    return;
+  }
+  io::check_output_folder(a.out_dir);  // before the work, not after it
 
   progress.stage("reading " + std::to_string(a.log.files.size()) + " log file(s)");
   const std::vector<Experiment> experiments = read_experiments(a.log);
@@ -72,7 +86,8 @@ void run(AutotuneArgs& a, Context& context) {
   std::vector<std::string> sources;
   for (const Experiment& e : experiments) sources.push_back(e.source);
   const std::string model_text =
-      io::dump_json(io::identify_result_to_json(identified, identify_units(a.identify), sources, nullptr));
+      io::dump_json_checked(io::identify_result_to_json(identified, identify_units(a.identify), sources, nullptr),
+                            model_path);
   const io::ModelDocument model = io::parse_model_json(model_text, model_path);
   if (!a.quiet) print_identify_summary(std::cout, identified, nullptr);
 
@@ -85,7 +100,7 @@ void run(AutotuneArgs& a, Context& context) {
   const TuneResult tuned = tune(model.plant, spec, a.tune.options);
   if (progress.enabled) std::cerr << "\n";
   const std::string gains_text =
-      io::dump_json(io::tune_result_to_json(tuned, tuned.spec, a.tune.options, correlated));
+      io::dump_json_checked(io::tune_result_to_json(tuned, tuned.spec, a.tune.options, correlated), gains_path);
   if (!a.quiet) {
     std::cout << "\n";
     print_tune_summary(std::cout, model_path, model, tuned);
@@ -102,7 +117,9 @@ void run(AutotuneArgs& a, Context& context) {
   inputs.title = a.title.empty() ? "motortune report: " + a.log.files.front() : a.title;
   const std::string html = report::render_report(inputs);
 
-  fs::create_directories(dir);
+  std::error_code created;
+  fs::create_directories(dir, created);
+  if (created) throw DataError(a.out_dir + ": cannot write: cannot create the folder: " + created.message());
   io::write_file_atomic(model_path, model_text);
   io::write_file_atomic(gains_path, gains_text);
   io::write_file_atomic(report_path, html);

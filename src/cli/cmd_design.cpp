@@ -64,16 +64,23 @@ nlohmann::json roots_to_json(const std::vector<std::complex<double>>& roots) {
   return array;
 }
 
+// A margin that does not exist (no crossing: infinite) is null, as in tune's gains.json.
+nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
+
 nlohmann::json margins_to_json(const LoopMargins& m) {
-  return {{"gain_margin", m.gain_margin},         {"gain_margin_db", m.gain_margin_db},
-          {"phase_crossover", m.phase_crossover}, {"phase_margin", m.phase_margin},
-          {"crossover", m.crossover},             {"ms", m.ms},
-          {"ms_frequency", m.ms_frequency}};
+  return {{"gain_margin", number_or_null(m.gain_margin)},
+          {"gain_margin_db", number_or_null(m.gain_margin_db)},
+          {"phase_crossover", number_or_null(m.phase_crossover)},
+          {"phase_margin", number_or_null(m.phase_margin)},
+          {"crossover", number_or_null(m.crossover)},
+          {"ms", number_or_null(m.ms)},
+          {"ms_frequency", number_or_null(m.ms_frequency)}};
 }
 
-PlantModel plant_of(const DesignArgs& a) {
+// `parse_only`: the model file is not read; its place is taken by the PlantModel defaults.
+PlantModel plant_of(const DesignArgs& a, bool parse_only) {
   PlantModel plant;
-  if (!a.model_path.empty()) plant = io::read_model_file(a.model_path).plant;
+  if (!a.model_path.empty() && !parse_only) plant = io::read_model_file(a.model_path).plant;
   if (a.model_path.empty() || a.K_option->count() > 0) plant.K = a.K;
   if (a.model_path.empty() || a.tau_option->count() > 0) plant.tau = a.tau;
   if (a.model_path.empty() || a.delay_option->count() > 0) plant.delay = a.delay;
@@ -124,7 +131,7 @@ nlohmann::json design_description(const DesignArgs& a, const PlantModel& plant) 
     case Method::kStandard:
       d["method"] = "standard";
       d["kp"] = a.kp;
-      d["Ti"] = a.Ti;
+      d["Ti"] = number_or_null(a.Ti);  // inf: no integral action
       d["Td"] = a.Td;
       break;
   }
@@ -203,9 +210,10 @@ void print_table(std::ostream& out, const DesignArgs& a, const PlantModel& plant
   print_margin_row(out, "peak sensitivity Ms", ms_text(analysis.continuous), ms_text(analysis.sampled));
 }
 
-void run(const DesignArgs& a) {
-  const PlantModel plant = plant_of(a);
+void run(const DesignArgs& a, const Context& context) {
+  const PlantModel plant = plant_of(a, context.parse_only);
   const PidGains gains = design(a, plant);
+  if (context.parse_only) return;
   const LinearAnalysis analysis = analyze_linear(plant, gains);
 
   nlohmann::json document = io::gains_to_json(gains);
@@ -215,7 +223,7 @@ void run(const DesignArgs& a) {
                           {"stable", analysis.stable},
                           {"margins", margins_to_json(analysis.continuous)},
                           {"margins_sampled", margins_to_json(analysis.sampled)}};
-  const std::string text = io::dump_json(document);
+  const std::string text = io::dump_json_checked(document, a.output_path.empty() ? "gains.json" : a.output_path);
   if (!a.output_path.empty()) io::write_file_atomic(a.output_path, text);
   if (a.json) {
     std::cout << text;
@@ -245,10 +253,18 @@ void add_common_options(CLI::App* cmd, DesignArgs& a) {
 
 }  // namespace
 
-void add_design_command(CLI::App& app, Context& /*context*/) {
+void add_design_command(CLI::App& app, Context& context) {
   CLI::App* design_cmd = app.add_subcommand(
       "design", "Analytic controller designs for P(s) = K/(s(tau s + 1)) with their linear analysis.");
-  design_cmd->require_subcommand(1);
+  // At most one method; none (or an unknown word) is reported by name below, where CLI11's
+  // require_subcommand(1) would only say "A subcommand is required".
+  design_cmd->require_subcommand(0, 1);
+  design_cmd->callback([design_cmd] {
+    if (!design_cmd->get_subcommands().empty()) return;
+    const std::vector<std::string> rest = design_cmd->remaining();
+    if (rest.empty()) throw InvalidArgument("design needs a method: pd, pid or standard");
+    throw InvalidArgument("design: unknown method '" + rest.front() + "'; expected pd, pid or standard");
+  });
 
   auto pd = std::make_shared<DesignArgs>();
   pd->method = Method::kPd;
@@ -257,7 +273,7 @@ void add_design_command(CLI::App& app, Context& /*context*/) {
   pd_cmd->add_option("--zeta", pd->zeta, "closed-loop damping ratio")->required();
   pd_cmd->add_option("--wn", pd->wn, "closed-loop natural frequency [rad/s]")->required();
   add_common_options(pd_cmd, *pd);
-  pd_cmd->callback([pd] { run(*pd); });
+  pd_cmd->callback([pd, &context] { run(*pd, context); });
 
   auto pid = std::make_shared<DesignArgs>();
   pid->method = Method::kPid;
@@ -267,7 +283,7 @@ void add_design_command(CLI::App& app, Context& /*context*/) {
   pid_cmd->add_option("--wn", pid->wn, "closed-loop natural frequency [rad/s]")->required();
   pid_cmd->add_option("--p0", pid->p0, "third closed-loop pole [rad/s]")->required();
   add_common_options(pid_cmd, *pid);
-  pid_cmd->callback([pid] { run(*pid); });
+  pid_cmd->callback([pid, &context] { run(*pid, context); });
 
   auto standard = std::make_shared<DesignArgs>();
   standard->method = Method::kStandard;
@@ -277,7 +293,7 @@ void add_design_command(CLI::App& app, Context& /*context*/) {
   standard_cmd->add_option("--Ti", standard->Ti, "integral time [s] (default: inf, no integral)");
   standard_cmd->add_option("--Td", standard->Td, "derivative time [s]")->capture_default_str();
   add_common_options(standard_cmd, *standard);
-  standard_cmd->callback([standard] { run(*standard); });
+  standard_cmd->callback([standard, &context] { run(*standard, context); });
 }
 
 }  // namespace motortune::cli

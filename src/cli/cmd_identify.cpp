@@ -27,9 +27,16 @@ struct IdentifyArgs {
   std::string fit_data_path;
 };
 
-void run(const IdentifyArgs& a) {
+void run(const IdentifyArgs& a, const Context& context) {
   const IdentifyOptions options = identify_options(a.flags, a.log);
+  if (context.parse_only) {
+    validate_log_options(a.log);  // what read_experiments checks before it opens a file
+    return;
+  }
   // Everything is read and computed before anything is written: a failure leaves no model file.
+  // Both outputs are checked first, so an unwritable --fit-data cannot leave a model.json behind.
+  if (!a.model_path.empty()) io::check_output_path(a.model_path);
+  if (!a.fit_data_path.empty()) io::check_output_path(a.fit_data_path);
   const std::vector<Experiment> experiments = read_experiments(a.log);
   std::vector<Experiment> held_out;
   if (!a.validate.empty()) held_out = read_experiments(a.log, a.validate);
@@ -51,7 +58,7 @@ void run(const IdentifyArgs& a) {
     for (const Experiment& e : experiments) sources.push_back(e.source);
     const nlohmann::json doc = io::identify_result_to_json(result, identify_units(a.flags), sources,
                                                            held_out.empty() ? nullptr : &validation);
-    io::write_file_atomic(a.model_path, io::dump_json(doc));
+    io::write_file_atomic(a.model_path, io::dump_json_checked(doc, a.model_path));
     std::cout << "wrote " << a.model_path << "\n";
   }
   if (!a.fit_data_path.empty()) {
@@ -62,7 +69,7 @@ void run(const IdentifyArgs& a) {
 
 }  // namespace
 
-void add_identify_command(CLI::App& app, Context& /*context*/) {
+void add_identify_command(CLI::App& app, Context& context) {
   auto args = std::make_shared<IdentifyArgs>();
   CLI::App* cmd = app.add_subcommand(
       "identify",
@@ -73,7 +80,7 @@ void add_identify_command(CLI::App& app, Context& /*context*/) {
   cmd->add_option("-o,--model-out", args->model_path, "write the model here (model.json)");
   cmd->add_option("--validate", args->validate, "held-out log(s): report the fit figures there too");
   cmd->add_option("--fit-data", args->fit_data_path, "write experiment,time,measured,simulated,residual CSV");
-  cmd->callback([args] { run(*args); });
+  cmd->callback([args, &context] { run(*args, context); });
 }
 
 }  // namespace motortune::cli

@@ -86,11 +86,12 @@ std::string with_unit(double value, const std::string& unit) {
   return std::isnan(value) ? std::string("n/a") : fmt(value) + " " + unit;
 }
 
-void run(const MetricsArgs& a) {
+void run(const MetricsArgs& a, const Context& context) {
   if (std::isnan(a.u_max) || !(a.u_max > 0.0))
     throw InvalidArgument("--u-max must be > 0 (here " + fmt(a.u_max) + ")");
   if (!(a.settling_band > 0.0 && a.settling_band < 1.0))
     throw InvalidArgument("--settling-band must be in (0, 1) (here " + fmt(a.settling_band) + ")");
+  if (context.parse_only) return;
 
   const std::string content = io::read_text_file(a.log_path);
   io::CsvRequest request;
@@ -162,7 +163,7 @@ void run(const MetricsArgs& a) {
 
 }  // namespace
 
-void add_metrics_command(CLI::App& app, Context& /*context*/) {
+void add_metrics_command(CLI::App& app, Context& context) {
   auto args = std::make_shared<MetricsArgs>();
   CLI::App* cmd = app.add_subcommand(
       "metrics",
@@ -182,7 +183,7 @@ void add_metrics_command(CLI::App& app, Context& /*context*/) {
   cmd->add_option("--input-unit", args->input_unit, "unit of the input column (for the table)")
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "print the metrics as JSON (NaN as null)");
-  cmd->callback([args] { run(*args); });
+  cmd->callback([args, &context] { run(*args, context); });
 }
 
 }  // namespace motortune::cli

@@ -24,9 +24,14 @@ struct ReportArgs {
   std::string output_path;
 };
 
-void run(ReportArgs& a) {
+void run(ReportArgs& a, const Context& context) {
   a.log.files.insert(a.log.files.end(), a.log_flag.begin(), a.log_flag.end());
   if (a.log.files.empty()) throw InvalidArgument("give the log with --log LOG.csv");
+  if (context.parse_only) {
+    validate_log_options(a.log);  // what read_experiments checks before it opens a file
+    return;
+  }
+  io::check_output_path(a.output_path);  // before the work, not after it
   report::ReportInputs in;
   in.log_files = a.log.files;
   in.model = io::read_model_file(a.model_path);
@@ -44,7 +49,7 @@ void run(ReportArgs& a) {
 
 }  // namespace
 
-void add_report_command(CLI::App& app, Context& /*context*/) {
+void add_report_command(CLI::App& app, Context& context) {
   auto args = std::make_shared<ReportArgs>();
   CLI::App* cmd = app.add_subcommand(
       "report", "Write a self-contained HTML report (inline SVG plots, nothing fetched) of a log, the model "
@@ -56,7 +61,7 @@ void add_report_command(CLI::App& app, Context& /*context*/) {
   cmd->add_option("--validate", args->validate, "held-out log(s) to show the model's fit on");
   cmd->add_option("--title", args->title, "report title")->capture_default_str();
   cmd->add_option("-o,--html", args->output_path, "the report to write (report.html)")->required();
-  cmd->callback([args] { run(*args); });
+  cmd->callback([args, &context] { run(*args, context); });
 }
 
 }  // namespace motortune::cli

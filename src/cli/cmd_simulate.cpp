@@ -4,6 +4,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli_common.hpp"
@@ -30,12 +31,32 @@ struct SimulateArgs {
   std::uint64_t seed = 1;
   double counts_per_unit = 0.0;
   double sample_time = std::numeric_limits<double>::quiet_NaN();
+  const CLI::Option* sample_time_option = nullptr;  // given explicitly: it must be valid (even "nan")
   double initial_position = 0.0;
   std::string output_path;
 };
 
-void run(const SimulateArgs& a) {
-  const io::ModelDocument model = io::read_model_file(a.model_path);
+/// "output is inf at t = 0.088 s (row 90)" for the first non-finite sample; "" when every one is finite.
+std::string first_non_finite(const Trajectory& t) {
+  const std::pair<const char*, const std::vector<double>*> columns[] = {
+      {"reference", &t.reference}, {"input", &t.input}, {"output", &t.output}, {"velocity", &t.velocity}};
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    for (const auto& [name, values] : columns) {
+      const double x = (*values)[k];
+      if (std::isfinite(x)) continue;
+      std::ostringstream text;
+      text << name << " is " << (std::isnan(x) ? "nan" : x > 0 ? "inf" : "-inf") << " at t = " << t.time[k]
+           << " s (row " << k + 2 << ")";
+      return text.str();
+    }
+  }
+  return "";
+}
+
+// `context.parse_only`: the model and gains files are not read (defaults stand in) and nothing is
+// simulated; every option check runs in the same order as a real run.
+void run(const SimulateArgs& a, const Context& context) {
+  const io::ModelDocument model = context.parse_only ? io::ModelDocument{} : io::read_model_file(a.model_path);
   SimulationOptions options;
   options.duration = a.duration;
   options.measurement.noise_stddev = a.noise;
@@ -49,21 +70,33 @@ void run(const SimulateArgs& a) {
     if (!std::isfinite(options.disturbance.time) || options.disturbance.time < 0.0)
       throw InvalidArgument("--disturbance: time must be finite and >= 0");
   }
+  const bool sample_time_given = a.sample_time_option != nullptr && a.sample_time_option->count() > 0;
+  if (sample_time_given && !(std::isfinite(a.sample_time) && a.sample_time > 0.0))
+    throw InvalidArgument("--sample-time must be finite and > 0 [s]");
+  if (!std::isfinite(a.initial_position)) throw InvalidArgument("--initial-position must be finite");
 
   Trajectory trajectory;
   if (!a.input_spec.empty()) {
     if (!a.gains_path.empty()) throw InvalidArgument("--input (open loop) and --gains (closed loop) exclude each other");
     if (!(a.sample_time > 0.0) || !std::isfinite(a.sample_time))
       throw InvalidArgument("--sample-time must be given and > 0 for an open-loop --input run");
-    trajectory = simulate_open_loop(model.plant, io::parse_signal_spec(a.input_spec), a.sample_time, options);
+    const Signal input = io::parse_signal_spec(a.input_spec);
+    if (context.parse_only) return;
+    if (a.output_path != "-") io::check_output_path(a.output_path);
+    trajectory = simulate_open_loop(model.plant, input, a.sample_time, options);
   } else {
     if (a.gains_path.empty()) throw InvalidArgument("give --gains G.json (closed loop) or --input SPEC (open loop)");
-    PidGains gains = io::read_gains_file(a.gains_path).controller;
-    if (std::isfinite(a.sample_time)) gains.Ts = a.sample_time;
+    PidGains gains = context.parse_only ? PidGains{} : io::read_gains_file(a.gains_path).controller;
+    if (sample_time_given) gains.Ts = a.sample_time;
     const Signal reference = a.reference_spec.empty() ? make_step(a.step, a.step_time)
                                                       : io::parse_signal_spec(a.reference_spec);
+    if (context.parse_only) return;
+    if (a.output_path != "-") io::check_output_path(a.output_path);
     trajectory = simulate_closed_loop(model.plant, gains, reference, options);
   }
+  // An unstable loop or a reference near the double range blows up: that is not a log to write.
+  if (const std::string where = first_non_finite(trajectory); !where.empty())
+    throw Error("the simulation diverged: " + where + " (nothing written)");
 
   const std::string csv = io::format_csv({"time", "reference", "input", "output", "velocity"},
                                          {&trajectory.time, &trajectory.reference, &trajectory.input,
@@ -79,7 +112,7 @@ void run(const SimulateArgs& a) {
 
 }  // namespace
 
-void add_simulate_command(CLI::App& app, Context& /*context*/) {
+void add_simulate_command(CLI::App& app, Context& context) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* cmd = app.add_subcommand(
       "simulate",
@@ -102,11 +135,11 @@ void add_simulate_command(CLI::App& app, Context& /*context*/) {
   cmd->add_option("--seed", args->seed, "noise seed")->capture_default_str();
   cmd->add_option("--counts-per-unit", args->counts_per_unit,
                   "quantize the measurement to 1/N output units (0: the model's value)")->capture_default_str();
-  cmd->add_option("--sample-time", args->sample_time,
+  args->sample_time_option = cmd->add_option("--sample-time", args->sample_time,
                   "sample time [s] (required for --input; overrides the gains' Ts)");
   cmd->add_option("--initial-position", args->initial_position, "initial angle [output units]")->capture_default_str();
   cmd->add_option("-o,--output", args->output_path, "output CSV ('-' for stdout)")->required();
-  cmd->callback([args] { run(*args); });
+  cmd->callback([args, &context] { run(*args, context); });
 }
 
 }  // namespace motortune::cli

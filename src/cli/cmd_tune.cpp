@@ -28,23 +28,35 @@ struct TuneArgs {
 };
 
 void run(TuneArgs& a, Context& context) {
-  const io::ModelDocument model = io::read_model_file(a.model_path);
-  const TuneSpec spec = build_spec(a.flags);
+  // parse_only: neither the model nor --spec FILE is read; the flags are validated on the defaults.
+  const io::ModelDocument model = context.parse_only ? io::ModelDocument{} : io::read_model_file(a.model_path);
+  const TuneSpec spec = build_spec(a.flags, !context.parse_only);
   io::ExportFormat format = io::ExportFormat::kJson;
   if (!a.export_format.empty() && !io::parse_export_format(a.export_format, format))
     throw InvalidArgument("--export must be c-header, ros2-yaml or json, got '" + a.export_format + "'");
+  if (context.parse_only) {
+    validate_robust_flag(a.flags);  // the rest of prepare_robust needs the model's uncertainty
+    return;
+  }
   std::string notes;
   const bool correlated = prepare_robust(a.flags, model, a.model_path, notes);
+  const bool export_to_stdout = !a.export_format.empty() && a.export_path == "-";
+  // Both outputs are checked before the search and both texts made before either is written, so a
+  // failure leaves neither file.
+  if (!a.output_path.empty()) io::check_output_path(a.output_path);
+  if (!a.export_format.empty() && !export_to_stdout) io::check_output_path(a.export_path);
 
   const TuneResult result = tune(model.plant, spec, a.flags.options);
-  const bool export_to_stdout = !a.export_format.empty() && a.export_path == "-";
-  if (!a.output_path.empty())
-    io::write_file_atomic(a.output_path,
-                          io::dump_json(io::tune_result_to_json(result, result.spec, a.flags.options, correlated)));
+  const std::string gains_text =
+      a.output_path.empty() ? std::string()
+                            : io::dump_json_checked(io::tune_result_to_json(result, result.spec, a.flags.options,
+                                                                            correlated),
+                                                    a.output_path);
+  const std::string export_text = a.export_format.empty() ? std::string() : io::export_gains(result.gains, format);
+  if (!a.output_path.empty()) io::write_file_atomic(a.output_path, gains_text);
   if (!a.export_format.empty()) {
-    const std::string text = io::export_gains(result.gains, format);
-    if (export_to_stdout) std::cout << text;
-    else io::write_file_atomic(a.export_path, text);
+    if (export_to_stdout) std::cout << export_text;
+    else io::write_file_atomic(a.export_path, export_text);
   }
   // With the export on stdout the summary would corrupt it: it goes to stderr instead.
   std::ostream& summary = export_to_stdout ? std::cerr : std::cout;

@@ -20,6 +20,7 @@
 #include <CLI/CLI.hpp>
 
 #include "motortune/identify.hpp"
+#include "motortune/io/csv.hpp"
 
 namespace motortune::cli {
 
@@ -41,6 +42,17 @@ void add_log_options(CLI::App& cmd, LogOptions& options, bool files_required = t
 
 /// Parses the output kind (InvalidArgument for an unknown name).
 OutputKind log_output_kind(const LogOptions& options);
+
+/// Checks the scales, --sample-time and --output-kind (InvalidArgument); reads nothing.
+void validate_log_options(const LogOptions& options);
+
+/// The CSV columns the options select: time (unless --sample-time), input, output; --segment as text.
+io::CsvRequest log_csv_request(const LogOptions& options);
+
+/// Appends the experiments of one parsed file (`data` read with log_csv_request(options); `path` names
+/// it in Experiment::source), one per --segment label. The options must have passed validate_log_options.
+void append_experiments(const LogOptions& options, const std::string& path, const io::CsvData& data,
+                        std::vector<Experiment>& experiments);
 
 /// Reads the files into experiments (one per file, or per segment label). Throws DataError with
 /// FILE:LINE:COLUMN, InvalidArgument for bad option values.

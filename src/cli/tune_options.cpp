@@ -25,6 +25,13 @@ std::string pad(const std::string& s, std::size_t width) {
   return s.size() >= width ? s + " " : s + std::string(width - s.size(), ' ');
 }
 
+/// The command-line name of a spec field's flag ("--controller-sample-time" under autotune).
+std::string flag_name(const TuneFlags& flags, double TuneSpec::*field) {
+  for (const TuneFlags::NumberFlag& flag : flags.numbers)
+    if (flag.field == field && flag.option != nullptr) return flag.option->get_name();
+  return "?";
+}
+
 std::string unit_of(const Requirement& q, const io::Units& units) {
   return q.unit == "out" ? units.output : q.unit;
 }
@@ -86,9 +93,9 @@ void add_tune_flags(CLI::App& cmd_ref, TuneFlags& flags, bool log_flags_too) {
                   "tune the worst case over N plants drawn from the model's stddev and correlation");
 }
 
-TuneSpec build_spec(const TuneFlags& flags) {
+TuneSpec build_spec(const TuneFlags& flags, bool read_spec_file) {
   TuneSpec spec;
-  if (!flags.spec_path.empty()) spec = io::read_tune_spec_file(flags.spec_path, spec);
+  if (!flags.spec_path.empty() && read_spec_file) spec = io::read_tune_spec_file(flags.spec_path, spec);
   for (const TuneFlags::NumberFlag& flag : flags.numbers)
     if (flag.option->count() > 0) spec.*flag.field = flag.value;
   if (flags.tf_option->count() > 0) {
@@ -114,15 +121,26 @@ TuneSpec build_spec(const TuneFlags& flags) {
     spec.disturbance_time = flags.disturbance[0];
     spec.disturbance_amplitude = flags.disturbance[1];
   }
+  // Named by its flags here: validate_spec would only see the consequence (a horizon of 10 settling
+  // limits covering fewer than 10 samples).
+  if (std::isfinite(spec.max_settling_time) && std::isfinite(spec.sample_time) && spec.sample_time > 0.0 &&
+      spec.max_settling_time > 0.0 && spec.max_settling_time <= spec.sample_time)
+    throw InvalidArgument(flag_name(flags, &TuneSpec::max_settling_time) + " (" + number(spec.max_settling_time) +
+                          " s) must be longer than the controller sample time " +
+                          flag_name(flags, &TuneSpec::sample_time) + " (" + number(spec.sample_time) + " s)");
   validate_spec(spec);
   return spec;
+}
+
+void validate_robust_flag(const TuneFlags& flags) {
+  if (flags.robust < 0) throw InvalidArgument("--robust must be >= 0");
 }
 
 bool prepare_robust(TuneFlags& flags, const io::ModelDocument& model, const std::string& model_path,
                     std::string& notes_out) {
   bool correlated = false;
   std::ostringstream notes;
-  if (flags.robust < 0) throw InvalidArgument("--robust must be >= 0");
+  validate_robust_flag(flags);
   if (flags.robust > 0) {
     PlantUncertainty uncertainty;
     if (!io::read_plant_uncertainty(model.document, model_path, uncertainty, correlated))
@@ -150,6 +168,9 @@ void print_tune_summary(std::ostream& out, const std::string& model_path, const 
       << " s  Ts " << number(r.gains.Ts) << " s\n";
   out << "cost " << number(r.cost, 6) << " (objective " << number(r.nominal_score.objective, 6) << ") after "
       << r.evaluations << " evaluations; " << r.optimizer_message << "\n";
+  if (const std::string end = io::search_termination(r); end != "converged")
+    out << "note: the search did not converge (" << (end == "budget" ? "it ran out of evaluations" : "NLopt stopped")
+        << "): these are the best gains found so far, not an optimum; raise --max-evaluations\n";
   if (r.robust_plants > 0)
     out << "robust: worst case over the nominal and " << r.robust_plants << " sampled plants; "
         << number(100.0 * r.robust_fraction, 3) << " % of the sampled plants meet the spec\n";

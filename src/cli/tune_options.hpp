@@ -38,8 +38,12 @@ struct TuneFlags {
 /// (autotune) --horizon is --step-horizon and --sample-time is --controller-sample-time.
 void add_tune_flags(CLI::App& cmd, TuneFlags& flags, bool log_flags_too = false);
 
-/// The spec: defaults, then --spec FILE, then the flags given. Validated (InvalidArgument).
-TuneSpec build_spec(const TuneFlags& flags);
+/// The spec: defaults, then --spec FILE (skipped without `read_spec_file`: parse-only mode), then the
+/// flags given. Validated (InvalidArgument).
+TuneSpec build_spec(const TuneFlags& flags, bool read_spec_file = true);
+
+/// The --robust count on its own (InvalidArgument when negative); prepare_robust starts with it.
+void validate_robust_flag(const TuneFlags& flags);
 
 /// With --robust N: draws the plants from the model's uncertainty into flags.options. Returns whether
 /// the uncertainty had correlations; appends notes for the user. InvalidArgument without "stddev".

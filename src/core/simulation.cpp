@@ -71,8 +71,12 @@ double Signal::at(double t) const {
     }
     case Kind::kPrbs: {
       if (t + kTimeTolerance < start_time || bits.empty()) return 0.0;
-      const auto index = static_cast<std::size_t>(std::floor((t - start_time) / bit_period + 1e-9));
-      return bias + (bits[index % bits.size()] ? amplitude : -amplitude);
+      // The bit count stays a double until it is reduced modulo the period: a tiny bit period or a
+      // late t would overflow a size_t conversion (undefined), and an instant just inside the start
+      // tolerance would give a negative count.
+      const double count = std::max(0.0, std::floor((t - start_time) / bit_period + 1e-9));
+      const double wrapped = std::isfinite(count) ? std::fmod(count, static_cast<double>(bits.size())) : 0.0;
+      return bias + (bits[static_cast<std::size_t>(wrapped)] ? amplitude : -amplitude);
     }
     case Kind::kChirp: {
       const double s = t - start_time;
@@ -143,6 +147,11 @@ Signal make_chirp(double amplitude, double f0, double f1, double sweep_time, dou
   require(std::isfinite(sweep_time) && sweep_time > 0.0, "chirp sweep time must be finite and > 0");
   require(std::isfinite(amplitude) && std::isfinite(bias), "chirp amplitude and bias must be finite");
   require(std::isfinite(start_time) && start_time >= 0.0, "chirp start time must be finite and >= 0");
+  // The phase reaches π(f0 + f1)·sweep_time at the end of the sweep; sin() of an infinite phase is
+  // NaN, so frequencies that overflow it are refused here rather than simulated as NaN.
+  require(std::isfinite(2.0 * kPi * (0.5 * f0 + 0.5 * f1) * sweep_time) &&
+              std::isfinite(std::fabs(amplitude) + std::fabs(bias)),
+          "chirp frequencies × sweep time (or amplitude + bias) too large: the signal would overflow");
   Signal s;
   s.kind = Signal::Kind::kChirp;
   s.amplitude = amplitude;
@@ -172,7 +181,7 @@ double NormalNoise::next() {
 }
 
 SampledPlant::SampledPlant(const PlantModel& model, double Ts, const SimulationOptions& options)
-    : model_(model), motor_(model), Ts_(Ts), options_(options), noise_(options.measurement.seed) {
+    : model_(model), motor_(model), Ts_(Ts), options_(options) {
   counts_per_unit_ = options.measurement.counts_per_unit > 0.0 ? options.measurement.counts_per_unit
                                                                : model.counts_per_unit;
   // delay = n·Ts + frac with 0 ≤ frac < Ts; a delay within rounding of a whole sample is whole.
@@ -187,19 +196,26 @@ SampledPlant::SampledPlant(const PlantModel& model, double Ts, const SimulationO
   history_.assign(delay_samples_ + 2, 0.0);
   head_ = 0;
   full_ = motor_.hold(Ts);
-  first_ = motor_.hold(frac_);
-  second_ = motor_.hold(Ts - frac_);
+  if (frac_ > 0.0) {
+    first_ = motor_.hold(frac_);
+    second_ = motor_.hold(Ts - frac_);
+  }
   x_ = options.initial;
   load_minus_offset_ = -model.offset;
   disturbance_pending_ = std::isfinite(options.disturbance.time) && options.disturbance.amplitude != 0.0;
+  direct_ = delay_samples_ == 0 && frac_ == 0.0 && !disturbance_pending_;
+  noisy_ = options.measurement.noise_stddev > 0.0;
+  if (noisy_) noise_.emplace(options.measurement.seed);
 }
+
+double SampledPlant::add_noise(double y) { return y + options_.measurement.noise_stddev * noise_->next(); }
 
 void SampledPlant::hold_across_disturbance(double drive, double start, const KarnoppMotor::Hold& h) {
   const LoadStep& d = options_.disturbance;
   const double t0 = time() + start;
   const double t1 = t0 + h.length;
   if (d.time >= t1) {
-    x_ = motor_.advance(x_, drive + load_minus_offset_, h);
+    x_ = motor_.advance(x_, drive, load_minus_offset_, h);
     return;
   }
   // The disturbance steps inside this interval (or already has): integrate both parts exactly.

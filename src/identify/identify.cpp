@@ -5,10 +5,12 @@
 //   2. initial guess by linear least squares on filtered differences; the filter span and then the
 //      delay are chosen among candidates by the exact model's simulated (shooting) cost;
 //   3. multiple-shooting output-error fit (smooth friction, automatic derivatives, DENSE_SCHUR with the
-//      segment states eliminated) in two stages of ε: a smoother one (3ε) on which the delay is
-//      hill-climbed by whole samples (probes of a few warm iterations), then the final one at ε;
-//   4. covariance (SVD of the column-scaled Jacobian, scaled by the residual variance), correlation,
-//      split-half consistency, warnings;
+//      segment states eliminated, inner iterations over the states) in two stages of ε: a smoother
+//      one (3ε; on a long log on a stratified subset of the segments) on which the delay is
+//      hill-climbed by whole samples (probes of a few warm iterations), then the final one at ε on
+//      all segments;
+//   4. covariance (SVD of the column-scaled Jacobian, reduced segment by segment, scaled by the
+//      residual variance), correlation, split-half consistency, warnings;
 //   5. exact-model (KarnoppMotor) fit figures and traces on the same segments.
 #include "motortune/identify.hpp"
 
@@ -61,6 +63,12 @@ constexpr int kStallIterations = 10;           // a fit whose cost changed by le
 constexpr double kStallTolerance = 1e-6;       // … this (relative) over that many iterations converged
 constexpr int kCrossingSubsteps = 8;           // sub-steps per interval where the velocity may reverse
 constexpr std::size_t kMinSegmentSamples = 4;
+constexpr double kRestFraction = 0.05;         // |ω̂| below this × velocity scale: at rest
+constexpr double kStatePriorFraction = 0.01;   // σ of the rest-start state prior, × velocity scale
+constexpr std::size_t kCoarseSamples = 6000;   // the coarse stage and delay search fit about this many
+// A cost change below this × σ² (σ² ≈ 2 cost/m) ends a fit: were the remaining gain that small, no
+// parameter would be more than sqrt(2 × this) ≈ 0.05 of its σ from the optimum.
+constexpr double kCostResolution = 1e-3;
 
 double scalar(double x) { return x; }
 template <typename T, int N>
@@ -121,6 +129,7 @@ struct Series {
   std::vector<double> t, u, y;
   std::vector<double> omega;    // velocity estimate (smoothed differences, or y for velocity logs)
   std::vector<double> shifted;  // u_{k−d} for the current delay candidate
+  std::vector<int> substeps;    // sub-steps of the smooth model over [t_k, t_{k+1}] (plan_substeps)
 };
 
 struct Prepared {
@@ -176,22 +185,46 @@ constexpr int kBlockSize[4] = {3, 4, 5, 4};
 
 int model_index(FrictionModel friction) { return static_cast<int>(friction); }
 
+// ωs of the smooth model. Only the stiction model has Vs above Vc; in the others Vs ≡ Vc, the bump's
+// term vanishes identically, and ωs = 0 skips its exponential.
+double stribeck_velocity(FrictionModel friction, double epsilon) {
+  return friction == FrictionModel::kStiction ? kStribeckFactor * epsilon : 0.0;
+}
+
 // Residuals of one shooting segment: ŷ_k − y_k, ŷ simulated with smooth_advance from the segment's
 // own initial state. The state block is ω0 alone: θ enters the model additively (θ_k = θ0 + θ̃_k,
 // nothing feeds back from θ), so the optimal θ0 = mean(y − θ̃) is eliminated in closed form
 // (variable projection) — exact, and one Jet dimension less per sample.
+// Sub-steps of the interval of length h that starts at velocity ω under input u (double: decided
+// on values, never differentiated). Where the velocity may reach zero within the interval (|ω| below
+// what the largest acceleration covers in h), the friction switches: it is resolved with
+// crossing_substeps finer steps, or the crossing lags by a step and biases τ and the friction.
+int interval_substeps(const SmoothPlant<double>& plant, double omega, double u, double h, double substep,
+                      const Regularization& reg, int crossing_substeps) {
+  int substeps = std::max(1, static_cast<int>(std::ceil(h / substep - 1e-9)));
+  const double w = std::fabs(omega);
+  const double acceleration =
+      (std::fabs(plant.K) * (std::fabs(u) + std::fabs(plant.offset) + std::fabs(plant.static_friction)) + w) /
+      plant.tau;
+  // At rest with a drive the static friction holds (|v| ≤ Vs), the motor sticks and the smooth model
+  // sits at its creep equilibrium, which one step resolves: nothing to refine. (A closed loop rests
+  // mostly with |v| just below Vc, where the controller left it.)
+  const bool stuck = w < 10.0 * reg.epsilon && std::fabs(u - plant.offset) < plant.static_friction;
+  if (w < acceleration * h && !stuck) substeps *= crossing_substeps;
+  return substeps;
+}
+
 template <int kBlock>
 struct SegmentResidual {
   const double* t;
   const double* u;  // shifted input
   const double* y;
+  const int* substeps;  // sub-steps of each interval (the plan, see plan_substeps)
   int n;
   FrictionModel friction;
   OutputKind kind;
   Regularization reg;
-  double substep;  // target sub-step length [s]
   double huber;    // 0 = none
-  int crossing_substeps;  // sub-step multiplier near velocity reversals
 
   template <typename T>
   T robust(const T& r) const {
@@ -213,21 +246,9 @@ struct SegmentResidual {
     T theta(0.0);
     T omega = state[0];
     residual[0] = (position ? theta : omega) - T(y[0]);
+    SmoothIntegrator<T> integrator(plant, reg);
     for (int k = 1; k < n; ++k) {
-      const double h = t[k] - t[k - 1];
-      int substeps = std::max(1, static_cast<int>(std::ceil(h / substep - 1e-9)));
-      // Where the velocity may reach zero within the interval (|ω| below what the largest
-      // acceleration covers in h), the friction switches: resolve it with finer steps, or the
-      // crossing lags by a step and biases τ and the friction.
-      const double w = std::fabs(scalar(omega));
-      const double acceleration =
-          (std::fabs(scalar(plant.K)) * (std::fabs(u[k - 1]) + std::fabs(scalar(plant.offset)) +
-                                         std::fabs(scalar(plant.static_friction))) + w) / scalar(plant.tau);
-      // At rest with a drive the static friction holds, the motor sticks: nothing to resolve.
-      const bool stuck = w < 10.0 * reg.epsilon &&
-                         std::fabs(u[k - 1] - scalar(plant.offset)) < 0.9 * scalar(plant.static_friction);
-      if (w < acceleration * h && !stuck) substeps *= crossing_substeps;
-      smooth_advance(plant, theta, omega, u[k - 1], h, substeps, reg);
+      integrator.advance(theta, omega, u[k - 1], t[k] - t[k - 1], substeps[k - 1]);
       residual[k] = (position ? theta : omega) - T(y[k]);
     }
     if (position) {
@@ -423,7 +444,53 @@ struct Setup {
   Regularization reg;
   double substep = 0.0;
   double tau_lower = 0.0;
+  double state_prior = 0.0;    // weight of the stuck segment states' prior residuals [s] (0: none)
+  double rest_velocity = 0.0;  // |ω̂| below which a segment starts at rest [out/s]
+  double hold_offset = 0.0;    // offset and static friction of the initial guess: the motor at rest
+  double hold_friction = 0.0;  // … sticks while |u − offset| ≤ static friction [in]
 };
+
+// Prior s·(ω0 − ω̂) on the initial velocity of a segment that starts stuck (at rest, |ω̂| below
+// rest_velocity, with a drive the static friction holds), ω̂ the data's velocity estimate. There the
+// true velocity is 0 and stays 0, and ω0 hardly shows in the output: a friction-braked blip whose
+// size goes with ω0², a degenerate nuisance that fits noise and quantization steps (a closed loop
+// rests most of the time, and a 25,000-sample log has dozens of such segment starts). Free, those
+// states crept for tens of iterations of Levenberg–Marquardt; the prior holds them at the data
+// (σ kStatePriorFraction × the velocity scale), and has no weight where the output determines ω0.
+// (A motor at rest but driven beyond its friction starts to move at once: no prior there, its
+// state is determined by the data.)
+struct StatePrior {
+  double estimate;  // ω̂ [out/s]
+  double weight;    // s [s]
+  template <typename T>
+  bool operator()(const T* state, T* residual) const {
+    residual[0] = T(weight) * (state[0] - T(estimate));
+    return true;
+  }
+};
+
+// The sub-step plan: each interval's count (interval_substeps) decided on the smooth model's
+// trajectory at (p, ω0) at the start of a fit and then held while the optimizer iterates, so that the
+// cost is a smooth function of the parameters (decided at every evaluation, the count switched with
+// them and the cost jumped at each switch). Each fit starts from the previous one's result, so the
+// final plan is decided next to the optimum.
+void plan_substeps(const Setup& setup, const double* p, const std::vector<double>& omega0) {
+  Prepared& data = setup.data;
+  const SmoothPlant<double> plant = smooth_plant(p, setup.options.friction);
+  for (Series& s : data.series) s.substeps.assign(s.t.size(), 1);
+  for (std::size_t j = 0; j < data.segments.size(); ++j) {
+    const Segment& seg = data.segments[j];
+    Series& s = data.series[seg.series];
+    double theta = 0.0, omega = omega0[j];
+    SmoothIntegrator<double> integrator(plant, setup.reg);
+    std::vector<int>& plan = s.substeps;
+    for (std::size_t k = seg.begin; k + 1 < seg.end; ++k) {
+      const double h = s.t[k + 1] - s.t[k];
+      plan[k] = interval_substeps(plant, omega, s.shifted[k], h, setup.substep, setup.reg, kCrossingSubsteps);
+      integrator.advance(theta, omega, s.shifted[k], h, plan[k]);
+    }
+  }
+}
 
 template <int kBlock>
 void add_segments(ceres::Problem& problem, const Setup& setup, double* block, std::vector<double>& omega0) {
@@ -431,14 +498,25 @@ void add_segments(ceres::Problem& problem, const Setup& setup, double* block, st
     const Segment& seg = setup.data.segments[j];
     const Series& s = setup.data.series[seg.series];
     const int n = static_cast<int>(seg.end - seg.begin);
-    auto* f = new SegmentResidual<kBlock>{&s.t[seg.begin], &s.shifted[seg.begin],
-                                          &s.y[seg.begin], n, setup.options.friction,
-                                          setup.options.output_kind, setup.reg, setup.substep,
-                                          setup.options.huber_scale, kCrossingSubsteps};
+    auto* f = new SegmentResidual<kBlock>{&s.t[seg.begin], &s.shifted[seg.begin], &s.y[seg.begin],
+                                          &s.substeps[seg.begin], n, setup.options.friction,
+                                          setup.options.output_kind, setup.reg, setup.options.huber_scale};
     problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<SegmentResidual<kBlock>, ceres::DYNAMIC, 1, kBlock>(f, n), nullptr,
         &omega0[j], block);
+    if (setup.state_prior > 0.0 && std::fabs(s.omega[seg.begin]) < setup.rest_velocity &&
+        std::fabs(s.shifted[seg.begin] - setup.hold_offset) <= setup.hold_friction)
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<StatePrior, 1, 1>(
+                                   new StatePrior{s.omega[seg.begin], setup.state_prior}),
+                               nullptr, &omega0[j]);
   }
+}
+
+void to_block(const double* p, FrictionModel friction, double* block) {
+  for (int i = 0; i < kBlockSize[model_index(friction)]; ++i) block[i] = p[kSlots[model_index(friction)][i]];
+}
+void from_block(const double* block, FrictionModel friction, double* p) {
+  for (int i = 0; i < kBlockSize[model_index(friction)]; ++i) p[kSlots[model_index(friction)][i]] = block[i];
 }
 
 // Adds the residual blocks; `block` (5 doubles, first kBlockSize used) and omega0 must outlive it.
@@ -464,13 +542,6 @@ void build(ceres::Problem& problem, const Setup& setup, double* block, std::vect
   }
 }
 
-void to_block(const double* p, FrictionModel friction, double* block) {
-  for (int i = 0; i < kBlockSize[model_index(friction)]; ++i) block[i] = p[kSlots[model_index(friction)][i]];
-}
-void from_block(const double* block, FrictionModel friction, double* p) {
-  for (int i = 0; i < kBlockSize[model_index(friction)]; ++i) p[kSlots[model_index(friction)][i]] = block[i];
-}
-
 ceres::Solver::Options solver_options(const IdentifyOptions& options, double* block,
                                       std::vector<double>& omega0) {
   ceres::Solver::Options o;
@@ -487,6 +558,10 @@ ceres::Solver::Options solver_options(const IdentifyOptions& options, double* bl
   o.function_tolerance = 1e-8;
   o.gradient_tolerance = 1e-12;
   o.parameter_tolerance = 1e-8;
+  // No projected line search at the bounds: Ceres runs one on every step of a bounded problem, and
+  // with the default cubic interpolation it evaluated the Jacobian at each trial point (three
+  // Jacobians per iteration). The bounds still hold: every step is projected onto them.
+  o.max_num_line_search_step_size_iterations = 0;
   return o;
 }
 
@@ -497,11 +572,23 @@ Fit solve(const Setup& setup, const double* p0, const std::vector<double>& omega
   fit.omega0 = omega0;
   double block[kParameters];
   to_block(fit.p, setup.options.friction, block);
+  plan_substeps(setup, fit.p, fit.omega0);
   ceres::Problem problem;
   build(problem, setup, block, fit.omega0, false);
   ceres::Solver::Options o = solver_options(setup.options, block, fit.omega0);
+  // Inner iterations: after each step every segment state is refitted on its own (they are
+  // independent given the plant), the nonlinear part of a variable projection. Jointly, the damping
+  // is common to all states, and a few whose effect is nonlinear (a stop or a reversal right after
+  // the segment start) held back the step of all: 16 iterations of the final fit and 10 rejected
+  // steps on a 25,000-sample closed-loop log, 3 with inner iterations, at the same optimum.
+  o.use_inner_iterations = true;
+  auto inner = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (double& w : fit.omega0) inner->AddElementToGroup(&w, 0);
+  o.inner_iteration_ordering = inner;
   o.max_num_iterations = max_iterations;
-  o.function_tolerance = function_tolerance;
+  std::size_t rows = 0;
+  for (const Segment& seg : setup.data.segments) rows += seg.end - seg.begin;
+  o.function_tolerance = std::max(function_tolerance, 2.0 * kCostResolution / static_cast<double>(std::max<std::size_t>(1, rows)));
   ceres::Solver::Summary summary;
   ceres::Solve(o, &problem, &summary);
   from_block(block, setup.options.friction, fit.p);
@@ -693,6 +780,7 @@ bool parameter_covariance(const Setup& setup, const double* p, const std::vector
   double block[kParameters];
   to_block(p, friction, block);
   std::vector<double> omega0 = omega0_in;
+  plan_substeps(setup, p, omega0);
   ceres::Problem problem;
   build(problem, setup, block, omega0, false);
   // The covariance from the Jacobian directly (one state per segment + the plant: a few dozen to a few
@@ -706,9 +794,14 @@ bool parameter_covariance(const Setup& setup, const double* p, const std::vector
   ceres::CRSMatrix jacobian;
   if (!problem.Evaluate(evaluate, &cost, nullptr, nullptr, &jacobian) || !std::isfinite(cost)) return false;
   const int tangent = jacobian.num_cols - static_cast<int>(omega0.size());  // plant columns (offset fixed: one less)
-  // Column norms, then R of the column-scaled J by QR over chunks of rows (memory n² + chunk·n, not
-  // m·n: a long log has 10⁵ residuals); J and R have the same singular values and right vectors.
+  // Column norms, then a square R with RᵀR = JᵀJ of the column-scaled J (same singular values and
+  // right vectors), built from the block structure: every row holds one segment state and the plant
+  // columns, so each segment's rows [state | plant] are reduced by their own small QR to one row in
+  // its state column and the plant columns plus rows in the plant columns only, which one more QR
+  // reduces to tangent rows. (A dense QR of all rows cost a third of a 25,000-sample fit.)
   const int columns = jacobian.num_cols;
+  const int states = columns - tangent;
+  if (jacobian.num_rows < columns) return false;  // fewer residuals than unknowns
   Eigen::VectorXd norm = Eigen::VectorXd::Zero(columns);
   for (std::size_t k = 0; k < jacobian.values.size(); ++k) {
     const double v = jacobian.values[k];
@@ -717,22 +810,52 @@ bool parameter_covariance(const Setup& setup, const double* p, const std::vector
   }
   norm = norm.cwiseSqrt();
   if (!(norm.minCoeff() > 0.0)) return false;
-  Eigen::MatrixXd R(0, columns);
-  const int chunk = std::max(256, 4 * columns);
-  for (int r0 = 0; r0 < jacobian.num_rows; r0 += chunk) {
-    const int r1 = std::min(jacobian.num_rows, r0 + chunk);
-    Eigen::MatrixXd stack = Eigen::MatrixXd::Zero(R.rows() + (r1 - r0), columns);
-    stack.topRows(R.rows()) = R;
-    for (int r = r0; r < r1; ++r)
-      for (int k = jacobian.rows[static_cast<std::size_t>(r)]; k < jacobian.rows[static_cast<std::size_t>(r) + 1]; ++k) {
-        const int c = jacobian.cols[static_cast<std::size_t>(k)];
-        stack(R.rows() + (r - r0), c) = jacobian.values[static_cast<std::size_t>(k)] / norm(c);
-      }
-    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(stack);
-    const Eigen::Index kept = std::min<Eigen::Index>(stack.rows(), columns);
-    R = qr.matrixQR().topRows(kept).triangularView<Eigen::Upper>();
+  std::vector<std::vector<int>> rows_of_state(static_cast<std::size_t>(states));
+  std::vector<int> plant_rows;  // rows without a state (none at present; kept general)
+  for (int r = 0; r < jacobian.num_rows; ++r) {
+    int state = -1;
+    for (int k = jacobian.rows[static_cast<std::size_t>(r)]; k < jacobian.rows[static_cast<std::size_t>(r) + 1]; ++k)
+      if (jacobian.cols[static_cast<std::size_t>(k)] >= tangent) state = jacobian.cols[static_cast<std::size_t>(k)] - tangent;
+    if (state >= 0) rows_of_state[static_cast<std::size_t>(state)].push_back(r);
+    else plant_rows.push_back(r);
   }
-  if (R.rows() < columns) return false;  // fewer residuals than unknowns
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(columns, columns);  // states' rows first, then the plant's
+  std::vector<Eigen::RowVectorXd> plant_part;                     // rows in the plant columns only
+  auto scaled_row = [&](int r, Eigen::Ref<Eigen::RowVectorXd> out, int state) {
+    // out: [state column | plant columns] for a segment's row, or the plant columns alone
+    out.setZero();
+    for (int k = jacobian.rows[static_cast<std::size_t>(r)]; k < jacobian.rows[static_cast<std::size_t>(r) + 1]; ++k) {
+      const int c = jacobian.cols[static_cast<std::size_t>(k)];
+      const double v = jacobian.values[static_cast<std::size_t>(k)] / norm(c);
+      if (c >= tangent) out(0) = v;
+      else out(c + (state >= 0 ? 1 : 0)) = v;
+    }
+  };
+  for (int j = 0; j < states; ++j) {
+    const std::vector<int>& rows = rows_of_state[static_cast<std::size_t>(j)];
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> A(static_cast<Eigen::Index>(rows.size()),
+                                                                               tangent + 1);
+    for (std::size_t i = 0; i < rows.size(); ++i) scaled_row(rows[i], A.row(static_cast<Eigen::Index>(i)), j);
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);  // (column-major copy)
+    const Eigen::Index kept = std::min<Eigen::Index>(A.rows(), tangent + 1);
+    const Eigen::MatrixXd Rj = qr.matrixQR().topRows(kept).triangularView<Eigen::Upper>();
+    if (kept == 0) continue;
+    R(tangent + j, tangent + j) = Rj(0, 0);
+    R.block(tangent + j, 0, 1, tangent) = Rj.block(0, 1, 1, tangent);
+    for (Eigen::Index i = 1; i < kept; ++i) plant_part.push_back(Rj.block(i, 1, 1, tangent));
+  }
+  for (int r : plant_rows) {
+    Eigen::RowVectorXd row(tangent);
+    scaled_row(r, row, -1);
+    plant_part.push_back(row);
+  }
+  if (!plant_part.empty() && tangent > 0) {
+    Eigen::MatrixXd P(static_cast<Eigen::Index>(plant_part.size()), tangent);
+    for (std::size_t i = 0; i < plant_part.size(); ++i) P.row(static_cast<Eigen::Index>(i)) = plant_part[i];
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(P);
+    const Eigen::Index kept = std::min<Eigen::Index>(P.rows(), tangent);
+    R.topLeftCorner(kept, tangent) = qr.matrixQR().topRows(kept).triangularView<Eigen::Upper>();
+  }
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullV);
   const Eigen::VectorXd& singular = svd.singularValues();
   if (!(singular(singular.size() - 1) > kRankTolerance * singular(0))) return false;
@@ -783,6 +906,7 @@ std::vector<double> fit_states(const Setup& setup, const double* p) {
   double block[kParameters];
   to_block(p, setup.options.friction, block);
   std::vector<double> omega0 = initial_omega(setup.data);
+  plan_substeps(setup, p, omega0);
   ceres::Problem problem;
   build(problem, setup, block, omega0, true);
   ceres::Solver::Options o = solver_options(setup.options, block, omega0);
@@ -802,7 +926,7 @@ Setup known_plant_setup(Prepared& data, const PlantModel& plant, const IdentifyO
   make_segments(data, std::max(horizon, 3.0 * Ts));
   Setup setup{data, options, {}, 0.0, 0.05 * Ts};
   setup.reg.epsilon = options.epsilon > 0.0 ? options.epsilon : kEpsilonFraction * der.velocity_scale;
-  setup.reg.stribeck_velocity = kStribeckFactor * setup.reg.epsilon;
+  setup.reg.stribeck_velocity = stribeck_velocity(options.friction, setup.reg.epsilon);
   setup.substep = std::max(kSubstepFraction * plant.tau, 0.25 * Ts);
   shift_inputs(data, static_cast<int>(std::lround(plant.delay / Ts)));
   return setup;
@@ -935,17 +1059,57 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
   make_segments(data, std::max(horizon, 3.0 * Ts));
   Setup setup{data, options, {}, 0.0, 0.0};
   setup.reg.epsilon = options.epsilon > 0.0 ? options.epsilon : kEpsilonFraction * best_der.velocity_scale;
-  setup.reg.stribeck_velocity = kStribeckFactor * setup.reg.epsilon;
+  setup.reg.stribeck_velocity = stribeck_velocity(options.friction, setup.reg.epsilon);
   setup.substep = std::max(kSubstepFraction * guess[1], 0.25 * Ts);  // (a floor against a wild guess)
   setup.tau_lower = 0.05 * Ts;
   result.epsilon = setup.reg.epsilon;
+  if (kind == OutputKind::kPosition) {
+    // The prior on the states of segments that start stuck (see StatePrior), scaled by the noise
+    // σ̂ of the initial guess's simulated cost (an overestimate, the guess's model error counts as
+    // noise: that only stiffens a prior that is meant to hold). (Velocity logs observe ω0 directly.)
+    std::size_t samples = 0;
+    for (const Segment& seg : data.segments) samples += seg.end - seg.begin;
+    const double noise = std::sqrt(best_cost / static_cast<double>(std::max<std::size_t>(1, samples)));
+    setup.rest_velocity = kRestFraction * best_der.velocity_scale;
+    setup.state_prior = noise / (kStatePriorFraction * best_der.velocity_scale);
+    const SmoothPlant<double> held = smooth_plant(guess, friction);
+    setup.hold_offset = held.offset;
+    setup.hold_friction = std::max(held.coulomb, held.static_friction);
+  }
 
   // Continuation in ε: the delay is chosen on a smoother cost (ε × kCoarseEpsilon, quick convergence),
   // the final refinement uses ε (small model error). Delay candidates are probed with a few warm
   // iterations and only followed when they lower the cost.
+  // On a long log the coarse stage and the delay search run on a subset of the segments (about
+  // kCoarseSamples samples): they only have to rank delays and bring the parameters close, and the one
+  // fit on all segments then starts near its optimum. The subset is stratified by the segments' mean
+  // velocity (every r-th in that order), so that it holds both directions and all speeds in their
+  // proportions; every r-th in time order aliased with a periodic excitation (an alternating staircase:
+  // one direction under-represented, Coulomb 9 % and offset 35 % off).
+  const std::vector<Segment> all_segments = data.segments;
+  std::vector<std::size_t> coarse_index;
+  {
+    std::size_t samples = 0;
+    for (const Segment& seg : all_segments) samples += seg.end - seg.begin;
+    const std::size_t stride = std::max<std::size_t>(1, (samples + kCoarseSamples / 2) / kCoarseSamples);
+    std::vector<std::pair<double, std::size_t>> order;
+    for (std::size_t j = 0; j < all_segments.size(); ++j) {
+      const Segment& seg = all_segments[j];
+      const std::vector<double>& w = data.series[seg.series].omega;
+      const double mean = std::accumulate(w.begin() + static_cast<std::ptrdiff_t>(seg.begin),
+                                          w.begin() + static_cast<std::ptrdiff_t>(seg.end), 0.0) /
+                          static_cast<double>(seg.end - seg.begin);
+      order.push_back({mean, j});
+    }
+    std::sort(order.begin(), order.end());
+    for (std::size_t i = stride / 2; i < order.size(); i += stride) coarse_index.push_back(order[i].second);
+    std::sort(coarse_index.begin(), coarse_index.end());
+    data.segments.clear();
+    for (std::size_t j : coarse_index) data.segments.push_back(all_segments[j]);
+  }
   const double fine_epsilon = setup.reg.epsilon;
   setup.reg.epsilon = kCoarseEpsilon * fine_epsilon;
-  setup.reg.stribeck_velocity = kStribeckFactor * setup.reg.epsilon;
+  setup.reg.stribeck_velocity = stribeck_velocity(options.friction, setup.reg.epsilon);
   shift_inputs(data, guess_delay);
   Fit best = solve(setup, guess, initial_omega(data), options.max_iterations, kCoarseTolerance);
   int best_delay = guess_delay;
@@ -997,7 +1161,13 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
   }
   shift_inputs(data, best_delay);
   setup.reg.epsilon = fine_epsilon;
-  setup.reg.stribeck_velocity = kStribeckFactor * setup.reg.epsilon;
+  setup.reg.stribeck_velocity = stribeck_velocity(options.friction, setup.reg.epsilon);
+  if (coarse_index.size() < all_segments.size()) {
+    data.segments = all_segments;
+    std::vector<double> omega0 = initial_omega(data);
+    for (std::size_t i = 0; i < coarse_index.size(); ++i) omega0[coarse_index[i]] = best.omega0[i];
+    best.omega0 = std::move(omega0);
+  }
   {
     Fit fine = solve(setup, best.p, best.omega0, options.max_iterations);
     iterations += fine.iterations;
@@ -1076,7 +1246,8 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
                              data.segments.begin() + static_cast<std::ptrdiff_t>(to));
         const std::vector<double> omega0(best.omega0.begin() + static_cast<std::ptrdiff_t>(from),
                                          best.omega0.begin() + static_cast<std::ptrdiff_t>(to));
-        const Setup part_setup{part, options, setup.reg, setup.substep, setup.tau_lower};
+        const Setup part_setup{part, options, setup.reg, setup.substep, setup.tau_lower, setup.state_prior, setup.rest_velocity,
+                                 setup.hold_offset, setup.hold_friction};
         const Fit f = solve(part_setup, best.p, omega0, options.max_iterations);
         if (f.termination == ceres::FAILURE) {
           usable = false;

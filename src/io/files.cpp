@@ -70,6 +70,38 @@ std::string read_text_file(const std::string& path) {
   return content;
 }
 
+void check_output_path(const std::string& path) {
+  const fs::path destination(path);
+  if (path.empty() || !destination.has_filename())
+    throw DataError(path + ": cannot write: not a file name");
+  std::error_code ec;
+  if (fs::is_directory(destination, ec)) throw DataError(path + ": cannot write: " + errno_text(EISDIR));
+  const fs::path folder = destination.parent_path().empty() ? fs::path(".") : destination.parent_path();
+  if (!fs::exists(folder, ec))
+    throw DataError(path + ": cannot write: folder '" + folder.string() + "' does not exist");
+  if (!fs::is_directory(folder, ec))
+    throw DataError(path + ": cannot write: '" + folder.string() + "' is not a folder");
+  if (::access(folder.c_str(), W_OK | X_OK) != 0)
+    throw DataError(path + ": cannot write: folder '" + folder.string() + "': " + errno_text(errno));
+}
+
+void check_output_folder(const std::string& path) {
+  if (path.empty()) throw DataError(path + ": cannot write: not a folder name");
+  std::error_code ec;
+  fs::path folder(path);
+  if (fs::exists(folder, ec)) {
+    if (!fs::is_directory(folder, ec)) throw DataError(path + ": cannot write: not a folder");
+  } else {
+    // The nearest existing ancestor is where the new folders will be created.
+    while (!folder.empty() && folder.has_relative_path() && !fs::exists(folder, ec)) folder = folder.parent_path();
+    if (folder.empty()) folder = ".";
+    if (!fs::is_directory(folder, ec))
+      throw DataError(path + ": cannot write: '" + folder.string() + "' is not a folder");
+  }
+  if (::access(folder.c_str(), W_OK | X_OK) != 0)
+    throw DataError(path + ": cannot write: folder '" + folder.string() + "': " + errno_text(errno));
+}
+
 void write_file_atomic(const std::string& path, const std::string& content) {
   const fs::path destination(path);
   if (path.empty() || !destination.has_filename())

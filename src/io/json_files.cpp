@@ -269,6 +269,50 @@ json gains_to_json(const PidGains& gains) {
   return out;
 }
 
+namespace {
+
+/// Finds the first non-finite number in `value`: its JSON pointer (RFC 6901) and the number.
+bool find_non_finite(const json& value, std::string& pointer, double& found) {
+  if (value.is_number_float()) {
+    found = value.get<double>();
+    return !std::isfinite(found);
+  }
+  if (value.is_array()) {
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      if (find_non_finite(value[i], pointer, found)) {
+        std::string index = std::to_string(i);
+        index.insert(index.begin(), '/');  // `"/" + index` trips a false -Wrestrict in GCC 12
+        pointer.insert(0, index);
+        return true;
+      }
+    }
+  } else if (value.is_object()) {
+    for (auto it = value.begin(); it != value.end(); ++it) {
+      if (find_non_finite(it.value(), pointer, found)) {
+        std::string key = it.key();
+        for (std::size_t at = 0; (at = key.find_first_of("~/", at)) != std::string::npos; at += 2)
+          key.replace(at, 1, key[at] == '~' ? "~0" : "~1");
+        key.insert(key.begin(), '/');
+        pointer.insert(0, key);
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+std::string dump_json_checked(const json& value, const std::string& destination) {
+  std::string pointer;
+  double found = 0.0;
+  if (find_non_finite(value, pointer, found)) {
+    throw Error(destination + ": " + pointer + ": " + (std::isnan(found) ? "nan" : found > 0 ? "inf" : "-inf") +
+                " is not a finite number (nothing written)");
+  }
+  return dump_json(value);
+}
+
 std::string dump_json(const json& value) {
   // nlohmann writes non-finite numbers as null; invalid UTF-8 in strings is replaced rather than
   // failing the whole write.

@@ -289,6 +289,16 @@ json spec_to_json(const TuneSpec& s) {
   return j;
 }
 
+std::string search_termination(const TuneResult& r) {
+  const std::string& message = r.optimizer_message;
+  const std::size_t colon = message.rfind(": ");
+  const std::string last = colon == std::string::npos ? message : message.substr(colon + 2);
+  if (last == "ftol reached" || last == "xtol reached" || last == "success" || last == "stopval reached")
+    return "converged";
+  if (last == "evaluation budget reached" || last == "skipped (budget)") return "budget";
+  return "other";
+}
+
 json tune_result_to_json(const TuneResult& r, const TuneSpec& spec, const TuneOptions& options, bool correlated) {
   json j = gains_to_json(r.gains);
   j["satisfied"] = r.satisfied;
@@ -328,6 +338,8 @@ json tune_result_to_json(const TuneResult& r, const TuneSpec& spec, const TuneOp
                  {"max_evaluations", options.max_evaluations},
                  {"seed", options.seed},
                  {"message", r.optimizer_message},
+                 {"termination", search_termination(r)},
+                 {"converged", search_termination(r) == "converged"},
                  {"log10_lower", {r.lower[0], r.lower[1], r.lower[2], r.lower[3]}},
                  {"log10_upper", {r.upper[0], r.upper[1], r.upper[2], r.upper[3]}}};
   if (r.robust_plants > 0)

@@ -184,10 +184,13 @@ CandidateEvaluator::CandidateEvaluator(const PlantModel& plant, const TuneSpec& 
   samples_ = sample_count(spec_.horizon, spec_.sample_time);
   if (std::isfinite(spec_.disturbance_time))
     disturbance_samples_ = sample_count(spec_.disturbance_time + spec_.horizon, spec_.sample_time);
-  rise_records_.resize(samples_);
-  fall_records_.resize(samples_);
-  upper_records_.resize(samples_);
-  lower_records_.resize(samples_);
+  output_.resize(samples_);
+  time_.resize(samples_);
+  half_step_.resize(samples_);
+  for (std::size_t k = 0; k < samples_; ++k) {
+    time_[k] = static_cast<double>(k) * spec_.sample_time;
+    half_step_[k] = k == 0 ? 0.0 : 0.5 * (time_[k] - time_[k - 1]);
+  }
 }
 
 TuneMetrics CandidateEvaluator::evaluate(const PidGains& gains) {
@@ -217,71 +220,76 @@ bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m) {
   const double bound = kDivergence * (std::fabs(r) + 1.0);
   const double u_limit = gains.u_max;
   const double threshold = effective_hunting_threshold(spec_);
+  double* const y_of = output_.data();
 
-  Record* rise = rise_records_.data();
-  Record* fall = fall_records_.data();
-  Record* upper = upper_records_.data();
-  Record* lower = lower_records_.data();
-  std::size_t rise_n = 0, fall_n = 0, upper_n = 0, lower_n = 0;
-  double iae = 0.0, itae = 0.0, effort = 0.0, max_u = 0.0, final_sum = 0.0;
+  // The simulation keeps only what needs u (effort, input extremes); everything else is read off y_of
+  // afterwards, so the loop around the plant's dependency chain stays short.
+  double effort = 0.0, max_u = 0.0;
   std::size_t saturated = 0;
-  double y_prev = 0.0, abs_e_prev = 0.0, t_prev = 0.0;
-  int direction = 0;
-  double anchor = 0.0, max_swing = 0.0;
-  int reversals = 0;
-
-  for (std::size_t k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) * Ts;
-    const double y = plant.measure();
-    if (!(std::fabs(y) <= bound)) return false;  // also catches NaN
+  const std::size_t simulated = plant.run(n, [&](std::size_t k, double y) {
+    if (!(std::fabs(y) <= bound)) return TuneMetrics::kNaN;  // diverged (also catches NaN): stop
+    y_of[k] = y;
     const double u = controller.update(r, y);
-    if (!std::isfinite(u)) return false;
-    const double abs_e = std::fabs(r - y);
-    if (k > 0) {
-      const double h = t - t_prev;
-      iae += 0.5 * h * (abs_e_prev + abs_e);
-      itae += 0.5 * h * (t_prev * abs_e_prev + t * abs_e);
-    }
+    if (!std::isfinite(u)) return TuneMetrics::kNaN;
     effort += u * u * Ts;
     max_u = std::max(max_u, std::fabs(u));
     if (std::fabs(u) >= u_limit) ++saturated;
-    // Prefix extremum records: the first crossing of any level lies on one of them.
-    if (rise_n == 0 || y > rise[rise_n - 1].y) rise[rise_n++] = {t, y, k > 0 ? y_prev : y};
-    if (fall_n == 0 || y < fall[fall_n - 1].y) fall[fall_n++] = {t, y, k > 0 ? y_prev : y};
-    // Suffix extremum stacks: the last sample above (below) any level stays on them.
-    if (upper_n > 0) upper[upper_n - 1].neighbour = y;
-    while (upper_n > 0 && upper[upper_n - 1].y <= y) --upper_n;
-    upper[upper_n++] = {t, y, TuneMetrics::kNaN};
-    if (lower_n > 0) lower[lower_n - 1].neighbour = y;
-    while (lower_n > 0 && lower[lower_n - 1].y >= y) --lower_n;
-    lower[lower_n++] = {t, y, TuneMetrics::kNaN};
-    if (k >= final_start) final_sum += y;
-    if (k > hold_start) {
-      const double dy = y - y_prev;
-      if (dy != 0.0) {
-        const int d = dy > 0.0 ? 1 : -1;
-        if (direction == 0) {
-          anchor = y_prev;
-        } else if (d != direction) {
-          const double swing = std::fabs(y_prev - anchor);
-          if (swing >= threshold) {
-            ++reversals;
-            max_swing = std::max(max_swing, swing);
-          }
-          anchor = y_prev;
-        }
-        direction = d;
-      }
-    }
-    plant.apply(u);
-    y_prev = y;
-    abs_e_prev = abs_e;
-    t_prev = t;
-  }
+    return u;
+  });
+  if (simulated < n) return false;
 
-  const double y_init = rise[0].y;
+  double final_sum = 0.0;
+  for (std::size_t k = final_start; k < n; ++k) final_sum += y_of[k];
+  const double y_init = y_of[0];
   const double y_final = final_sum / static_cast<double>(n - final_start);
   const double delta = y_final - y_init;
+  const bool rising = delta > 0.0;
+  const double sign = rising ? 1.0 : -1.0;  // beyond a level = in the direction of the step
+
+  // One pass: IAE and ITAE (trapezoidal; at k = 0, t = t_prev = 0 and abs_e_prev = 0 make both terms
+  // exactly +0) and the peak, the first sample of the extreme in the step direction.
+  // The time grid is the same for every candidate: t_k and the trapezoid weights 0.5·(t_k − t_{k−1})
+  // come from tables, with the values the expressions 0.5·h·(…) would compute.
+  const double* const time = time_.data();
+  const double* const half_step = half_step_.data();
+  double iae = 0.0, itae = 0.0, abs_e_prev = 0.0, t_abs_e_prev = 0.0;
+  std::size_t peak_k = 0;
+  double extreme = sign * y_init;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double y = y_of[k];
+    const double abs_e = std::fabs(r - y);
+    const double t_abs_e = time[k] * abs_e;
+    iae += half_step[k] * (abs_e_prev + abs_e);
+    itae += half_step[k] * (t_abs_e_prev + t_abs_e);
+    abs_e_prev = abs_e;
+    t_abs_e_prev = t_abs_e;
+    if (sign * y > extreme) {
+      extreme = sign * y;
+      peak_k = k;
+    }
+  }
+  // Hunting: reversals of the direction of motion in the second half, with their swings.
+  int direction = 0;
+  double anchor = 0.0, max_swing = 0.0;
+  int reversals = 0;
+  for (std::size_t k = hold_start + 1; k < n; ++k) {
+    const double y_prev = y_of[k - 1];
+    const double dy = y_of[k] - y_prev;
+    if (dy == 0.0) continue;
+    const int d = dy > 0.0 ? 1 : -1;
+    if (direction == 0) {
+      anchor = y_prev;
+    } else if (d != direction) {
+      const double swing = std::fabs(y_prev - anchor);
+      if (swing >= threshold) {
+        ++reversals;
+        max_swing = std::max(max_swing, swing);
+      }
+      anchor = y_prev;
+    }
+    direction = d;
+  }
+
   m.final_value = y_final;
   m.steady_state_error = r - y_final;
   m.iae = iae;
@@ -295,49 +303,39 @@ bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m) {
   m.hunting = reversals >= 2;
   if (!(std::fabs(delta) > 1e-9 * std::max(1.0, std::fabs(r)))) return true;  // never rises: NaN figures
 
-  const bool rising = delta > 0.0;
-  const Record* records = rising ? rise : fall;
-  const std::size_t records_n = rising ? rise_n : fall_n;
-  // First crossing of a level: the first record at or beyond it (records are monotone).
+  // First crossing of a level: the first sample at or beyond it, interpolated with the one before.
   auto first_crossing = [&](double level) {
-    const Record* end = records + records_n;
-    const Record* hit = rising ? std::partition_point(records, end, [&](const Record& e) { return e.y < level; })
-                               : std::partition_point(records, end, [&](const Record& e) { return e.y > level; });
-    if (hit == end) return TuneMetrics::kNaN;
-    if (hit == records) return hit->t;
-    return crossing(hit->t - Ts, hit->neighbour, hit->y, Ts, level);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!(sign * y_of[k] >= sign * level)) continue;
+      if (k == 0) return 0.0;
+      const double t = static_cast<double>(k) * Ts;
+      return crossing(t - Ts, y_of[k - 1], y_of[k], Ts, level);
+    }
+    return TuneMetrics::kNaN;
   };
   const double t10 = first_crossing(y_init + 0.1 * delta);
   const double t90 = first_crossing(y_init + 0.9 * delta);
   m.rise_time = t90 - t10;
-  const Record& peak = records[records_n - 1];
-  m.peak = peak.y;
-  m.peak_time = peak.t;
-  m.overshoot_percent = 100.0 * std::max(0.0, (peak.y - y_final) * (rising ? 1.0 : -1.0)) / std::fabs(delta);
+  m.peak = y_of[peak_k];
+  m.peak_time = static_cast<double>(peak_k) * Ts;
+  m.overshoot_percent = 100.0 * std::max(0.0, (m.peak - y_final) * sign) / std::fabs(delta);
 
-  // Last exit from the band: upper stack values decrease from bottom to top, lower ones increase, so
-  // the samples beyond each edge are a prefix of the stack; its last element is the latest such sample.
+  // Last exit from the band: the last sample outside it, interpolated on the edge it left by.
   const double band = spec_.settling_band * std::fabs(delta);
   const double high = y_final + band;
   const double low = y_final - band;
-  const Record* up_end = std::partition_point(upper, upper + upper_n, [&](const Record& e) { return e.y > high; });
-  const Record* low_end = std::partition_point(lower, lower + lower_n, [&](const Record& e) { return e.y < low; });
-  const Record* up_last = up_end == upper ? nullptr : up_end - 1;
-  const Record* low_last = low_end == lower ? nullptr : low_end - 1;
-  const Record* last = up_last;
-  double edge = high;
-  if (low_last != nullptr && (last == nullptr || low_last->t > last->t)) {
-    last = low_last;
-    edge = low;
-  }
-  if (last == nullptr) {
+  std::size_t last = n;
+  while (last > 0 && y_of[last - 1] <= high && y_of[last - 1] >= low) --last;
+  if (last == 0) {
     m.settling_time = 0.0;
-  } else if (std::isnan(last->neighbour) || std::nearbyint(last->t / Ts) >= static_cast<double>(final_start)) {
+  } else if (last == n || last - 1 >= final_start) {
     // Outside at the last sample, or inside the window that defines y_final (as metrics.hpp: a
     // settling time there would be an artefact of where the run stops).
     m.settling_time = TuneMetrics::kNaN;
   } else {
-    m.settling_time = crossing(last->t, last->y, last->neighbour, Ts, edge);
+    const std::size_t j = last - 1;
+    const double edge = y_of[j] > high ? high : low;
+    m.settling_time = crossing(static_cast<double>(j) * Ts, y_of[j], y_of[j + 1], Ts, edge);
   }
   return true;
 }
@@ -358,12 +356,11 @@ bool CandidateEvaluator::run_disturbance(const PidGains& gains, TuneMetrics& m) 
   bool started = false;
   double out_t = TuneMetrics::kNaN, out_e = 0.0, next_e = TuneMetrics::kNaN;
   bool any_out = false;
-  for (std::size_t k = 0; k < disturbance_samples_; ++k) {
-    const double t = static_cast<double>(k) * Ts;
-    const double y = plant.measure();
-    if (!(std::fabs(y) <= bound)) return false;
+  const std::size_t simulated = plant.run(disturbance_samples_, [&](std::size_t k, double y) {
+    if (!(std::fabs(y) <= bound)) return TuneMetrics::kNaN;
     const double u = controller.update(r, y);
-    if (!std::isfinite(u)) return false;
+    if (!std::isfinite(u)) return TuneMetrics::kNaN;
+    const double t = static_cast<double>(k) * Ts;
     const double abs_e = std::fabs(r - y);
     // The load step acts from T; the first sample at or after T is the first that can show it.
     if (t + kTimeTolerance >= T) {
@@ -379,9 +376,10 @@ bool CandidateEvaluator::run_disturbance(const PidGains& gains, TuneMetrics& m) 
         next_e = abs_e;
       }
     }
-    plant.apply(u);
     abs_e_prev = abs_e;
-  }
+    return u;
+  });
+  if (simulated < disturbance_samples_) return false;
   m.disturbance_run = true;
   m.disturbance_peak = peak;
   m.disturbance_iae = iae;

@@ -64,4 +64,9 @@ nlohmann::json parse_json_text(std::string_view text, const std::string& source)
 /// Serializes a JSON value for files: 2-space indent, non-finite numbers as null, trailing newline.
 std::string dump_json(const nlohmann::json& value);
 
+/// dump_json for a document that is written to a file and read back: a NaN or ±∞ anywhere in `value`
+/// is an Error "DESTINATION: /json/pointer: nan is not a finite number (nothing written)" instead of a
+/// silent null. Writers spell a figure that does not exist (or "no limit") as null themselves.
+std::string dump_json_checked(const nlohmann::json& value, const std::string& destination);
+
 }  // namespace motortune::io

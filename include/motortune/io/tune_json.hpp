@@ -53,6 +53,12 @@ nlohmann::json margins_to_json(const LoopMargins& margins);
 /// The spec as written to gains.json; pass the resolved spec (TuneResult::spec) so automatic fields
 /// appear with their values. NaN and ∞ limits are null.
 nlohmann::json spec_to_json(const TuneSpec& spec);
+/// How the search ended, from the stop reason of its last stage (TuneResult::optimizer_message lists
+/// the stages' NLopt results in order): "converged" (ftol/xtol reached, success), "budget" (the
+/// evaluation budget ran out, or the last stage was skipped for lack of it) or "other" (a failure,
+/// roundoff, …). Written to gains.json as "search": {"termination", "converged"}.
+std::string search_termination(const TuneResult& result);
+
 /// The whole gains.json document of a tuning run.
 nlohmann::json tune_result_to_json(const TuneResult& result, const TuneSpec& spec, const TuneOptions& options,
                                    bool correlated = false);

@@ -1,0 +1,50 @@
+#include "app.hpp"
+
+#include <exception>
+
+#include "cli_common.hpp"
+#include "motortune/error.hpp"
+
+namespace motortune::cli {
+
+int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& err, bool parse_only) {
+  CLI::App app{"motortune: identify a DC motor from a logged run, tune its PID controller, report."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "motortune 0.1.0");
+  Context context;
+  context.parse_only = parse_only;
+  add_design_command(app, context);
+  add_simulate_command(app, context);
+  add_metrics_command(app, context);
+  add_identify_command(app, context);
+  add_tune_command(app, context);
+  add_report_command(app, context);
+  add_autotune_command(app, context);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::RequiredError& e) {
+    // "motortune fit log.csv": CLI11 only says a subcommand is required; name the word it did not know.
+    if (app.get_subcommands().empty() && !app.remaining().empty()) {
+      err << "motortune: error: unknown command '" << app.remaining().front()
+          << "' (commands: design, simulate, metrics, identify, tune, report, autotune; see --help)\n";
+      return kExitUsage;
+    }
+    return app.exit(e, out, err) == 0 ? kExitOk : kExitUsage;
+  } catch (const CLI::ParseError& e) {
+    // --help and --version are "errors" with exit code 0 in CLI11.
+    const int code = app.exit(e, out, err);
+    return code == 0 ? kExitOk : kExitUsage;
+  } catch (const InvalidArgument& e) {
+    err << "motortune: error: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const Error& e) {
+    err << "motortune: error: " << e.what() << "\n";
+    return kExitDataError;
+  } catch (const std::exception& e) {
+    err << "motortune: internal error: " << e.what() << "\n";
+    return kExitDataError;
+  }
+  return context.exit_code;
+}
+
+}  // namespace motortune::cli

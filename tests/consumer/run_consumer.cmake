@@ -1,0 +1,35 @@
+# ctest InstallConsumer: install the build tree into a scratch prefix, then configure, build and run
+# tests/consumer against it — what `find_package(motortune)` users do.
+# Inputs (-D): BUILD_DIR, SOURCE_DIR, WORK_DIR, CXX_COMPILER.
+foreach(var BUILD_DIR SOURCE_DIR WORK_DIR CXX_COMPILER)
+  if(NOT DEFINED ${var})
+    message(FATAL_ERROR "run_consumer.cmake: -D${var}=… is required")
+  endif()
+endforeach()
+file(REMOVE_RECURSE ${WORK_DIR})
+set(prefix ${WORK_DIR}/prefix)
+
+function(step name)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "InstallConsumer: ${name} failed (${rc})\n${out}\n${err}")
+  endif()
+  message(STATUS "InstallConsumer: ${name}: ok")
+  set(step_output "${out}" PARENT_SCOPE)
+endfunction()
+
+step("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+foreach(f include/motortune/plant.hpp include/motortune/io/json_files.hpp bin/motortune)
+  if(NOT EXISTS ${prefix}/${f})
+    message(FATAL_ERROR "InstallConsumer: ${f} not installed under ${prefix}")
+  endif()
+endforeach()
+file(GLOB_RECURSE config ${prefix}/*/motortune-config.cmake)
+if(NOT config)
+  message(FATAL_ERROR "InstallConsumer: no motortune-config.cmake under ${prefix}")
+endif()
+step("configure consumer" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/consumer -B ${WORK_DIR}/build
+     -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${CXX_COMPILER})
+step("build consumer" ${CMAKE_COMMAND} --build ${WORK_DIR}/build)
+step("run consumer" ${WORK_DIR}/build/consumer)
+message(STATUS "${step_output}")

@@ -1,0 +1,798 @@
+// The bad-input matrix of the CLI (issue #6): every command, every kind of bad input a user can give
+// (a missing, empty or malformed file, an impossible parameter, a bad option, an unwritable output),
+// run as the user runs it (the executable at MOTORTUNE_CLI). Each case must
+//   * exit with the documented code (cli_common.hpp: 1 data/runtime error, 2 usage error), never crash;
+//   * say what is wrong on stderr, naming the file with line:column, or the key, option or parameter;
+//   * leave no output behind: no output file, no temporary "*.tmp*", and an output that existed before
+//     the run byte-for-byte unchanged (outputs are only renamed into place when complete).
+// Then the numerical guards: a diverging simulation, a singular covariance and an early-stopped tuner
+// are reported as such, never printed as results.
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <regex>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "motortune/error.hpp"
+#include "motortune/io/csv.hpp"
+#include "motortune/io/json_files.hpp"
+#include "motortune/simulation.hpp"
+#include "support/cli_run.hpp"
+
+namespace motortune {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kExitDataError = 1;  // cli_common.hpp
+constexpr int kExitUsage = 2;
+
+/// Content of an output that exists before a failing run; the run must leave it exactly so.
+constexpr const char* kPreviousOutput = "previous run's output\n";
+
+using Files = std::vector<std::pair<std::string, std::string>>;
+
+struct BadInputCase {
+  std::string name;           ///< test name: Command_Condition
+  std::string args;           ///< shell words after `motortune`; '@' stands for the case's folder
+  Files files;                ///< extra files of the case (name in the folder, content)
+  int exit_code;              ///< the documented exit code
+  std::string message;        ///< ECMAScript regex that stderr must contain ('@' = the case's folder)
+  std::vector<std::string> absent;  ///< outputs that must not exist afterwards (relative to the folder)
+  std::vector<std::string> kept;    ///< outputs written with kPreviousOutput before the run: unchanged after
+};
+
+void PrintTo(const BadInputCase& c, std::ostream* os) { *os << c.name << ": motortune " << c.args; }
+
+// ---- fixtures shared by every case: a good log, a model, gains, a simulated step log ------------------
+
+/// A 0.4 s open-loop staircase of the lab plant at 1 kHz (columns time,input,output), quantized like
+/// the lab encoder: enough motion for a quick identify.
+std::string good_log() {
+  PlantModel plant;
+  plant.K = 4.9;  // lab report
+  plant.tau = 0.085;
+  plant.coulomb = 0.3;
+  plant.static_friction = 0.3;
+  SimulationOptions options;
+  options.duration = 0.4;
+  const Trajectory run = simulate_open_loop(plant, make_staircase({3.0, -3.0, 4.0, -2.0}, 0.1), 0.001, options);
+  return io::format_csv({"time", "input", "output"}, {&run.time, &run.input, &run.output});
+}
+
+/// A closed-loop unit step (columns time,reference,input,output,velocity) for `metrics`.
+std::string good_step_log() {
+  PlantModel plant;
+  plant.K = 4.9;
+  plant.tau = 0.085;
+  PidGains gains;
+  gains.kp = 1.735;  // lab report PD (zeta 0.8, wn 10)
+  gains.kd = 0.0735;
+  gains.Ts = 0.001;
+  SimulationOptions options;
+  options.duration = 0.5;
+  const Trajectory run = simulate_closed_loop(plant, gains, make_step(1.0), options);
+  return io::format_csv({"time", "reference", "input", "output", "velocity"},
+                        {&run.time, &run.reference, &run.input, &run.output, &run.velocity});
+}
+
+const char* const kModel = R"({"format": "motortune.model/1",
+ "plant": {"K": 4.9, "tau": 0.085, "coulomb": 0.3, "static": 0.3, "offset": 0, "delay": 0, "u_max": 12},
+ "units": {"input": "V", "output": "rad", "time": "s"}}
+)";
+
+const char* const kGains = R"({"format": "motortune.gains/1",
+ "controller": {"kp": 1.735, "ki": 0, "kd": 0.0735, "Tf": 0, "Ts": 0.001, "u_max": 12}}
+)";
+
+/// A log with `row` inserted as the 4th data row (line 5) of a valid time,input,output log of 30 rows
+/// (identify needs 20 samples before it looks at the values).
+std::string log_with_row(const std::string& row) {
+  std::string text = "time,input,output\n0,1,0\n0.001,1,0.0001\n0.002,1,0.0003\n" + row + "\n";
+  for (int k = 4; k < 30; ++k)
+    text += std::to_string(0.001 * k) + ",1," + std::to_string(0.0001 * k * k) + "\n";
+  return text;
+}
+
+/// A step log (time,reference,input,output) with `row` as line 5.
+std::string step_log_with_row(const std::string& row) {
+  return "time,reference,input,output\n0,1,1,0\n0.001,1,1,0.1\n0.002,1,1,0.5\n" + row +
+         "\n0.004,1,1,1.0\n0.005,1,1,1.0\n";
+}
+
+std::string model_with_plant(const std::string& plant) {
+  return R"({"format": "motortune.model/1", "plant": {)" + plant + "}}\n";
+}
+
+std::string gains_with_controller(const std::string& controller) {
+  return R"({"format": "motortune.gains/1", "controller": {)" + controller + "}}\n";
+}
+
+// ---- the matrix -------------------------------------------------------------------------------------
+
+/// The malformed-log cases every command that reads a log shares: `prefix` runs the command on the
+/// file `@/bad.csv`, `suffix` follows it; `outputs` must not appear and `kept` must stay unchanged.
+void add_log_cases(std::vector<BadInputCase>& cases, const std::string& command, const std::string& prefix,
+                   const std::string& suffix, const std::vector<std::string>& outputs,
+                   const std::vector<std::string>& kept, bool step_log = false) {
+  const auto with_row = [&](const std::string& row) { return step_log ? step_log_with_row(row) : log_with_row(row); };
+  const std::string header = step_log ? "time,reference,input,output\n" : "time,input,output\n";
+  const std::string bad_value_row = step_log ? "0.003,1,1,abc" : "0.003,1,abc";
+  const std::string value_column = step_log ? "4" : "3";
+  const std::string run = prefix + " @/bad.csv " + suffix;
+  auto add = [&](const std::string& name, const Files& files, const std::string& message, int code = kExitDataError) {
+    cases.push_back({command + "_" + name, run, files, code, message, outputs, kept});
+  };
+  cases.push_back({command + "_MissingLog", prefix + " @/no_such_log.csv " + suffix, {}, kExitDataError,
+                   "no_such_log\\.csv: cannot open: No such file", outputs, kept});
+  cases.push_back({command + "_LogIsAFolder", prefix + " @ " + suffix, {}, kExitDataError,
+                   "cannot open: Is a directory", outputs, kept});
+  add("EmptyLog", {{"bad.csv", ""}}, "bad\\.csv: file is empty");
+  add("HeaderOnlyLog", {{"bad.csv", header}}, "bad\\.csv: no data rows after the header");
+  add("NonNumericCell", {{"bad.csv", with_row(bad_value_row)}}, "bad\\.csv:5:" + value_column + ": not a number: 'abc'");
+  add("NanCell", {{"bad.csv", with_row(step_log ? "0.003,1,1,nan" : "0.003,1,nan")}},
+      "bad\\.csv:5:" + value_column + ": non-finite value 'nan'");
+  add("InfCell", {{"bad.csv", with_row(step_log ? "0.003,1,1,-inf" : "0.003,1,-inf")}},
+      "bad\\.csv:5:" + value_column + ": non-finite value '-inf'");
+  add("OverflowCell", {{"bad.csv", with_row(step_log ? "0.003,1,1,1e999" : "0.003,1,1e999")}},
+      "bad\\.csv:5:" + value_column + ":");
+  add("EmptyCell", {{"bad.csv", with_row(step_log ? "0.003,1,1," : "0.003,1,")}},
+      "bad\\.csv:5:" + value_column + ": empty cell");
+  add("ShortRow", {{"bad.csv", with_row(step_log ? "0.003,1,1" : "0.003,1")}}, "bad\\.csv:5:\\d+: row has");
+  add("LongRow", {{"bad.csv", with_row(step_log ? "0.003,1,1,1,7" : "0.003,1,1,7")}}, "bad\\.csv:5:\\d+: row has");
+  add("NonIncreasingTime", {{"bad.csv", with_row(step_log ? "0.002,1,1,0.7" : "0.002,1,0.0005")}},
+      "bad\\.csv:5:1: .*(increasing|after)");
+  add("NanTime", {{"bad.csv", with_row(step_log ? "nan,1,1,0.7" : "nan,1,0.0005")}}, "bad\\.csv:5:1: non-finite");
+  add("TooFewSamples", {{"bad.csv", header + (step_log ? "0,1,1,0\n0.001,1,1,0.1\n" : "0,1,0\n0.001,1,0.1\n")}},
+      "bad\\.csv: .*(too few samples|at least)");
+  add("UnknownColumn", {{"bad.csv", with_row(step_log ? "0.003,1,1,0.7" : "0.003,1,0.0005")}},
+      "bad\\.csv: unknown column 'angle'");
+  // The unknown-column case must name the missing column: select it.
+  cases.back().args = prefix + " @/bad.csv --output angle " + suffix;
+  add("ColumnIndexOutOfRange", {{"bad.csv", with_row(step_log ? "0.003,1,1,0.7" : "0.003,1,0.0005")}},
+      "bad\\.csv: column index 9 is out of range");
+  cases.back().args = prefix + " @/bad.csv --time 9 " + suffix;
+  add("BinaryGarbage", {{"bad.csv", std::string("\x7f" "ELF\x01\x02\x00\x00garbage\n", 16)}}, "bad\\.csv");
+}
+
+/// Keeps, of the cases from index `first` on, those whose name ends in one of `suffixes`.
+void keep_only(std::vector<BadInputCase>& cases, std::size_t first, const std::set<std::string>& suffixes) {
+  std::vector<BadInputCase> kept(cases.begin(), cases.begin() + static_cast<std::ptrdiff_t>(first));
+  for (std::size_t i = first; i < cases.size(); ++i) {
+    const std::string& name = cases[i].name;
+    if (suffixes.count(name.substr(name.find('_') + 1)) > 0) kept.push_back(cases[i]);
+  }
+  cases = std::move(kept);
+}
+
+/// The malformed logs that show a failing run leaves an old output untouched.
+const std::set<std::string> kKeepsOldLogCases = {"EmptyLog", "NonNumericCell", "NonIncreasingTime", "TooFewSamples"};
+
+std::vector<BadInputCase> identify_cases() {
+  std::vector<BadInputCase> c;
+  const std::vector<std::string> out = {"model.json", "fit.csv"};
+  add_log_cases(c, "Identify", "identify", "-o @/model.json --fit-data @/fit.csv", out, {});
+  const std::size_t first = c.size();
+  add_log_cases(c, "IdentifyKeepsOld", "identify", "-o @/old.json", {}, {"old.json"});
+  keep_only(c, first, kKeepsOldLogCases);
+  const std::string run = "identify @/log.csv -o @/model.json --fit-data @/fit.csv ";
+  auto usage = [&](const std::string& name, const std::string& args, const std::string& message) {
+    c.push_back({"Identify_" + name, run + args, {}, kExitUsage, message, out, {}});
+  };
+  usage("UnknownOption", "--bogus 3", "--bogus");
+  usage("MissingOptionValue", "--friction", "--friction");
+  usage("UnknownFriction", "--friction sticky", "--friction: 'sticky'");
+  usage("NonNumericMaxDelay", "--max-delay many", "--max-delay");
+  usage("NegativeMaxDelay", "--max-delay -1", "max delay");
+  usage("HugeMaxDelay", "--max-delay 100000000", "max delay");
+  usage("NegativeDelay", "--delay -5", "delay");
+  usage("NegativeHorizon", "--horizon -0.1", "horizon");
+  usage("NanHorizon", "--horizon nan", "horizon");
+  usage("InfiniteHorizon", "--horizon inf", "horizon");
+  usage("NegativeHuber", "--huber -1", "huber");
+  usage("ReversedWindow", "--window 0.3,0.1", "window");
+  usage("WindowOneValue", "--window 0.3", "--window");
+  usage("ZeroUMax", "--u-max 0", "u_max");
+  usage("NegativeUMax", "--u-max -12", "u_max");
+  usage("NanUMax", "--u-max nan", "u_max");
+  usage("ZeroInputScale", "--input-scale 0", "--input-scale");
+  usage("DivisionByZeroInputScale", "--input-scale 12/0", "--input-scale");
+  usage("TextOutputScale", "--output-scale degrees", "--output-scale");
+  usage("NanTimeScale", "--time-scale nan", "--time-scale");
+  usage("NegativeSampleTime", "--sample-time -0.001", "--sample-time");
+  usage("NanSampleTime", "--sample-time nan", "--sample-time");
+  usage("UnknownOutputKind", "--output-kind torque", "--output-kind: 'torque'");
+  c.push_back({"Identify_NoLog", "identify -o @/model.json", {}, kExitUsage, "files", out, {}});
+  c.push_back({"Identify_MissingValidationLog", run + "--validate @/no_such_validation.csv", {}, kExitDataError,
+               "no_such_validation\\.csv: cannot open", out, {}});
+  c.push_back({"Identify_MalformedValidationLog", run + "--validate @/bad.csv", {{"bad.csv", log_with_row("0.003,x,1")}},
+               kExitDataError, "bad\\.csv:5:2: not a number", out, {}});
+  c.push_back({"Identify_UnknownSegmentColumn", run + "--segment run", {}, kExitDataError,
+               "log\\.csv: unknown column 'run'", out, {}});
+  c.push_back({"Identify_ModelInMissingFolder", "identify @/log.csv -o @/no_such_dir/model.json", {}, kExitDataError,
+               "no_such_dir/model\\.json: cannot write", {"no_such_dir"}, {}});
+  c.push_back({"Identify_ModelBelowAFile", "identify @/log.csv -o @/log.csv/model.json", {}, kExitDataError,
+               "log\\.csv/model\\.json: cannot write", {}, {}});
+  c.push_back({"Identify_ModelInUnwritableFolder", "identify @/log.csv -o /proc/motortune_model.json", {},
+               kExitDataError, "/proc/motortune_model\\.json: cannot write", {}, {}});
+  // The model would be fine but the fit data cannot be written: neither file may appear.
+  c.push_back({"Identify_FitDataInMissingFolder", "identify @/log.csv -o @/model.json --fit-data @/no_such_dir/fit.csv",
+               {}, kExitDataError, "no_such_dir/fit\\.csv: cannot write", {"model.json", "no_such_dir"}, {}});
+  c.push_back({"Identify_ModelPathIsAFolder", "identify @/log.csv -o @/sub", {{"sub/keep.txt", "x"}}, kExitDataError,
+               "sub: cannot write", {}, {}});
+  return c;
+}
+
+std::vector<BadInputCase> model_file_cases(const std::string& command, const std::string& prefix,
+                                           const std::string& suffix, const std::vector<std::string>& out,
+                                           const std::vector<std::string>& kept) {
+  std::vector<BadInputCase> c;
+  const std::string run = prefix + " @/bad.json " + suffix;
+  auto add = [&](const std::string& name, const std::string& content, const std::string& message) {
+    c.push_back({command + "_" + name, run, {{"bad.json", content}}, kExitDataError, message, out, kept});
+  };
+  c.push_back({command + "_MissingModel", prefix + " @/no_such_model.json " + suffix, {}, kExitDataError,
+               "no_such_model\\.json: cannot open: No such file", out, kept});
+  add("EmptyModel", "", "bad\\.json:1:1: invalid JSON");
+  add("TruncatedModel", R"({"format": "motortune.model/1", "plant": {"K": 4.9, "tau": )", "bad\\.json:1:\\d+: invalid JSON");
+  add("ModelSyntaxErrorOnLine3", "{\"format\": \"motortune.model/1\",\n \"plant\": {\"K\": 4.9,\n \"tau\": 0.085,,}}",
+      "bad\\.json:3:\\d+: invalid JSON");
+  add("ModelIsAnArray", "[4.9, 0.085]\n", "bad\\.json: the top level must be a JSON object, found an array");
+  add("ModelWithoutFormat", R"({"plant": {"K": 4.9, "tau": 0.085}})", "bad\\.json: format: missing");
+  add("GainsGivenAsModel", kGains, "bad\\.json: format is 'motortune.gains/1', expected 'motortune.model/1'");
+  add("ModelWithoutPlant", R"({"format": "motortune.model/1"})", "bad\\.json: plant: missing");
+  add("ModelPlantNotAnObject", R"({"format": "motortune.model/1", "plant": [4.9, 0.085]})",
+      "bad\\.json: plant: must be an object, found an array");
+  add("ModelMissingTau", model_with_plant(R"("K": 4.9)"), "bad\\.json: plant\\.tau: missing");
+  add("ModelKAsString", model_with_plant(R"("K": "4.9", "tau": 0.085)"),
+      "bad\\.json: plant\\.K: must be a number, found a string \"4\\.9\"");
+  add("ModelNullTau", model_with_plant(R"("K": 4.9, "tau": null)"), "bad\\.json: plant\\.tau: must be a number");
+  add("ModelZeroK", model_with_plant(R"("K": 0, "tau": 0.085)"), "bad\\.json: plant\\.K: must be finite and non-zero");
+  add("ModelNegativeTau", model_with_plant(R"("K": 4.9, "tau": -0.085)"), "bad\\.json: plant\\.tau: must be finite and > 0");
+  add("ModelNegativeCoulomb", model_with_plant(R"("K": 4.9, "tau": 0.085, "coulomb": -0.3)"),
+      "bad\\.json: plant\\.coulomb");
+  add("ModelNegativeDelay", model_with_plant(R"("K": 4.9, "tau": 0.085, "delay": -0.01)"), "bad\\.json: plant\\.delay");
+  add("ModelZeroUMax", model_with_plant(R"("K": 4.9, "tau": 0.085, "u_max": 0)"), "bad\\.json: plant\\.u_max");
+  add("ModelOverflowingNumber", model_with_plant(R"("K": 4.9e999, "tau": 0.085)"),
+      "bad\\.json:1:\\d+: number '4\\.9e999' is not a finite double");
+  add("ModelUnitsNotAnObject", R"({"format": "motortune.model/1", "plant": {"K": 4.9, "tau": 0.085}, "units": "V"})",
+      "bad\\.json: units: must be an object");
+  return c;
+}
+
+std::vector<BadInputCase> tune_cases() {
+  std::vector<BadInputCase> c;
+  const std::vector<std::string> out = {"gains.json", "pid.h"};
+  const std::string outputs = "-o @/gains.json --export c-header --export-file @/pid.h --max-evaluations 20";
+  for (auto& k : model_file_cases("Tune", "tune", outputs, out, {})) c.push_back(k);
+  const std::size_t first = c.size();
+  for (auto& k : model_file_cases("TuneKeepsOld", "tune", "-o @/old.json --max-evaluations 20", {}, {"old.json"}))
+    c.push_back(k);
+  keep_only(c, first, {"EmptyModel", "TruncatedModel", "ModelMissingTau", "ModelNegativeTau"});
+  const std::string run = "tune @/model.json " + outputs + " ";
+  auto usage = [&](const std::string& name, const std::string& args, const std::string& message) {
+    c.push_back({"Tune_" + name, run + args, {}, kExitUsage, message, out, {}});
+  };
+  usage("UnknownOption", "--max-overshot 3", "--max-overshot");
+  usage("MissingOptionValue", "--max-overshoot", "--max-overshoot");
+  usage("NonNumericOvershoot", "--max-overshoot lots", "--max-overshoot");
+  usage("NegativeOvershoot", "--max-overshoot -1", "overshoot");
+  usage("NanOvershoot", "--max-overshoot nan", "overshoot");
+  usage("NegativeSettlingTime", "--max-settling-time -0.2", "settling");
+  usage("SettlingTimeBelowSampleTime", "--max-settling-time 0.0005 --sample-time 0.001",
+        "--max-settling-time \\(0\\.0005 s\\) must be longer than the controller sample time --sample-time");
+  usage("ZeroRiseTime", "--max-rise-time 0", "rise");
+  usage("NegativeSteadyStateError", "--max-steady-state-error -0.01", "steady");
+  usage("ZeroStep", "--step 0", "step");
+  usage("NanStep", "--step nan", "step");
+  usage("ZeroSampleTime", "--sample-time 0", "sample.time");
+  usage("NanSampleTime", "--sample-time nan", "sample.time");
+  usage("InfiniteSampleTime", "--sample-time inf", "sample.time");
+  usage("NegativeHorizon", "--horizon -1", "horizon");  // 0 is documented as "automatic"
+  usage("HorizonBelowSampleTime", "--horizon 0.0005", "horizon");
+  usage("NegativeUMax", "--u-max -12", "u.max");
+  usage("ZeroUMax", "--u-max 0", "u.max");
+  usage("MaxSensitivityBelowOne", "--max-sensitivity 0.5", "sensitivity");
+  usage("NegativeWeight", "--weight-iae -1", "weight");
+  usage("BudgetOfOne", "--max-evaluations 1", "max.evaluations");
+  usage("UnknownAlgorithm", "--algorithm simplex", "algorithm");
+  usage("UnknownLocalAlgorithm", "--local-algorithm newton", "algorithm");
+  usage("TextTf", "--tf soon", "--tf");
+  usage("NegativeTf", "--tf -0.01", "(--tf|Tf)");
+  usage("UnknownAntiWindup", "--anti-windup maybe", "--anti-windup");
+  usage("DisturbanceOneValue", "--disturbance 0.5", "--disturbance");
+  usage("NegativeDisturbanceTime", "--disturbance -1,1", "disturbance");
+  usage("NegativeRobust", "--robust -3", "--robust");
+  usage("RobustWithoutStddev", "--robust 4", "--robust needs the model's uncertainty");
+  usage("UnknownExport", "--export matlab", "--export");
+  c.push_back({"Tune_NoModel", "tune -o @/gains.json", {}, kExitUsage, "model", out, {}});
+  auto spec = [&](const std::string& name, const std::string& content, const std::string& message) {
+    c.push_back({"Tune_" + name, run + "--spec @/spec.json", {{"spec.json", content}}, kExitDataError, message, out, {}});
+  };
+  c.push_back({"Tune_MissingSpec", run + "--spec @/no_such_spec.json", {}, kExitDataError,
+               "no_such_spec\\.json: cannot open", out, {}});
+  spec("TruncatedSpec", "{\"max_overshoot\": 3,\n \"max_settling", "spec\\.json:2:\\d+: invalid JSON");
+  spec("SpecIsANumber", "3\n", "spec\\.json");
+  spec("SpecUnknownKey", R"({"max_overshot": 3})", "spec\\.json: max_overshot");
+  spec("SpecWrongType", R"({"max_overshoot": "3 %"})", "spec\\.json: max_overshoot: must be a number");
+  spec("SpecNegativeOvershoot", R"({"max_overshoot": -3})", "spec\\.json: max_overshoot");
+  spec("SpecWrongFormat", R"({"format": "motortune.model/1"})", "spec\\.json: format");
+  spec("SpecBadDisturbance", R"({"disturbance": [1]})", "spec\\.json: disturbance");
+  c.push_back({"Tune_GainsInMissingFolder", "tune @/model.json --max-evaluations 20 -o @/no_such_dir/gains.json", {},
+               kExitDataError, "no_such_dir/gains\\.json: cannot write", {"no_such_dir"}, {}});
+  c.push_back({"Tune_GainsInUnwritableFolder", "tune @/model.json --max-evaluations 20 -o /proc/motortune_gains.json",
+               {}, kExitDataError, "/proc/motortune_gains\\.json: cannot write", {}, {}});
+  // gains.json would be fine but the export cannot be written: neither may appear.
+  c.push_back({"Tune_ExportInMissingFolder",
+               "tune @/model.json --max-evaluations 20 -o @/gains.json --export ros2-yaml --export-file "
+               "@/no_such_dir/pid.yaml",
+               {}, kExitDataError, "no_such_dir/pid\\.yaml: cannot write", {"gains.json", "no_such_dir"}, {}});
+  c.push_back({"Tune_ExistingGainsKeptOnUsageError", "tune @/model.json -o @/old.json --max-overshoot -5", {},
+               kExitUsage, "overshoot", {}, {"old.json"}});
+  return c;
+}
+
+std::vector<BadInputCase> gains_file_cases(const std::string& command, const std::string& prefix,
+                                           const std::string& suffix, const std::vector<std::string>& out,
+                                           const std::vector<std::string>& kept) {
+  std::vector<BadInputCase> c;
+  const std::string run = prefix + " @/bad_gains.json " + suffix;
+  auto add = [&](const std::string& name, const std::string& content, const std::string& message) {
+    c.push_back({command + "_" + name, run, {{"bad_gains.json", content}}, kExitDataError, message, out, kept});
+  };
+  c.push_back({command + "_MissingGains", prefix + " @/no_such_gains.json " + suffix, {}, kExitDataError,
+               "no_such_gains\\.json: cannot open", out, kept});
+  add("EmptyGains", "", "bad_gains\\.json:1:1: invalid JSON");
+  add("TruncatedGains", R"({"format": "motortune.gains/1", "controller": {"kp": 1)", "bad_gains\\.json:1:\\d+: invalid JSON");
+  add("GainsIsAString", "\"kp=1\"\n", "bad_gains\\.json: the top level must be a JSON object, found a string");
+  add("ModelGivenAsGains", kModel, "bad_gains\\.json: format is 'motortune.model/1'");
+  add("GainsMissingTs", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07)"),
+      "bad_gains\\.json: controller\\.Ts: missing");
+  add("GainsKpAsBoolean", gains_with_controller(R"("kp": true, "ki": 0, "kd": 0.07, "Ts": 0.001)"),
+      "bad_gains\\.json: controller\\.kp: must be a number, found a boolean");
+  add("GainsZeroTs", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07, "Ts": 0)"),
+      "bad_gains\\.json: controller\\.Ts: must be finite and > 0");
+  add("GainsNegativeTf", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07, "Ts": 0.001, "Tf": -1)"),
+      "bad_gains\\.json: controller\\.Tf");
+  add("GainsUnknownAntiWindup",
+      gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07, "Ts": 0.001, "anti_windup": "sometimes")"),
+      "bad_gains\\.json: controller\\.anti_windup: unknown mode 'sometimes'");
+  add("GainsNegativeUMax", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07, "Ts": 0.001, "u_max": -1)"),
+      "bad_gains\\.json: controller\\.u_max");
+  return c;
+}
+
+std::vector<BadInputCase> report_cases() {
+  std::vector<BadInputCase> c;
+  const std::vector<std::string> out = {"report.html"};
+  add_log_cases(c, "Report", "report --model @/model.json --gains @/gains.json -o @/report.html --log", "", out, {});
+  for (auto& k : model_file_cases("Report", "report --log @/log.csv -o @/report.html --gains @/gains.json --model", "",
+                                  out, {}))
+    c.push_back(k);
+  for (auto& k : gains_file_cases("Report", "report --log @/log.csv --model @/model.json -o @/report.html --gains", "",
+                                  out, {}))
+    c.push_back(k);
+  const std::string run = "report --log @/log.csv --model @/model.json --gains @/gains.json ";
+  c.push_back({"Report_NoLog", "report --model @/model.json --gains @/gains.json -o @/report.html", {}, kExitUsage,
+               "--log", out, {}});
+  c.push_back({"Report_NoOutput", run, {}, kExitUsage, "--html", out, {}});
+  c.push_back({"Report_NoModel", "report --log @/log.csv --gains @/gains.json -o @/report.html", {}, kExitUsage,
+               "--model", out, {}});
+  c.push_back({"Report_UnknownOption", run + "-o @/report.html --colour red", {}, kExitUsage, "--colour", out, {}});
+  c.push_back({"Report_MissingOptionValue", run + "-o @/report.html --title", {}, kExitUsage, "--title", out, {}});
+  c.push_back({"Report_ZeroInputScale", run + "-o @/report.html --input-scale 0", {}, kExitUsage, "--input-scale",
+               out, {}});
+  c.push_back({"Report_MissingValidationLog", run + "-o @/report.html --validate @/no_such.csv", {}, kExitDataError,
+               "no_such\\.csv: cannot open", out, {}});
+  c.push_back({"Report_HtmlInMissingFolder", run + "-o @/no_such_dir/report.html", {}, kExitDataError,
+               "no_such_dir/report\\.html: cannot write", {"no_such_dir"}, {}});
+  c.push_back({"Report_HtmlInUnwritableFolder", run + "-o /proc/motortune_report.html", {}, kExitDataError,
+               "/proc/motortune_report\\.html: cannot write", {}, {}});
+  c.push_back({"Report_ExistingHtmlKeptOnBadGains", run.substr(0, run.find("--gains")) + "--gains @/bad.json -o @/old.html",
+               {{"bad.json", "{"}}, kExitDataError, "bad\\.json:1:\\d+: invalid JSON", {}, {"old.html"}});
+  c.push_back({"Report_ExistingHtmlKeptOnBadLog",
+               "report --log @/bad.csv --model @/model.json --gains @/gains.json -o @/old.html",
+               {{"bad.csv", log_with_row("0.003,1,?")}}, kExitDataError, "bad\\.csv:5:3", {}, {"old.html"}});
+  return c;
+}
+
+std::vector<BadInputCase> autotune_cases() {
+  std::vector<BadInputCase> c;
+  // Nothing may be written, not even the output folder.
+  const std::vector<std::string> out = {"out"};
+  add_log_cases(c, "Autotune", "autotune", "--out @/out -q", out, {});
+  const std::vector<std::string> kept = {"old/model.json", "old/gains.json", "old/report.html"};
+  const std::size_t first = c.size();
+  add_log_cases(c, "AutotuneKeepsOld", "autotune", "--out @/old -q", {}, kept);
+  keep_only(c, first, kKeepsOldLogCases);
+  const std::string run = "autotune @/log.csv --out @/out -q --max-evaluations 20 ";
+  auto usage = [&](const std::string& name, const std::string& args, const std::string& message) {
+    c.push_back({"Autotune_" + name, run + args, {}, kExitUsage, message, out, {}});
+  };
+  usage("UnknownOption", "--speed 3", "--speed");
+  usage("MissingOptionValue", "--max-overshoot", "--max-overshoot");
+  usage("NegativeOvershoot", "--max-overshoot -3", "overshoot");
+  usage("SettlingTimeBelowSampleTime", "--max-settling-time 0.0005 --controller-sample-time 0.001",
+        "--max-settling-time .* --controller-sample-time");
+  usage("ZeroControllerSampleTime", "--controller-sample-time 0", "sample.time");
+  usage("NegativeStepHorizon", "--step-horizon -1", "horizon");
+  usage("NegativeFitHorizon", "--fit-horizon -1", "horizon");
+  usage("ZeroUMax", "--u-max 0", "u.max");
+  usage("NanUMax", "--u-max nan", "u.max");
+  usage("UnknownFriction", "--friction glue", "--friction");
+  usage("BudgetOfFive", "--max-evaluations 5", "max.evaluations");
+  usage("UnknownAlgorithm", "--algorithm annealing", "algorithm");
+  usage("ZeroOutputScale", "--output-scale 0", "--output-scale");
+  usage("UnknownOutputKind", "--output-kind current", "--output-kind");
+  usage("ReversedWindow", "--window 0.3,0.1", "window");
+  usage("TextTf", "--tf x", "--tf");
+  usage("NegativeRobust", "--robust -1", "--robust");
+  c.push_back({"Autotune_NoOut", "autotune @/log.csv -q", {}, kExitUsage, "--out", out, {}});
+  c.push_back({"Autotune_OutMissingValue", "autotune @/log.csv -q --out", {}, kExitUsage, "--out", out, {}});
+  c.push_back({"Autotune_OutIsAFile", "autotune @/log.csv -q --max-evaluations 20 --out @/log.csv", {}, kExitUsage,
+               "--out: .*log\\.csv' is not a folder", {}, {}});
+  c.push_back({"Autotune_OutBelowAFile", "autotune @/log.csv -q --max-evaluations 20 --out @/log.csv/out", {},
+               kExitDataError, "log\\.csv/out", {}, {}});
+  c.push_back({"Autotune_OutInUnwritableFolder", "autotune @/log.csv -q --max-evaluations 20 --out /proc/motortune_out",
+               {}, kExitDataError, "/proc/motortune_out", {}, {}});
+  c.push_back({"Autotune_MissingSpec", run + "--spec @/no_such_spec.json", {}, kExitDataError,
+               "no_such_spec\\.json: cannot open", out, {}});
+  c.push_back({"Autotune_SpecUnknownKey", run + "--spec @/spec.json", {{"spec.json", R"({"overshoot": 3})"}},
+               kExitDataError, "spec\\.json: overshoot", out, {}});
+  c.push_back({"Autotune_ExistingOutputsKeptOnUsageError", "autotune @/log.csv -q --out @/old --u-max -1", {},
+               kExitUsage, "u.max", {}, kept});
+  return c;
+}
+
+std::vector<BadInputCase> simulate_cases() {
+  std::vector<BadInputCase> c;
+  const std::vector<std::string> out = {"run.csv"};
+  for (auto& k : model_file_cases("Simulate", "simulate --gains @/gains.json -o @/run.csv --model", "", out, {})) {
+    c.push_back(k);
+  }
+  c.erase(c.begin() + 12, c.end());  // the model reader is the same as tune's: a dozen are enough here
+  for (auto& k : gains_file_cases("Simulate", "simulate --model @/model.json -o @/run.csv --gains", "", out, {}))
+    c.push_back(k);
+  const std::string closed = "simulate --model @/model.json --gains @/gains.json -o @/run.csv ";
+  const std::string open = "simulate --model @/model.json -o @/run.csv ";
+  auto usage = [&](const std::string& name, const std::string& args, const std::string& message) {
+    c.push_back({"Simulate_" + name, args, {}, kExitUsage, message, out, {}});
+  };
+  usage("NoModel", "simulate --gains @/gains.json -o @/run.csv", "--model");
+  usage("NoOutput", "simulate --model @/model.json --gains @/gains.json", "--output");
+  usage("NeitherGainsNorInput", open, "--gains");
+  usage("BothGainsAndInput", closed + "--input step:amplitude=1 --sample-time 0.001", "--input.*--gains");
+  usage("OpenLoopWithoutSampleTime", open + "--input step:amplitude=1", "--sample-time");
+  usage("OpenLoopZeroSampleTime", open + "--input step:amplitude=1 --sample-time 0", "--sample-time");
+  usage("ClosedLoopNegativeSampleTime", closed + "--sample-time -0.001", "sample.time");
+  usage("ClosedLoopNanSampleTime", closed + "--sample-time nan", "sample.time");
+  usage("ZeroDuration", closed + "--duration 0", "duration");
+  usage("NegativeDuration", closed + "--duration -2", "duration");
+  usage("NanDuration", closed + "--duration nan", "duration");
+  usage("TextDuration", closed + "--duration long", "--duration");
+  usage("NegativeNoise", closed + "--noise -0.1", "noise");
+  usage("NanNoise", closed + "--noise nan", "noise");
+  usage("NegativeCountsPerUnit", closed + "--counts-per-unit -5", "counts");
+  usage("DisturbanceOneValue", closed + "--disturbance 1", "--disturbance");
+  usage("NegativeDisturbanceTime", closed + "--disturbance -1,2", "--disturbance");
+  usage("NanDisturbanceAmplitude", closed + "--disturbance 1,nan", "disturbance");
+  usage("NanStep", closed + "--step nan", "step");
+  usage("InfiniteStep", closed + "--step inf", "step");
+  usage("NanStepTime", closed + "--step-time nan", "step.time");
+  usage("InfiniteInitialPosition", closed + "--initial-position inf", "initial.position");
+  usage("UnknownSignalKind", open + "--sample-time 0.001 --input sine:amplitude=1", "sine");
+  usage("SignalUnknownKey", open + "--sample-time 0.001 --input step:amp=1", "amp");
+  usage("SignalNanAmplitude", open + "--sample-time 0.001 --input step:amplitude=nan", "amplitude");
+  usage("SignalZeroHold", open + "--sample-time 0.001 --input staircase:levels=1/2,hold=0", "hold");
+  usage("SignalTextLevel", open + "--sample-time 0.001 --input staircase:levels=1/x,hold=0.1", "levels");
+  usage("BadReferenceSpec", closed + "--reference chirp:amplitude=1", "chirp");
+  usage("UnknownOption", closed + "--plot", "--plot");
+  usage("MissingOptionValue", closed + "--duration", "--duration");
+  c.push_back({"Simulate_OutputInMissingFolder", "simulate --model @/model.json --gains @/gains.json -o @/no_such_dir/run.csv",
+               {}, kExitDataError, "no_such_dir/run\\.csv: cannot write", {"no_such_dir"}, {}});
+  c.push_back({"Simulate_OutputInUnwritableFolder", "simulate --model @/model.json --gains @/gains.json -o /proc/motortune_run.csv",
+               {}, kExitDataError, "/proc/motortune_run\\.csv: cannot write", {}, {}});
+  c.push_back({"Simulate_OutputIsAFolder", "simulate --model @/model.json --gains @/gains.json -o @/sub",
+               {{"sub/keep.txt", "x"}}, kExitDataError, "sub: cannot write", {}, {}});
+  c.push_back({"Simulate_ExistingOutputKeptOnBadModel", "simulate --model @/bad.json --gains @/gains.json -o @/old.csv",
+               {{"bad.json", "{\"format\": 1}"}}, kExitDataError, "bad\\.json: format", {}, {"old.csv"}});
+  c.push_back({"Simulate_ExistingOutputKeptOnUsageError", closed.substr(0, closed.find("-o")) + "-o @/old.csv --duration -1",
+               {}, kExitUsage, "duration", {}, {"old.csv"}});
+  // Numerical guards: a run that diverges is an error, never a CSV of inf/nan.
+  const std::string unstable_gains = gains_with_controller(R"("kp": 1e6, "ki": 0, "kd": 0, "Ts": 0.01)");
+  const std::string linear_model = model_with_plant(R"("K": 4.9, "tau": 0.085)");
+  c.push_back({"Simulate_DivergingLoopIsAnError", "simulate --model @/linear.json --gains @/unstable.json -o @/old.csv",
+               {{"linear.json", linear_model}, {"unstable.json", unstable_gains}}, kExitDataError,
+               "diverge", {}, {"old.csv"}});
+  // Without an output limit the controller's u = kp·1e308 overflows (with u_max = 12 the run is finite).
+  c.push_back({"Simulate_HugeReferenceIsAnError",
+               "simulate --model @/linear.json --gains @/unlimited.json --step 1e308 -o @/run.csv",
+               {{"linear.json", linear_model},
+                {"unlimited.json", gains_with_controller(R"("kp": 1.735, "ki": 0, "kd": 0.0735, "Ts": 0.001)")}},
+               kExitDataError, "diverged: .* at t = ", out, {}});
+  c.push_back({"Simulate_DivergingLoopToStdoutIsAnError", "simulate --model @/linear.json --gains @/unstable.json -o -",
+               {{"linear.json", linear_model}, {"unstable.json", unstable_gains}}, kExitDataError, "diverge", {}, {}});
+  return c;
+}
+
+std::vector<BadInputCase> metrics_cases() {
+  std::vector<BadInputCase> c;
+  add_log_cases(c, "Metrics", "metrics", "", {}, {}, true);
+  const std::string run = "metrics @/step.csv ";
+  auto usage = [&](const std::string& name, const std::string& args, const std::string& message) {
+    c.push_back({"Metrics_" + name, run + args, {}, kExitUsage, message, {}, {}});
+  };
+  usage("ZeroUMax", "--u-max 0", "--u-max");
+  usage("NegativeUMax", "--u-max -12", "--u-max");
+  usage("NanUMax", "--u-max nan", "--u-max");
+  usage("ZeroSettlingBand", "--settling-band 0", "--settling-band");
+  usage("SettlingBandAboveOne", "--settling-band 1.5", "--settling-band");
+  usage("NanSettlingBand", "--settling-band nan", "--settling-band");
+  usage("TextSettlingBand", "--settling-band two", "--settling-band");
+  usage("UnknownOption", "--plot", "--plot");
+  usage("MissingOptionValue", "--reference", "--reference");
+  c.push_back({"Metrics_NoLog", "metrics --json", {}, kExitUsage, "log", {}, {}});
+  c.push_back({"Metrics_UnknownInputColumn", run + "--input volts", {}, kExitDataError, "step\\.csv: unknown column 'volts'",
+               {}, {}});
+  c.push_back({"Metrics_NonNumericInput", "metrics @/bad.csv --input input",
+               {{"bad.csv", step_log_with_row("0.003,1,x,0.7")}}, kExitDataError, "bad\\.csv:5:3: not a number", {}, {}});
+  return c;
+}
+
+std::vector<BadInputCase> design_cases() {
+  std::vector<BadInputCase> c;
+  const std::vector<std::string> out = {"gains.json"};
+  auto usage = [&](const std::string& name, const std::string& args, const std::string& message) {
+    c.push_back({"Design_" + name, "design " + args + " -o @/gains.json", {}, kExitUsage, message, out, {}});
+  };
+  c.push_back({"Design_NoMethod", "design", {}, kExitUsage, "design needs a method: pd, pid or standard", {}, {}});
+  usage("UnknownMethod", "lqr --q 1", "not expected: .*lqr");
+  usage("PdMissingZeta", "pd --wn 15", "--zeta");
+  usage("PdMissingWnValue", "pd --zeta 0.6 --wn", "--wn");
+  usage("PdTextZeta", "pd --zeta high --wn 15", "--zeta");
+  usage("PdNegativeZeta", "pd --zeta -0.6 --wn 15", "zeta");
+  usage("PdNanZeta", "pd --zeta nan --wn 15", "zeta");
+  usage("PdZeroWn", "pd --zeta 0.6 --wn 0", "wn");
+  usage("PdInfiniteWn", "pd --zeta 0.6 --wn inf", "wn");
+  usage("PdNotRealizable", "pd --zeta 0.1 --wn 1", "2·zeta·wn·tau > 1");
+  usage("ZeroK", "pd --zeta 0.6 --wn 15 --K 0", "--K");
+  usage("NanK", "pd --zeta 0.6 --wn 15 --K nan", "--K");
+  usage("NegativeTau", "pd --zeta 0.6 --wn 15 --tau -0.085", "--tau");
+  usage("NegativeDelay", "pd --zeta 0.6 --wn 15 --delay -0.01", "--delay");
+  usage("ZeroTs", "pd --zeta 0.6 --wn 15 --Ts 0", "Ts");
+  usage("NanTs", "pd --zeta 0.6 --wn 15 --Ts nan", "Ts");
+  usage("NegativeTf", "pd --zeta 0.6 --wn 15 --Tf -0.001", "Tf");
+  usage("ZeroUMax", "pd --zeta 0.6 --wn 15 --u-max 0", "u_max");
+  usage("NanSetpointWeight", "pd --zeta 0.6 --wn 15 --setpoint-weight nan", "setpoint_weight");
+  usage("UnknownAntiWindup", "pd --zeta 0.6 --wn 15 --anti-windup sometimes", "--anti-windup");
+  usage("UnknownDerivativeOn", "pd --zeta 0.6 --wn 15 --derivative-on reference", "--derivative-on");
+  usage("PdUnknownOption", "pd --zeta 0.6 --wn 15 --p0 2", "--p0");
+  usage("PidMissingP0", "pid --zeta 0.6 --wn 15", "--p0");
+  usage("PidNegativeP0", "pid --zeta 0.6 --wn 15 --p0 -1", "p0");
+  usage("PidNotRealizable", "pid --zeta 0.1 --wn 1 --p0 0.5 --tau 0.085", "tau·\\(2·zeta·wn \\+ p0\\) > 1");
+  usage("StandardMissingKp", "standard --Ti 0.31", "--kp");
+  usage("StandardZeroKp", "standard --kp 0", "kp");
+  usage("StandardZeroTi", "standard --kp 2.9 --Ti 0", "Ti");
+  usage("StandardNegativeTd", "standard --kp 2.9 --Td -0.08", "Td");
+  usage("StandardNanTd", "standard --kp 2.9 --Td nan", "Td");
+  for (auto& k : model_file_cases("Design", "design pd --zeta 0.6 --wn 15 -o @/gains.json --model", "", out, {}))
+    c.push_back(k);
+  c.erase(c.end() - 10, c.end());
+  c.push_back({"Design_OutputInMissingFolder", "design pd --zeta 0.6 --wn 15 -o @/no_such_dir/gains.json", {},
+               kExitDataError, "no_such_dir/gains\\.json: cannot write", {"no_such_dir"}, {}});
+  c.push_back({"Design_OutputInUnwritableFolder", "design pd --zeta 0.6 --wn 15 -o /proc/motortune_gains.json", {},
+               kExitDataError, "/proc/motortune_gains\\.json: cannot write", {}, {}});
+  c.push_back({"Design_OutputMissingValue", "design pd --zeta 0.6 --wn 15 -o", {}, kExitUsage, "--output", {}, {}});
+  c.push_back({"Design_ExistingOutputKeptOnUsageError", "design pd --zeta 0.1 --wn 1 -o @/old.json", {}, kExitUsage,
+               "zeta", {}, {"old.json"}});
+  c.push_back({"Design_ExistingOutputKeptOnBadModel", "design pd --zeta 0.6 --wn 15 --model @/bad.json -o @/old.json",
+               {{"bad.json", model_with_plant(R"("K": 4.9)")}}, kExitDataError, "bad\\.json: plant\\.tau: missing", {},
+               {"old.json"}});
+  return c;
+}
+
+std::vector<BadInputCase> top_level_cases() {
+  return {
+      {"Cli_NoCommand", "", {}, kExitUsage, "subcommand", {}, {}},
+      {"Cli_UnknownCommand", "fit @/log.csv", {}, kExitUsage, "fit", {}, {}},
+      {"Cli_UnknownGlobalOption", "--verbose design pd --zeta 0.6 --wn 15", {}, kExitUsage, "--verbose", {}, {}},
+  };
+}
+
+std::vector<BadInputCase> all_cases() {
+  std::vector<BadInputCase> all;
+  for (auto make : {identify_cases, tune_cases, report_cases, autotune_cases, simulate_cases, metrics_cases,
+                    design_cases, top_level_cases})
+    for (BadInputCase& c : make()) all.push_back(std::move(c));
+  return all;
+}
+
+std::string substitute(std::string text, const std::string& folder) {
+  for (std::size_t at = text.find('@'); at != std::string::npos; at = text.find('@', at + folder.size()))
+    text.replace(at, 1, folder);
+  return text;
+}
+
+class BadInput : public ::testing::TestWithParam<BadInputCase> {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = new fs::path(testing::scratch_dir("bad_input"));
+    log_ = new std::string(good_log());
+    step_log_ = new std::string(good_step_log());
+  }
+  static void TearDownTestSuite() {
+    std::error_code ignored;
+    fs::remove_all(*root_, ignored);
+    delete root_;
+    delete log_;
+    delete step_log_;
+  }
+
+  static fs::path* root_;
+  static std::string* log_;
+  static std::string* step_log_;
+};
+
+fs::path* BadInput::root_ = nullptr;
+std::string* BadInput::log_ = nullptr;
+std::string* BadInput::step_log_ = nullptr;
+
+TEST_P(BadInput, FailsWithItsCodeAndMessageAndWritesNothing) {
+  const BadInputCase& c = GetParam();
+  const fs::path dir = *root_ / c.name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  testing::write_text(dir / "log.csv", *log_);
+  testing::write_text(dir / "step.csv", *step_log_);
+  testing::write_text(dir / "model.json", kModel);
+  testing::write_text(dir / "gains.json", kGains);
+  for (const auto& [name, content] : c.files) {
+    fs::create_directories((dir / name).parent_path());
+    testing::write_text(dir / name, content);
+  }
+  for (const std::string& name : c.kept) {
+    fs::create_directories((dir / name).parent_path());
+    testing::write_text(dir / name, kPreviousOutput);
+  }
+  // Outputs named in `absent` may coincide with a fixture name (gains.json): remove them first.
+  for (const std::string& name : c.absent) fs::remove_all(dir / name);
+
+  const testing::CliRun run = testing::run_cli(substitute(c.args, dir.string()));
+
+  EXPECT_NE(run.exit_code, -1) << "crashed; stderr:\n" << run.err;
+  EXPECT_EQ(run.exit_code, c.exit_code) << "stderr:\n" << run.err << "stdout:\n" << run.out;
+  const std::regex message(c.message);
+  EXPECT_TRUE(std::regex_search(run.err, message)) << "stderr lacks /" << c.message << "/:\n" << run.err;
+  EXPECT_EQ(run.err.find("internal error"), std::string::npos) << run.err;
+  if (c.exit_code != kExitUsage || run.err.find("motortune: error:") != std::string::npos) {
+    // Library errors are one line "motortune: error: …"; CLI11's own usage messages have their format.
+    EXPECT_NE(run.err.find("error"), std::string::npos) << run.err;
+  }
+  for (const std::string& name : c.absent) EXPECT_FALSE(fs::exists(dir / name)) << name << " was written";
+  for (const std::string& name : c.kept)
+    EXPECT_EQ(testing::slurp(dir / name), kPreviousOutput) << name << " was changed by a failing run";
+  for (const auto& entry : fs::recursive_directory_iterator(dir))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos)
+        << "temporary file left behind: " << entry.path();
+  for (const auto& entry : fs::directory_iterator("/proc", fs::directory_options::skip_permission_denied))
+    if (entry.path().filename().string().find("motortune") != std::string::npos)
+      ADD_FAILURE() << "left behind: " << entry.path();
+}
+
+INSTANTIATE_TEST_SUITE_P(Cli, BadInput, ::testing::ValuesIn(all_cases()),
+                         [](const ::testing::TestParamInfo<BadInputCase>& case_info) { return case_info.param.name; });
+
+TEST(BadInputMatrix, CoversEveryCommandAndHasUniqueNames) {
+  const std::vector<BadInputCase> cases = all_cases();
+  std::set<std::string> names;
+  for (const BadInputCase& c : cases) EXPECT_TRUE(names.insert(c.name).second) << "duplicate case " << c.name;
+  for (const char* command : {"identify", "tune", "report", "autotune", "simulate", "metrics", "design"}) {
+    int count = 0;
+    for (const BadInputCase& c : cases) count += c.args.rfind(command, 0) == 0 ? 1 : 0;
+    EXPECT_GE(count, 15) << command;
+  }
+}
+
+// ---- numerical guards --------------------------------------------------------------------------------
+
+class NumericalGuards : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::scratch_dir(std::string("guards_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  fs::path dir_;
+};
+
+TEST_F(NumericalGuards, JsonFileWriterRefusesNonFiniteNumbersNamingThePointer) {
+  PlantModel plant;
+  plant.K = std::numeric_limits<double>::quiet_NaN();  // what a diverged fit would hand over
+  try {
+    (void)io::dump_json_checked(io::model_to_json(plant), "model.json");
+    ADD_FAILURE() << "a NaN K was written";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "model.json: /plant/K: nan is not a finite number (nothing written)");
+  }
+  nlohmann::json nested = {{"a", {{"b/c", {1.0, -std::numeric_limits<double>::infinity()}}}}};
+  try {
+    (void)io::dump_json_checked(nested, "x.json");
+    ADD_FAILURE() << "-inf was written";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "x.json: /a/b~1c/1: -inf is not a finite number (nothing written)");
+  }
+  // An unlimited u_max is spelled null by the writer itself: that is not an error.
+  EXPECT_NO_THROW((void)io::dump_json_checked(io::model_to_json(PlantModel{}), "model.json"));
+}
+
+TEST_F(NumericalGuards, IdentifyRefusesAnInputThatNeverChanges) {
+  // A constant input: K and the offset cannot be told apart (the covariance would be singular).
+  std::string log = "time,input,output\n";
+  for (int k = 0; k < 200; ++k) log += std::to_string(0.001 * k) + ",2," + std::to_string(0.01 * k * k * 1e-3) + "\n";
+  testing::write_text(path("constant.csv"), log);
+  const testing::CliRun run =
+      testing::run_cli("identify '" + path("constant.csv") + "' --friction none -o '" + path("model.json") + "'");
+  EXPECT_EQ(run.exit_code, kExitDataError) << run.err;
+  EXPECT_NE(run.err.find("constant.csv: the input"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("never changes"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(path("model.json")));
+}
+
+TEST_F(NumericalGuards, IdentifyFlagsParametersThatTheLogCannotSeparate) {
+  // One positive step: the motor never reverses, so Coulomb friction and the input offset shift the
+  // input by the same constant and cannot be separated (collinear columns of the Jacobian).
+  PlantModel plant;
+  plant.K = 4.9;  // lab report
+  plant.tau = 0.085;
+  plant.coulomb = 0.3;
+  plant.static_friction = 0.3;
+  SimulationOptions options;
+  options.duration = 0.5;
+  const Trajectory step = simulate_open_loop(plant, make_step(3.0, 0.1), 0.001, options);
+  testing::write_text(path("step.csv"), io::format_csv({"time", "input", "output"}, {&step.time, &step.input, &step.output}));
+  const testing::CliRun run =
+      testing::run_cli("identify '" + path("step.csv") + "' --friction coulomb -o '" + path("model.json") + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json model = nlohmann::json::parse(testing::slurp(path("model.json")));
+  // Either the covariance is unavailable (stddev null, a warning says so) or the near-singular pair is
+  // named in a warning, in model.json and on stdout: never an unqualified stddev. (Measured: the
+  // smooth friction keeps the covariance computable; |correlation(K, coulomb)| = 0.9991 is warned.)
+  std::string warnings;
+  for (const auto& w : model["warnings"]) warnings += w.get<std::string>() + "\n";
+  const nlohmann::json& stddev = model["stddev"];
+  ASSERT_TRUE(stddev.contains("coulomb")) << model.dump(2);
+  ASSERT_TRUE(stddev.contains("offset")) << model.dump(2);
+  if (stddev["coulomb"].is_null() || stddev["offset"].is_null()) {
+    EXPECT_NE(warnings.find("covariance"), std::string::npos) << warnings;
+    EXPECT_NE(run.out.find("warning: "), std::string::npos) << run.out;
+  } else {
+    EXPECT_NE(warnings.find("correlation("), std::string::npos) << warnings;
+    EXPECT_NE(warnings.find("never reverses"), std::string::npos) << warnings;
+    EXPECT_NE(run.out.find("warning: |correlation("), std::string::npos) << run.out;
+  }
+  EXPECT_EQ(testing::slurp(path("model.json")).find("nan"), std::string::npos);
+  EXPECT_EQ(testing::slurp(path("model.json")).find("inf"), std::string::npos);
+}
+
+TEST_F(NumericalGuards, TuneReportsAnEvaluationBudgetStopAsNotConverged) {
+  testing::write_text(path("model.json"), kModel);
+  const testing::CliRun run =
+      testing::run_cli("tune '" + path("model.json") + "' --max-evaluations 12 -o '" + path("gains.json") + "'");
+  ASSERT_TRUE(run.exit_code == 0 || run.exit_code == 3) << run.err;
+  EXPECT_NE(run.out.find("note: the search did not converge (it ran out of evaluations)"), std::string::npos)
+      << run.out;
+  const nlohmann::json gains = nlohmann::json::parse(testing::slurp(path("gains.json")));
+  EXPECT_EQ(gains["search"]["termination"], "budget");
+  EXPECT_EQ(gains["search"]["converged"], false);
+  EXPECT_LE(gains["evaluations"].get<int>(), 12);
+}
+
+}  // namespace
+}  // namespace motortune
