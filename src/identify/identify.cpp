@@ -47,6 +47,10 @@ constexpr double kCorrelationWarning = 0.99;
 // reverses) still gets its covariance and the correlation warning.
 constexpr double kRankTolerance = 1e-10;
 constexpr double kCoarseEpsilon = 3.0;         // ε multiplier of the first (delay-search) stage
+// Ceres' default first trust region. A fit that starts where another ended starts with that one's
+// final region instead: from the default, the warm final fit of a 25,000-sample closed-loop log
+// rejected 6 steps (each a full residual evaluation and inner iterations) before its first success.
+constexpr double kColdRadius = 1e4;
 constexpr int kProbeIterations = 3;            // warm iterations that judge a delay candidate
 // A shorter delay is preferred while its cost is at most this fraction above the lowest: on the bundled
 // closed-loop logs spurious delays gained 0.08–2 % (quantized residuals, far from white), a real one
@@ -436,6 +440,7 @@ struct Fit {
   int iterations = 0;
   ceres::TerminationType termination = ceres::FAILURE;
   std::string message;
+  double radius = kColdRadius;  // Levenberg–Marquardt trust region at the end, to warm-start the next fit
 };
 
 struct Setup {
@@ -566,7 +571,7 @@ ceres::Solver::Options solver_options(const IdentifyOptions& options, double* bl
 }
 
 Fit solve(const Setup& setup, const double* p0, const std::vector<double>& omega0, int max_iterations,
-          double function_tolerance = kFineTolerance) {
+          double function_tolerance = kFineTolerance, double initial_radius = kColdRadius) {
   Fit fit;
   std::copy(p0, p0 + kParameters, fit.p);
   fit.omega0 = omega0;
@@ -586,6 +591,7 @@ Fit solve(const Setup& setup, const double* p0, const std::vector<double>& omega
   for (double& w : fit.omega0) inner->AddElementToGroup(&w, 0);
   o.inner_iteration_ordering = inner;
   o.max_num_iterations = max_iterations;
+  o.initial_trust_region_radius = initial_radius;
   std::size_t rows = 0;
   for (const Segment& seg : setup.data.segments) rows += seg.end - seg.begin;
   o.function_tolerance = std::max(function_tolerance, 2.0 * kCostResolution / static_cast<double>(std::max<std::size_t>(1, rows)));
@@ -596,6 +602,8 @@ Fit solve(const Setup& setup, const double* p0, const std::vector<double>& omega
   fit.iterations = static_cast<int>(summary.num_successful_steps + summary.num_unsuccessful_steps);
   fit.termination = summary.termination_type;
   fit.message = summary.message;
+  if (!summary.iterations.empty() && summary.iterations.back().trust_region_radius > 0.0)
+    fit.radius = summary.iterations.back().trust_region_radius;
   // The cost is not smooth everywhere (the sub-step count switches where the velocity may reverse),
   // so Levenberg–Marquardt can creep on at a relative change just above the tolerance for the whole
   // iteration budget (closed-loop PD round trip: 100 iterations, parameters settled to 1e-4).
@@ -1117,11 +1125,11 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
   for (int direction : {+1, -1}) {
     for (int d = best_delay + direction; d >= min_delay && d <= max_delay; d += direction) {
       shift_inputs(data, d);
-      Fit candidate = solve(setup, best.p, best.omega0, kProbeIterations, kCoarseTolerance);
+      Fit candidate = solve(setup, best.p, best.omega0, kProbeIterations, kCoarseTolerance, best.radius);
       iterations += candidate.iterations;
       if (candidate.termination == ceres::FAILURE || !(candidate.cost < best.cost)) break;
       if (candidate.termination == ceres::NO_CONVERGENCE) {
-        const Fit more = solve(setup, candidate.p, candidate.omega0, options.max_iterations, kCoarseTolerance);
+        const Fit more = solve(setup, candidate.p, candidate.omega0, options.max_iterations, kCoarseTolerance, candidate.radius);
         iterations += more.iterations;
         candidate = more;
       }
@@ -1140,10 +1148,10 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
       shift_inputs(data, d);
       // A few warm iterations usually suffice to show the cost is within reach; only otherwise
       // converge before rejecting.
-      Fit candidate = solve(setup, best.p, best.omega0, kProbeIterations, kCoarseTolerance);
+      Fit candidate = solve(setup, best.p, best.omega0, kProbeIterations, kCoarseTolerance, best.radius);
       iterations += candidate.iterations;
       if (candidate.termination == ceres::NO_CONVERGENCE && !(candidate.cost <= lowest * (1.0 + kDelayPreference))) {
-        const Fit more = solve(setup, candidate.p, candidate.omega0, options.max_iterations, kCoarseTolerance);
+        const Fit more = solve(setup, candidate.p, candidate.omega0, options.max_iterations, kCoarseTolerance, candidate.radius);
         iterations += more.iterations;
         candidate = more;
       }
@@ -1154,7 +1162,7 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
     }
     if (shorter) {  // (an accepted probe ran a few iterations only)
       shift_inputs(data, best_delay);
-      Fit more = solve(setup, best.p, best.omega0, options.max_iterations, kCoarseTolerance);
+      Fit more = solve(setup, best.p, best.omega0, options.max_iterations, kCoarseTolerance, best.radius);
       iterations += more.iterations;
       if (more.termination != ceres::FAILURE) best = std::move(more);
     }
@@ -1169,7 +1177,7 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
     best.omega0 = std::move(omega0);
   }
   {
-    Fit fine = solve(setup, best.p, best.omega0, options.max_iterations);
+    Fit fine = solve(setup, best.p, best.omega0, options.max_iterations, kFineTolerance, best.radius);
     iterations += fine.iterations;
     if (fine.termination != ceres::FAILURE) best = std::move(fine);
   }
@@ -1248,7 +1256,7 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
                                          best.omega0.begin() + static_cast<std::ptrdiff_t>(to));
         const Setup part_setup{part, options, setup.reg, setup.substep, setup.tau_lower, setup.state_prior, setup.rest_velocity,
                                  setup.hold_offset, setup.hold_friction};
-        const Fit f = solve(part_setup, best.p, omega0, options.max_iterations);
+        const Fit f = solve(part_setup, best.p, omega0, options.max_iterations, kFineTolerance, best.radius);
         if (f.termination == ceres::FAILURE) {
           usable = false;
           break;
