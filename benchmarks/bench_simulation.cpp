@@ -29,7 +29,10 @@ PidGains lab_pid() {
   return g;
 }
 
-void run_loop(benchmark::State& state, double delay) {
+// The lab PID on the friction plant for state.range(0) samples; `loop(plant, controller, samples)`
+// drives it, and the two drivers below differ only in how.
+template <typename Loop>
+void closed_loop_benchmark(benchmark::State& state, double delay, Loop loop) {
   const std::int64_t samples = state.range(0);
   SimulationOptions options;
   options.duration = static_cast<double>(samples) * 0.001;
@@ -37,6 +40,17 @@ void run_loop(benchmark::State& state, double delay) {
   for (auto _ : state) {
     SampledPlant plant(friction_plant(delay), 0.001, options);
     PidController controller(lab_pid());
+    loop(plant, controller, samples);
+    checksum += plant.state().position;
+  }
+  benchmark::DoNotOptimize(checksum);
+  state.SetItemsProcessed(state.iterations() * samples);
+  state.counters["ns_per_sample"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * samples), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void run_loop(benchmark::State& state, double delay) {
+  closed_loop_benchmark(state, delay, [](SampledPlant& plant, PidController& controller, std::int64_t samples) {
     // A square-wave reference keeps the motor starting, stopping and reversing.
     double r = 1.0;
     std::int64_t until_switch = 500;
@@ -47,34 +61,18 @@ void run_loop(benchmark::State& state, double delay) {
       }
       plant.apply(controller.update(r, plant.measure()));
     }
-    checksum += plant.state().position;
-  }
-  benchmark::DoNotOptimize(checksum);
-  state.SetItemsProcessed(state.iterations() * samples);
-  state.counters["ns_per_sample"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * samples), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  });
 }
 
 // The same loop through SampledPlant::run (what CandidateEvaluator uses): the motor state stays in
 // registers instead of going through the object every sample.
 void run_loop_in_run(benchmark::State& state, double delay) {
-  const std::int64_t samples = state.range(0);
-  SimulationOptions options;
-  options.duration = static_cast<double>(samples) * 0.001;
-  double checksum = 0.0;
-  for (auto _ : state) {
-    SampledPlant plant(friction_plant(delay), 0.001, options);
-    PidController controller(lab_pid());
+  closed_loop_benchmark(state, delay, [](SampledPlant& plant, PidController& controller, std::int64_t samples) {
     plant.run(static_cast<std::size_t>(samples), [&](std::size_t k, double y) {
       const double r = (k + 1) / 500 % 2 == 0 ? 1.0 : -1.0;  // the square wave of run_loop
       return controller.update(r, y);
     });
-    checksum += plant.state().position;
-  }
-  benchmark::DoNotOptimize(checksum);
-  state.SetItemsProcessed(state.iterations() * samples);
-  state.counters["ns_per_sample"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * samples), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  });
 }
 
 void BM_ClosedLoopSampleRun(benchmark::State& state) { run_loop_in_run(state, 0.0); }

@@ -59,8 +59,10 @@ void BM_CostEvaluation1000_Hunting(benchmark::State& state) {
 BENCHMARK(BM_CostEvaluation1000_Hunting)->Unit(benchmark::kMicrosecond);
 
 // Reference for the figures above: the same 1,000 samples of SampledPlant + PidController with no
-// figures at all, i.e. the floor the online evaluation sits on.
-void BM_BareClosedLoop1000_LabPid(benchmark::State& state) {
+// figures at all, i.e. the floor the online evaluation sits on. `loop` drives them and returns a sum
+// of the outputs (kept from being optimized away).
+template <typename Loop>
+void bare_closed_loop(benchmark::State& state, Loop loop) {
   const PlantModel plant = lab_plant();
   const PidGains gains = make_controller(resolve_spec(lab_spec(), plant), plant, 4.528, 7.806, 0.1429, 0.0);
   SimulationOptions options;
@@ -68,33 +70,33 @@ void BM_BareClosedLoop1000_LabPid(benchmark::State& state) {
   for (auto _ : state) {
     SampledPlant sampled(plant, gains.Ts, options);
     PidController controller(gains);
+    benchmark::DoNotOptimize(loop(sampled, controller));
+  }
+}
+
+void BM_BareClosedLoop1000_LabPid(benchmark::State& state) {
+  bare_closed_loop(state, [](SampledPlant& sampled, PidController& controller) {
     double sum = 0.0;
     for (int k = 0; k < 1000; ++k) {
       const double y = sampled.measure();
       sampled.apply(controller.update(1.0, y));
       sum += y;
     }
-    benchmark::DoNotOptimize(sum);
-  }
+    return sum;
+  });
 }
 BENCHMARK(BM_BareClosedLoop1000_LabPid)->Unit(benchmark::kMicrosecond);
 
 // The same through SampledPlant::run, the path CandidateEvaluator takes (state in registers).
 void BM_BareClosedLoop1000Run_LabPid(benchmark::State& state) {
-  const PlantModel plant = lab_plant();
-  const PidGains gains = make_controller(resolve_spec(lab_spec(), plant), plant, 4.528, 7.806, 0.1429, 0.0);
-  SimulationOptions options;
-  options.duration = 0.999;
-  for (auto _ : state) {
-    SampledPlant sampled(plant, gains.Ts, options);
-    PidController controller(gains);
+  bare_closed_loop(state, [](SampledPlant& sampled, PidController& controller) {
     double sum = 0.0;
     sampled.run(1000, [&](std::size_t, double y) {
       sum += y;
       return controller.update(1.0, y);
     });
-    benchmark::DoNotOptimize(sum);
-  }
+    return sum;
+  });
 }
 BENCHMARK(BM_BareClosedLoop1000Run_LabPid)->Unit(benchmark::kMicrosecond);
 
