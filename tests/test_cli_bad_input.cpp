@@ -761,20 +761,27 @@ TEST_F(NumericalGuards, IdentifyFlagsParametersThatTheLogCannotSeparate) {
       testing::run_cli("identify '" + path("step.csv") + "' --friction coulomb -o '" + path("model.json") + "'");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json model = nlohmann::json::parse(testing::slurp(path("model.json")));
-  // Either the covariance is unavailable (stddev null, a warning says so) or the near-singular pair is
-  // named in a warning, in model.json and on stdout: never an unqualified stddev. (Measured: the
-  // smooth friction keeps the covariance computable; |correlation(K, coulomb)| = 0.9991 is warned.)
+  // Never an unqualified stddev for coulomb and offset: either they are null and a warning names them
+  // (the covariance, or the pair that cannot be told apart), or a warning names the near-singular
+  // pair, or coulomb sits at its bound 0 and a warning says so. (Measured: a single step of one
+  // amplitude shows only K·(3 − Vc − offset), a flat valley of exact fits; the fit ends at its edge
+  // Vc = 0, where the Jacobian cannot see the valley beyond the bound, and says so; the motor never
+  // reversing is warned about in every case.)
   std::string warnings;
   for (const auto& w : model["warnings"]) warnings += w.get<std::string>() + "\n";
   const nlohmann::json& stddev = model["stddev"];
   ASSERT_TRUE(stddev.contains("coulomb")) << model.dump(2);
   ASSERT_TRUE(stddev.contains("offset")) << model.dump(2);
+  EXPECT_NE(warnings.find("never reverses"), std::string::npos) << warnings;
   if (stddev["coulomb"].is_null() || stddev["offset"].is_null()) {
-    EXPECT_NE(warnings.find("covariance"), std::string::npos) << warnings;
+    EXPECT_TRUE(warnings.find("covariance") != std::string::npos ||
+                warnings.find("coulomb and offset cannot be told apart") != std::string::npos)
+        << warnings;
     EXPECT_NE(run.out.find("warning: "), std::string::npos) << run.out;
+  } else if (warnings.find("coulomb is at its bound 0") != std::string::npos) {
+    EXPECT_NE(run.out.find("warning: coulomb is at its bound 0"), std::string::npos) << run.out;
   } else {
     EXPECT_NE(warnings.find("correlation("), std::string::npos) << warnings;
-    EXPECT_NE(warnings.find("never reverses"), std::string::npos) << warnings;
     EXPECT_NE(run.out.find("warning: |correlation("), std::string::npos) << run.out;
   }
   EXPECT_EQ(testing::slurp(path("model.json")).find("nan"), std::string::npos);

@@ -261,13 +261,21 @@ TEST(Identify, OneDirectionWarnsAboutFrictionExcitation) {
   const Trajectory tr =
       simulate_open_loop(truth, make_staircase({2.0, 4.0, 1.0, 6.0, 3.0}, 0.5), 0.001, noisy(15, 2.5));
   const IdentifyResult r = identify({to_experiment(tr, "forward")}, {});
-  bool excitation = false, correlation = false;
+  bool excitation = false, inseparable = false;
   for (const std::string& w : r.warnings) {
     excitation = excitation || w.find("too little excitation") != std::string::npos;
-    correlation = correlation || w.find("correlation(coulomb, offset)") != std::string::npos;
+    inseparable = inseparable || w.find("coulomb and offset cannot be told apart") != std::string::npos;
   }
   EXPECT_TRUE(excitation);
-  EXPECT_TRUE(correlation);
+  EXPECT_TRUE(inseparable);
+  // Only their sum is determined (the drive while moving is u − Vc − offset): it is fitted, and K and
+  // τ, which the staircase resolves, keep their stddev; the pair's are null.
+  ASSERT_EQ(r.names.size(), 4u);
+  EXPECT_NEAR(r.values[2] + r.values[3], truth.coulomb + truth.offset, kOffsetTolerance);
+  EXPECT_NEAR(r.values[0], truth.K, kGainTolerance * truth.K);
+  EXPECT_TRUE(std::isfinite(r.stddev[0]) && std::isfinite(r.stddev[1]));
+  EXPECT_TRUE(std::isnan(r.stddev[2]) && std::isnan(r.stddev[3]));
+  EXPECT_TRUE(std::isnan(r.correlation[2][3]));
 }
 
 TEST(Identify, ValidationOnHeldOutLog) {

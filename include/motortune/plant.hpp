@@ -172,6 +172,54 @@ class KarnoppMotor {
   double K_, tau_, coulomb_, static_;
 };
 
+namespace detail {
+// The exact Karnopp integration of one hold interval with net drive v (offset subtracted) held
+// constant, the general case with events, templated on the scalar: KarnoppMotor's (double) and
+// ExactIntegrator's (ceres::Jet). `decay` = e^{−remaining/τ}, `lag` = τ(1 − decay) on entry. Locates
+// the velocity zero (at most one per interval, see header), applies the stick test there and
+// integrates the rest; at most 3 passes. Every decision (sliding direction, crossing, stick) is taken
+// on values, so with Jets the derivatives are those of the branch taken: the stop time
+// t* = −τ ln(w/(w − ω0)) carries them, and a motor at rest has ω = 0 with no derivative (it stays
+// at rest under small parameter changes).
+template <typename T>
+void karnopp_interval(T& position, T& velocity, const T& v, const T& K, const T& tau, const T& coulomb,
+                      const T& static_friction, T remaining, T decay, T lag) {
+  using std::abs;
+  using std::log;
+  for (int pass = 0; pass < 3; ++pass) {
+    double direction;
+    if (velocity == 0.0) {
+      if (abs(v) <= static_friction) {  // stuck for the rest of the interval
+        velocity = T(0.0);
+        return;
+      }
+      direction = v > 0.0 ? 1.0 : -1.0;
+    } else {
+      direction = velocity > 0.0 ? 1.0 : -1.0;
+    }
+    const T w = K * (v - coulomb * direction);  // velocity the motion relaxes towards
+    if (w * direction < 0.0) {
+      // Decelerating towards a reversal: does ω reach zero within the interval?
+      const T crossing_decay = w / (w - velocity);  // e^{−t*/τ} ∈ (0, 1)
+      if (crossing_decay > decay) {
+        const T t_cross = -tau * log(crossing_decay);
+        position += w * t_cross + tau * (velocity - w) * (T(1.0) - crossing_decay);
+        velocity = T(0.0);
+        remaining -= t_cross;
+        decay /= crossing_decay;  // e^{−(remaining − t*)/τ} without another exp()
+        lag = tau * (T(1.0) - decay);
+        continue;  // stick test at the crossing instant
+      }
+    }
+    position += w * remaining + (velocity - w) * lag;
+    velocity = w + (velocity - w) * decay;
+    // Rounding may leave a velocity of the wrong sign after a grazing approach; never cross silently.
+    if (velocity * direction < 0.0) velocity = T(0.0);
+    return;
+  }
+}
+}  // namespace detail
+
 /// Plant parameters for the smooth (regularized) model, templated so ceres::Jet can flow through.
 template <typename T>
 struct SmoothPlant {
@@ -301,5 +349,37 @@ void smooth_advance(const SmoothPlant<T>& p, T& theta, T& omega, const Drive& dr
                     int substeps, const Regularization& reg) {
   SmoothIntegrator<T>(p, reg).advance(theta, omega, drive, h, substeps);
 }
+
+/// The exact Karnopp integrator (KarnoppMotor's algorithm) on the smooth model's parameter struct,
+/// templated so ceres::Jet flows through: no regularization and no sub-steps, the velocity zero
+/// located in closed form. Its derivatives are those of the branch each decision took (see
+/// detail::karnopp_interval): for Coulomb friction (Vs = Vc) the trajectory is continuous in the
+/// parameters and piecewise smooth; the static excess Vs − Vc only enters through stick decisions
+/// and has no derivative here (fit it with the smooth model). Jet-safe, allocation-free; e^{−h/τ}
+/// is computed once per distinct interval length.
+template <typename T>
+class ExactIntegrator {
+ public:
+  explicit ExactIntegrator(const SmoothPlant<T>& plant) : plant_(plant) {}
+
+  /// Advances (θ, ω) over h with u_a + d held constant (`drive`, offset not yet subtracted).
+  template <typename Drive>
+  void advance(T& theta, T& omega, const Drive& drive, double h) {
+    using std::exp;
+    if (h != length_) {
+      decay_ = exp(-T(h) / plant_.tau);
+      lag_ = plant_.tau * (T(1.0) - decay_);
+      length_ = h;
+    }
+    const T v = T(drive) - plant_.offset;
+    detail::karnopp_interval(theta, omega, v, plant_.K, plant_.tau, plant_.coulomb, plant_.static_friction,
+                             T(h), decay_, lag_);
+  }
+
+ private:
+  const SmoothPlant<T>& plant_;
+  double length_ = -1.0;  // interval length of the cached decay, lag (none yet)
+  T decay_ = T(1.0), lag_ = T(0.0);
+};
 
 }  // namespace motortune

@@ -20,37 +20,7 @@ const char* plant_model_problem(const PlantModel& m) {
 }
 
 MotorState KarnoppMotor::advance_with_events(MotorState x, double v, const Hold& h) const {
-  double decay = h.decay;      // e^{−remaining/τ}
-  double lag = h.lag;          // τ(1 − e^{−remaining/τ})
-  double remaining = h.length;
-  for (int pass = 0; pass < 3; ++pass) {
-    double direction;
-    if (x.velocity == 0.0) {
-      if (std::fabs(v) <= static_) return x;  // stuck for the rest of the interval
-      direction = v > 0.0 ? 1.0 : -1.0;
-    } else {
-      direction = x.velocity > 0.0 ? 1.0 : -1.0;
-    }
-    const double w = K_ * (v - coulomb_ * direction);  // velocity the motion relaxes towards
-    if (w * direction < 0.0) {
-      // Decelerating towards a reversal: does ω reach zero within the interval?
-      const double crossing_decay = w / (w - x.velocity);  // e^{−t*/τ} ∈ (0, 1)
-      if (crossing_decay > decay) {
-        const double t_cross = -tau_ * std::log(crossing_decay);
-        x.position += w * t_cross + tau_ * (x.velocity - w) * (1.0 - crossing_decay);
-        x.velocity = 0.0;
-        remaining -= t_cross;
-        decay /= crossing_decay;  // e^{−(remaining − t*)/τ} without another exp()
-        lag = tau_ * (1.0 - decay);
-        continue;  // stick test at the crossing instant
-      }
-    }
-    x.position += w * remaining + (x.velocity - w) * lag;
-    x.velocity = w + (x.velocity - w) * decay;
-    // Rounding may leave a velocity of the wrong sign after a grazing approach; never cross silently.
-    if (x.velocity * direction < 0.0) x.velocity = 0.0;
-    return x;
-  }
+  detail::karnopp_interval(x.position, x.velocity, v, K_, tau_, coulomb_, static_, h.length, h.decay, h.lag);
   return x;
 }
 

@@ -46,6 +46,9 @@ constexpr double kCorrelationWarning = 0.99;
 // rounding (1e-16), low enough that a nearly collinear pair (Coulomb and offset when the motor never
 // reverses) still gets its covariance and the correlation warning.
 constexpr double kRankTolerance = 1e-10;
+// A parameter whose (scaled) direction has more than this component along the null space of the
+// Jacobian is not identifiable; far above rounding, far below a collinear pair's ~0.7.
+constexpr double kNullLeakage = 1e-6;
 constexpr double kCoarseEpsilon = 3.0;         // ε multiplier of the first (delay-search) stage
 // Ceres' default first trust region. A fit that starts where another ended starts with that one's
 // final region instead: from the default, the warm final fit of a 25,000-sample closed-loop log
@@ -195,6 +198,14 @@ double stribeck_velocity(FrictionModel friction, double epsilon) {
   return friction == FrictionModel::kStiction ? kStribeckFactor * epsilon : 0.0;
 }
 
+// Whether the final fit (and the covariance) uses the exact Karnopp integrator. With Vs = Vc the exact
+// trajectory is continuous and piecewise smooth in the parameters, and the fit then has no model error
+// at all; the smooth model's creep at rest (ω = ε·atanh(v/Vc) while stuck) biased a closed-loop PD
+// log, which rests mostly with |v| just below Vc, by 1 mrad rms: τ −2.4σ over 100 seeds. Only the
+// static excess Vs − Vc has no derivative in the exact model (it acts through stick decisions), so
+// the stiction model stays smooth.
+bool exact_fit(FrictionModel friction) { return friction != FrictionModel::kStiction; }
+
 // Residuals of one shooting segment: ŷ_k − y_k, ŷ simulated with smooth_advance from the segment's
 // own initial state. The state block is ω0 alone: θ enters the model additively (θ_k = θ0 + θ̃_k,
 // nothing feeds back from θ), so the optimal θ0 = mean(y − θ̃) is eliminated in closed form
@@ -229,6 +240,7 @@ struct SegmentResidual {
   OutputKind kind;
   Regularization reg;
   double huber;    // 0 = none
+  bool exact;      // the exact Karnopp integrator (ExactIntegrator) instead of the smooth model
 
   template <typename T>
   T robust(const T& r) const {
@@ -250,10 +262,18 @@ struct SegmentResidual {
     T theta(0.0);
     T omega = state[0];
     residual[0] = (position ? theta : omega) - T(y[0]);
-    SmoothIntegrator<T> integrator(plant, reg);
-    for (int k = 1; k < n; ++k) {
-      integrator.advance(theta, omega, u[k - 1], t[k] - t[k - 1], substeps[k - 1]);
-      residual[k] = (position ? theta : omega) - T(y[k]);
+    if (exact) {
+      ExactIntegrator<T> integrator(plant);
+      for (int k = 1; k < n; ++k) {
+        integrator.advance(theta, omega, u[k - 1], t[k] - t[k - 1]);
+        residual[k] = (position ? theta : omega) - T(y[k]);
+      }
+    } else {
+      SmoothIntegrator<T> integrator(plant, reg);
+      for (int k = 1; k < n; ++k) {
+        integrator.advance(theta, omega, u[k - 1], t[k] - t[k - 1], substeps[k - 1]);
+        residual[k] = (position ? theta : omega) - T(y[k]);
+      }
     }
     if (position) {
       T mean(0.0);
@@ -453,6 +473,7 @@ struct Setup {
   double rest_velocity = 0.0;  // |ω̂| below which a segment starts at rest [out/s]
   double hold_offset = 0.0;    // offset and static friction of the initial guess: the motor at rest
   double hold_friction = 0.0;  // … sticks while |u − offset| ≤ static friction [in]
+  bool exact = false;          // fit with the exact integrator (not the smooth model)
 };
 
 // Prior s·(ω0 − ω̂) on the initial velocity of a segment that starts stuck (at rest, |ω̂| below
@@ -463,7 +484,8 @@ struct Setup {
 // states crept for tens of iterations of Levenberg–Marquardt; the prior holds them at the data
 // (σ kStatePriorFraction × the velocity scale), and has no weight where the output determines ω0.
 // (A motor at rest but driven beyond its friction starts to move at once: no prior there, its
-// state is determined by the data.)
+// state is determined by the data.) The smooth stages only: the exact fit starts such segments at
+// ω0 = 0, where they stay.
 struct StatePrior {
   double estimate;  // ω̂ [out/s]
   double weight;    // s [s]
@@ -483,6 +505,7 @@ void plan_substeps(const Setup& setup, const double* p, const std::vector<double
   Prepared& data = setup.data;
   const SmoothPlant<double> plant = smooth_plant(p, setup.options.friction);
   for (Series& s : data.series) s.substeps.assign(s.t.size(), 1);
+  if (setup.exact) return;  // (the exact integrator takes no sub-steps)
   for (std::size_t j = 0; j < data.segments.size(); ++j) {
     const Segment& seg = data.segments[j];
     Series& s = data.series[seg.series];
@@ -505,11 +528,12 @@ void add_segments(ceres::Problem& problem, const Setup& setup, double* block, st
     const int n = static_cast<int>(seg.end - seg.begin);
     auto* f = new SegmentResidual<kBlock>{&s.t[seg.begin], &s.shifted[seg.begin], &s.y[seg.begin],
                                           &s.substeps[seg.begin], n, setup.options.friction,
-                                          setup.options.output_kind, setup.reg, setup.options.huber_scale};
+                                          setup.options.output_kind, setup.reg, setup.options.huber_scale,
+                                          setup.exact};
     problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<SegmentResidual<kBlock>, ceres::DYNAMIC, 1, kBlock>(f, n), nullptr,
         &omega0[j], block);
-    if (setup.state_prior > 0.0 && std::fabs(s.omega[seg.begin]) < setup.rest_velocity &&
+    if (!setup.exact && setup.state_prior > 0.0 && std::fabs(s.omega[seg.begin]) < setup.rest_velocity &&
         std::fabs(s.shifted[seg.begin] - setup.hold_offset) <= setup.hold_friction)
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<StatePrior, 1, 1>(
                                    new StatePrior{s.omega[seg.begin], setup.state_prior}),
@@ -777,108 +801,179 @@ std::vector<std::pair<int, std::string>> fitted_names(FrictionModel friction, bo
   return names;
 }
 
-// σ² (JᵀJ)⁻¹ of the reported parameters at (p, ω0), marginal over the segment states; false when J
-// is rank deficient or not finite.
-bool parameter_covariance(const Setup& setup, const double* p, const std::vector<double>& omega0_in,
-                          const std::vector<std::pair<int, std::string>>& names, double sigma2,
-                          std::vector<double>& stddev, std::vector<std::vector<double>>& correlation) {
+// The residuals linearized at (p, ω0), each segment's state eliminated: the Jacobian's columns scaled
+// to unit norm (so that rank tests do not depend on units), then each segment's rows [state | plant |
+// residual] reduced by their own small QR. Its first row holds the segment's state and is solved by
+// it whatever the plant; the rows left, in the plant columns and the residual, are that segment's
+// whole say on the plant (its Schur complement, with the residual carried along). Any set of
+// segments then gives its plant covariance and its Gauss–Newton refit from the stack of their rows
+// alone, with no new Jacobian: the split-half check costs one more small QR per half.
+struct Linearization {
+  int size = 0;                        // plant block size (kBlockSize)
+  int tangent = 0;                     // plant columns (the offset held fixed drops out)
+  std::vector<int> block_of_tangent;   // block index of each plant column
+  Eigen::VectorXd norm;                // plant column norms
+  std::vector<Eigen::MatrixXd> rows;   // per segment: [scaled plant columns | residual]
+};
+
+bool linearize(const Setup& setup, const double* p, const std::vector<double>& omega0_in, Linearization& out) {
   const FrictionModel friction = setup.options.friction;
-  const int size = kBlockSize[model_index(friction)];
-  const std::size_t np = names.size();
+  out.size = kBlockSize[model_index(friction)];
   double block[kParameters];
   to_block(p, friction, block);
   std::vector<double> omega0 = omega0_in;
   plan_substeps(setup, p, omega0);
   ceres::Problem problem;
   build(problem, setup, block, omega0, false);
-  // The covariance from the Jacobian directly (one state per segment + the plant: a few dozen to a few
-  // hundred columns): columns scaled to unit norm, so the rank test does not depend on the units of
-  // the states and parameters, then an SVD. (ceres::Covariance printed through SuiteSparse — "CHOLMOD
-  // error" — or glog, and judged rank on the unscaled matrix.)
+  // From the Jacobian directly, not ceres::Covariance (it printed through SuiteSparse — "CHOLMOD
+  // error" — or glog, and judged rank on the unscaled matrix).
   ceres::Problem::EvaluateOptions evaluate;
   evaluate.parameter_blocks.push_back(block);
   for (double& w : omega0) evaluate.parameter_blocks.push_back(&w);
   double cost = 0.0;
+  std::vector<double> residuals;
   ceres::CRSMatrix jacobian;
-  if (!problem.Evaluate(evaluate, &cost, nullptr, nullptr, &jacobian) || !std::isfinite(cost)) return false;
-  const int tangent = jacobian.num_cols - static_cast<int>(omega0.size());  // plant columns (offset fixed: one less)
-  // Column norms, then a square R with RᵀR = JᵀJ of the column-scaled J (same singular values and
-  // right vectors), built from the block structure: every row holds one segment state and the plant
-  // columns, so each segment's rows [state | plant] are reduced by their own small QR to one row in
-  // its state column and the plant columns plus rows in the plant columns only, which one more QR
-  // reduces to tangent rows. (A dense QR of all rows cost a third of a 25,000-sample fit.)
-  const int columns = jacobian.num_cols;
-  const int states = columns - tangent;
-  if (jacobian.num_rows < columns) return false;  // fewer residuals than unknowns
-  Eigen::VectorXd norm = Eigen::VectorXd::Zero(columns);
+  if (!problem.Evaluate(evaluate, &cost, &residuals, nullptr, &jacobian) || !std::isfinite(cost)) return false;
+  const int states = static_cast<int>(omega0.size());
+  const int tangent = jacobian.num_cols - states;  // (offset fixed: one column less than the block)
+  out.tangent = tangent;
+  out.block_of_tangent.clear();
+  for (int i = 0; i < out.size; ++i)
+    if (!(kSlots[model_index(friction)][i] == 4 && !setup.options.fit_offset)) out.block_of_tangent.push_back(i);
+  if (static_cast<int>(out.block_of_tangent.size()) != tangent) return false;  // (a layout this code does not know)
+  Eigen::VectorXd norm = Eigen::VectorXd::Zero(jacobian.num_cols);
   for (std::size_t k = 0; k < jacobian.values.size(); ++k) {
     const double v = jacobian.values[k];
     if (!std::isfinite(v)) return false;
     norm(jacobian.cols[k]) += v * v;
   }
   norm = norm.cwiseSqrt();
-  if (!(norm.minCoeff() > 0.0)) return false;
+  // A plant column of zeros is a parameter the log does not show at all. A state column of zeros is
+  // a segment that rests throughout under the exact model: its ω0 acts on nothing.
+  if (tangent > 0 && !(norm.head(tangent).minCoeff() > 0.0)) return false;
+  out.norm = norm.head(tangent);
+  // Rows by segment (each row holds its segment's state column: the residual blocks are per segment).
   std::vector<std::vector<int>> rows_of_state(static_cast<std::size_t>(states));
-  std::vector<int> plant_rows;  // rows without a state (none at present; kept general)
   for (int r = 0; r < jacobian.num_rows; ++r) {
-    int state = -1;
-    for (int k = jacobian.rows[static_cast<std::size_t>(r)]; k < jacobian.rows[static_cast<std::size_t>(r) + 1]; ++k)
-      if (jacobian.cols[static_cast<std::size_t>(k)] >= tangent) state = jacobian.cols[static_cast<std::size_t>(k)] - tangent;
-    if (state >= 0) rows_of_state[static_cast<std::size_t>(state)].push_back(r);
-    else plant_rows.push_back(r);
-  }
-  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(columns, columns);  // states' rows first, then the plant's
-  std::vector<Eigen::RowVectorXd> plant_part;                     // rows in the plant columns only
-  auto scaled_row = [&](int r, Eigen::Ref<Eigen::RowVectorXd> out, int state) {
-    // out: [state column | plant columns] for a segment's row, or the plant columns alone
-    out.setZero();
     for (int k = jacobian.rows[static_cast<std::size_t>(r)]; k < jacobian.rows[static_cast<std::size_t>(r) + 1]; ++k) {
       const int c = jacobian.cols[static_cast<std::size_t>(k)];
-      const double v = jacobian.values[static_cast<std::size_t>(k)] / norm(c);
-      if (c >= tangent) out(0) = v;
-      else out(c + (state >= 0 ? 1 : 0)) = v;
+      if (c >= tangent) {
+        rows_of_state[static_cast<std::size_t>(c - tangent)].push_back(r);
+        break;
+      }
     }
-  };
+  }
+  out.rows.assign(static_cast<std::size_t>(states), Eigen::MatrixXd());
   for (int j = 0; j < states; ++j) {
     const std::vector<int>& rows = rows_of_state[static_cast<std::size_t>(j)];
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> A(static_cast<Eigen::Index>(rows.size()),
-                                                                               tangent + 1);
-    for (std::size_t i = 0; i < rows.size(); ++i) scaled_row(rows[i], A.row(static_cast<Eigen::Index>(i)), j);
-    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);  // (column-major copy)
-    const Eigen::Index kept = std::min<Eigen::Index>(A.rows(), tangent + 1);
-    const Eigen::MatrixXd Rj = qr.matrixQR().topRows(kept).triangularView<Eigen::Upper>();
-    if (kept == 0) continue;
-    R(tangent + j, tangent + j) = Rj(0, 0);
-    R.block(tangent + j, 0, 1, tangent) = Rj.block(0, 1, 1, tangent);
-    for (Eigen::Index i = 1; i < kept; ++i) plant_part.push_back(Rj.block(i, 1, 1, tangent));
+    const bool active = norm(tangent + j) > 0.0;
+    const int offset = active ? 1 : 0;
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows.size()), offset + tangent + 1);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const int r = rows[i];
+      const auto row = static_cast<Eigen::Index>(i);
+      for (int k = jacobian.rows[static_cast<std::size_t>(r)]; k < jacobian.rows[static_cast<std::size_t>(r) + 1]; ++k) {
+        const int c = jacobian.cols[static_cast<std::size_t>(k)];
+        const double v = jacobian.values[static_cast<std::size_t>(k)];
+        if (c >= tangent) {
+          if (active) A(row, 0) = v / norm(c);
+        } else {
+          A(row, offset + c) = v / norm(c);
+        }
+      }
+      A(row, offset + tangent) = residuals[static_cast<std::size_t>(r)];
+    }
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+    const Eigen::Index kept = std::min<Eigen::Index>(A.rows(), A.cols());
+    const Eigen::MatrixXd R = qr.matrixQR().topRows(kept).triangularView<Eigen::Upper>();
+    // (Active: row 0 is the state's, solved by it. Fewer rows than columns: what is left is all.)
+    const Eigen::Index first = std::min<Eigen::Index>(offset, kept);
+    out.rows[static_cast<std::size_t>(j)] = R.block(first, offset, kept - first, tangent + 1);
   }
-  for (int r : plant_rows) {
-    Eigen::RowVectorXd row(tangent);
-    scaled_row(r, row, -1);
-    plant_part.push_back(row);
+  return true;
+}
+
+// What a set of segments says about the plant, from a Linearization at p.
+struct GroupEstimate {
+  std::vector<double> values;                   // reported parameters refitted on the set (one Gauss–Newton step)
+  std::vector<double> stddev;                   // σ² (JᵀJ)⁻¹, marginal over the states; NaN where unresolved
+  std::vector<std::vector<double>> correlation;
+  std::vector<std::size_t> unresolved;          // reported parameters the set does not determine
+  double cost = 0.0;                            // ½ Σ r² at the refit (linearized)
+  std::size_t residuals = 0;                    // rows of the set
+};
+
+// `segments` [from, to) of the Linearization; σ² = `sigma2`, or where that is negative the set's own
+// residual variance 2·cost/(m − n). Where the set's Jacobian is rank deficient, the parameters with a
+// component along its null space are not identifiable (it shows only a combination of them, e.g.
+// Coulomb friction and offset of a motor that never reverses): their stddev and correlations are NaN
+// and `unresolved` names them; the others get theirs from the pseudo-inverse, exact for them (they
+// lie in the row space of J).
+GroupEstimate estimate_group(const Linearization& lin, const Prepared& data, std::size_t from, std::size_t to,
+                             const double* p, FrictionModel friction,
+                             const std::vector<std::pair<int, std::string>>& names, double sigma2,
+                             std::size_t per_segment) {
+  GroupEstimate g;
+  const int tangent = lin.tangent;
+  const int size = lin.size;
+  const std::size_t np = names.size();
+  Eigen::Index stacked = 0;
+  for (std::size_t j = from; j < to; ++j) {
+    stacked += lin.rows[j].rows();
+    g.residuals += data.segments[j].end - data.segments[j].begin;
   }
-  if (!plant_part.empty() && tangent > 0) {
-    Eigen::MatrixXd P(static_cast<Eigen::Index>(plant_part.size()), tangent);
-    for (std::size_t i = 0; i < plant_part.size(); ++i) P.row(static_cast<Eigen::Index>(i)) = plant_part[i];
-    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(P);
-    const Eigen::Index kept = std::min<Eigen::Index>(P.rows(), tangent);
-    R.topLeftCorner(kept, tangent) = qr.matrixQR().topRows(kept).triangularView<Eigen::Upper>();
+  Eigen::MatrixXd S(stacked, tangent + 1);
+  Eigen::Index at = 0;
+  for (std::size_t j = from; j < to; ++j) {
+    S.middleRows(at, lin.rows[j].rows()) = lin.rows[j];
+    at += lin.rows[j].rows();
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullV);
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(S);
+  const Eigen::Index kept = std::min<Eigen::Index>(S.rows(), tangent + 1);
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(tangent + 1, tangent + 1);
+  R.topRows(kept) = qr.matrixQR().topRows(kept).triangularView<Eigen::Upper>();
+  const Eigen::MatrixXd Rp = R.topLeftCorner(tangent, tangent);
+  const Eigen::VectorXd q = R.col(tangent).head(tangent);
+  const double rest = R(tangent, tangent);  // residual norm no plant change can remove
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Rp, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::VectorXd& singular = svd.singularValues();
-  if (!(singular(singular.size() - 1) > kRankTolerance * singular(0))) return false;
-  const Eigen::MatrixXd Vp = norm.head(tangent).cwiseInverse().asDiagonal() * svd.matrixV().topRows(tangent);
-  const Eigen::MatrixXd tangent_covariance =
-      Vp * singular.array().square().inverse().matrix().asDiagonal() * Vp.transpose();
-  std::vector<int> block_of_tangent;
-  for (int i = 0; i < size; ++i)
-    if (!(kSlots[model_index(friction)][i] == 4 && !setup.options.fit_offset)) block_of_tangent.push_back(i);
-  if (static_cast<int>(block_of_tangent.size()) != tangent) return false;  // (a layout this code does not know)
-  std::vector<double> full(static_cast<std::size_t>(size * size), 0.0);
-  for (int a = 0; a < tangent; ++a)
-    for (int b = 0; b < tangent; ++b)
-      full[static_cast<std::size_t>(block_of_tangent[static_cast<std::size_t>(a)] * size +
-                                    block_of_tangent[static_cast<std::size_t>(b)])] = tangent_covariance(a, b);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  g.stddev.assign(np, nan);
+  g.correlation.assign(np, std::vector<double>(np, nan));
+  g.values.assign(np, nan);
+  Eigen::Index rank = 0;
+  if (tangent > 0 && singular(0) > 0.0 && singular.allFinite())
+    while (rank < singular.size() && singular(rank) > kRankTolerance * singular(0)) ++rank;
+  const Eigen::MatrixXd V = svd.matrixV();
+  // Gauss–Newton step in the scaled plant coordinates, minimum norm along the null space.
+  const Eigen::VectorXd uq = svd.matrixU().leftCols(rank).transpose() * q;
+  const Eigen::VectorXd step_scaled =
+      -(V.leftCols(rank) * (uq.array() / singular.head(rank).array()).matrix());
+  double remaining = rest * rest;
+  for (Eigen::Index i = rank; i < tangent; ++i) {
+    const double part = svd.matrixU().col(i).dot(q);
+    remaining += part * part;
+  }
+  g.cost = 0.5 * remaining;
+  if (sigma2 < 0.0) {
+    const std::size_t unknowns = np + per_segment * (to - from);
+    sigma2 = 2.0 * g.cost / (g.residuals > unknowns ? static_cast<double>(g.residuals - unknowns) : 1.0);
+  }
+  // Back to block coordinates.
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(size, size);  // (JᵀJ)⁺ of the block
+  Eigen::VectorXd step = Eigen::VectorXd::Zero(size);
+  Eigen::MatrixXd null_directions = Eigen::MatrixXd::Zero(size, tangent - rank);  // scaled, per block row
+  {
+    const Eigen::MatrixXd Vr = lin.norm.cwiseInverse().asDiagonal() * V.leftCols(rank);
+    const Eigen::MatrixXd tangent_covariance =
+        Vr * singular.head(rank).array().square().inverse().matrix().asDiagonal() * Vr.transpose();
+    for (int a = 0; a < tangent; ++a) {
+      const int ba = lin.block_of_tangent[static_cast<std::size_t>(a)];
+      step(ba) = step_scaled(a) / lin.norm(a);
+      null_directions.row(ba) = V.block(a, rank, 1, tangent - rank);
+      for (int b = 0; b < tangent; ++b) C(ba, lin.block_of_tangent[static_cast<std::size_t>(b)]) = tangent_covariance(a, b);
+    }
+  }
   // Reported parameter i = A_i · block; "static" = Vc + (Vs − Vc).
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(np), size);
   auto block_index = [&](int slot) {
@@ -886,26 +981,62 @@ bool parameter_covariance(const Setup& setup, const double* p, const std::vector
       if (kSlots[model_index(friction)][i] == slot) return i;
     return -1;
   };
+  double block[kParameters];
+  to_block(p, friction, block);
+  const Eigen::Map<const Eigen::VectorXd> block_values(block, size);
   for (std::size_t i = 0; i < np; ++i) {
     const auto row = static_cast<Eigen::Index>(i);
     A(row, block_index(names[i].first)) = 1.0;
     if (names[i].second == "static_excess") A(row, block_index(2)) = 1.0;
   }
-  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> C(
-      full.data(), size, size);
+  const Eigen::VectorXd refit = A * (block_values + step);
   const Eigen::MatrixXd cov = sigma2 * A * C * A.transpose();
-  stddev.assign(np, 0.0);
-  correlation.assign(np, std::vector<double>(np, 0.0));
+  // Resolved: the parameter's direction in the scaled plant coordinates has no component along the
+  // null space (rounding leaves ~1e-12 on a resolved one, a collinear pair ~0.7).
+  std::vector<bool> resolved(np, rank > 0);
+  for (std::size_t i = 0; i < np && rank > 0 && rank < tangent; ++i) {
+    Eigen::VectorXd direction = Eigen::VectorXd::Zero(size);  // A_i in scaled coordinates
+    for (int a = 0; a < tangent; ++a) {
+      const int ba = lin.block_of_tangent[static_cast<std::size_t>(a)];
+      direction(ba) = A(static_cast<Eigen::Index>(i), ba) / lin.norm(a);
+    }
+    if (!(direction.norm() > 0.0)) continue;
+    const double leakage = (null_directions.transpose() * direction).norm() / direction.norm();
+    if (!(leakage <= kNullLeakage)) resolved[i] = false;
+  }
   for (std::size_t i = 0; i < np; ++i) {
+    if (!resolved[i]) {
+      g.unresolved.push_back(i);
+      continue;
+    }
     const auto ii = static_cast<Eigen::Index>(i);
-    stddev[i] = std::sqrt(std::max(0.0, cov(ii, ii)));
+    g.values[i] = refit(ii);
+    g.stddev[i] = std::sqrt(std::max(0.0, cov(ii, ii)));
   }
   for (std::size_t i = 0; i < np; ++i)
     for (std::size_t j = 0; j < np; ++j) {
+      if (!resolved[i] || !resolved[j]) continue;
       const auto ii = static_cast<Eigen::Index>(i), jj = static_cast<Eigen::Index>(j);
       const double denom = std::sqrt(cov(ii, ii) * cov(jj, jj));
-      correlation[i][j] = denom > 0.0 ? cov(ii, jj) / denom : (i == j ? 1.0 : 0.0);
+      g.correlation[i][j] = denom > 0.0 ? cov(ii, jj) / denom : (i == j ? 1.0 : 0.0);
     }
+  return g;
+}
+
+// σ² (JᵀJ)⁻¹ of the reported parameters at (p, ω0) over all segments (estimate_group); false when J
+// is not finite or shows a parameter not at all (no covariance).
+bool parameter_covariance(const Setup& setup, const double* p, const std::vector<double>& omega0,
+                          const std::vector<std::pair<int, std::string>>& names, double sigma2,
+                          std::vector<double>& stddev, std::vector<std::vector<double>>& correlation,
+                          std::vector<std::size_t>* unresolved = nullptr) {
+  Linearization lin;
+  if (!linearize(setup, p, omega0, lin)) return false;
+  GroupEstimate g = estimate_group(lin, setup.data, 0, setup.data.segments.size(), p, setup.options.friction,
+                                   names, sigma2, 1);
+  if (g.unresolved.size() == names.size()) return false;
+  stddev = std::move(g.stddev);
+  correlation = std::move(g.correlation);
+  if (unresolved) *unresolved = std::move(g.unresolved);
   return true;
 }
 
@@ -924,7 +1055,8 @@ std::vector<double> fit_states(const Setup& setup, const double* p) {
 }
 
 // Data prepared for a known plant (validation, Cramér–Rao): derivatives, segments, regularization.
-Setup known_plant_setup(Prepared& data, const PlantModel& plant, const IdentifyOptions& options) {
+// `exact`: the states are fitted with the exact integrator (see exact_fit).
+Setup known_plant_setup(Prepared& data, const PlantModel& plant, const IdentifyOptions& options, bool exact) {
   const double Ts = data.sample_time;
   const std::size_t m = static_cast<std::size_t>(std::clamp(std::round(0.25 * plant.tau / Ts), 1.0, 50.0));
   const Derivatives der = differences(data, options.output_kind, m);
@@ -936,6 +1068,7 @@ Setup known_plant_setup(Prepared& data, const PlantModel& plant, const IdentifyO
   setup.reg.epsilon = options.epsilon > 0.0 ? options.epsilon : kEpsilonFraction * der.velocity_scale;
   setup.reg.stribeck_velocity = stribeck_velocity(options.friction, setup.reg.epsilon);
   setup.substep = std::max(kSubstepFraction * plant.tau, 0.25 * Ts);
+  setup.exact = exact;
   shift_inputs(data, static_cast<int>(std::lround(plant.delay / Ts)));
   return setup;
 }
@@ -1170,14 +1303,43 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
   shift_inputs(data, best_delay);
   setup.reg.epsilon = fine_epsilon;
   setup.reg.stribeck_velocity = stribeck_velocity(options.friction, setup.reg.epsilon);
+  setup.exact = exact_fit(friction);
   if (coarse_index.size() < all_segments.size()) {
     data.segments = all_segments;
     std::vector<double> omega0 = initial_omega(data);
     for (std::size_t i = 0; i < coarse_index.size(); ++i) omega0[coarse_index[i]] = best.omega0[i];
     best.omega0 = std::move(omega0);
   }
+  if (setup.exact) {
+    // A segment that starts at rest with a drive its friction holds may start exactly at rest: in the
+    // exact model ω0 = 0 then stays 0 (stuck, no derivative), where a small ω0 from the data's noisy
+    // velocity estimate makes a friction-braked blip whose size goes with ω0² and that the optimizer
+    // hardly moves (closed-loop PD Monte Carlo, 200 seeds: offset bias 0.26 σ). Which start it is,
+    // the segment's exact-model cost decides: a motor still creeping to a stop is not at rest.
+    const PlantModel held = exact_plant(best.p, friction);
+    std::vector<double> moving, resting;
+    auto segment_cost = [&](const Segment& seg, double omega0, std::vector<double>& yhat) {
+      const Series& s = data.series[seg.series];
+      yhat.resize(seg.end - seg.begin);
+      simulate_exact(held, s, seg, omega0, kind, yhat.data());
+      double sse = 0.0;
+      for (std::size_t k = seg.begin; k < seg.end; ++k) sse += (yhat[k - seg.begin] - s.y[k]) * (yhat[k - seg.begin] - s.y[k]);
+      return sse;
+    };
+    for (std::size_t j = 0; j < data.segments.size(); ++j) {
+      const Segment& seg = data.segments[j];
+      const Series& s = data.series[seg.series];
+      if (best.omega0[j] == 0.0 || !(std::fabs(s.omega[seg.begin]) < setup.rest_velocity) ||
+          !(std::fabs(s.shifted[seg.begin] - held.offset) <= held.static_friction))
+        continue;
+      if (segment_cost(seg, 0.0, resting) <= segment_cost(seg, best.omega0[j], moving)) best.omega0[j] = 0.0;
+    }
+  }
   {
-    Fit fine = solve(setup, best.p, best.omega0, options.max_iterations, kFineTolerance, best.radius);
+    // (From the smooth to the exact model the coarse fit's trust region says nothing: warm, a seed of
+    // the closed-loop Monte Carlo stopped after 2 steps at K 0.2 % off, parameter tolerance reached.)
+    Fit fine = solve(setup, best.p, best.omega0, options.max_iterations, kFineTolerance,
+                     setup.exact ? kColdRadius : best.radius);
     iterations += fine.iterations;
     if (fine.termination != ceres::FAILURE) best = std::move(fine);
   }
@@ -1214,11 +1376,32 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
   }
   result.stddev.assign(np, std::numeric_limits<double>::quiet_NaN());
   result.correlation.assign(np, std::vector<double>(np, std::numeric_limits<double>::quiet_NaN()));
-  if (!parameter_covariance(setup, best.p, best.omega0, names, sigma2, result.stddev, result.correlation)) {
+  std::vector<std::size_t> unresolved;
+  Linearization lin;
+  const bool linearized = linearize(setup, best.p, best.omega0, lin);
+  bool covariance = false;
+  if (linearized) {
+    GroupEstimate joint = estimate_group(lin, data, 0, data.segments.size(), best.p, friction, names, sigma2, per_segment);
+    covariance = joint.unresolved.size() < np;
+    if (covariance) {
+      result.stddev = std::move(joint.stddev);
+      result.correlation = std::move(joint.correlation);
+      unresolved = std::move(joint.unresolved);
+    }
+  }
+  if (!covariance) {
     result.warnings.push_back(
         "the covariance could not be computed (the Jacobian is rank deficient): some parameters are "
         "not identifiable from this log; excite the motor with steps of both polarities and several "
         "amplitudes");
+  } else if (!unresolved.empty()) {
+    std::string list;
+    for (std::size_t k = 0; k < unresolved.size(); ++k)
+      list += (k == 0 ? "" : k + 1 == unresolved.size() ? " and " : ", ") + result.names[unresolved[k]];
+    result.warnings.push_back(
+        list + " cannot be told apart in this log (the Jacobian is rank deficient along a combination of "
+        "them): their values are one of many that fit equally well, their stddev and correlations are "
+        "null; excite the motor with steps of both polarities and several amplitudes");
   }
 
   // Split-half consistency: refit each half of the segments (in time order) from the joint fit. Where
@@ -1245,47 +1428,73 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
     const bool both_move = total_motion > 0 && static_cast<double>(std::min(motion[0], motion[1])) >=
                                                    kConsistencyMotion * static_cast<double>(total_motion);
     if (split >= 2 && count - split >= 2 && both_move) {
+      // The halves' refits, first linearized at the joint fit (one Gauss–Newton step each from the
+      // same Jacobian, exact to second order where the halves agree, as they do where the model
+      // holds); only if that shows a disagreement are they refitted by the optimizer, so that what is
+      // reported (and the widened σ) comes from converged fits.
       std::vector<double> half_value[2], half_stddev[2];
-      bool usable = true;
-      for (int h = 0; h < 2 && usable; ++h) {
-        const std::size_t from = h == 0 ? 0 : split, to = h == 0 ? split : count;
-        Prepared part = data;
-        part.segments.assign(data.segments.begin() + static_cast<std::ptrdiff_t>(from),
-                             data.segments.begin() + static_cast<std::ptrdiff_t>(to));
-        const std::vector<double> omega0(best.omega0.begin() + static_cast<std::ptrdiff_t>(from),
-                                         best.omega0.begin() + static_cast<std::ptrdiff_t>(to));
-        const Setup part_setup{part, options, setup.reg, setup.substep, setup.tau_lower, setup.state_prior, setup.rest_velocity,
-                                 setup.hold_offset, setup.hold_friction};
-        const Fit f = solve(part_setup, best.p, omega0, options.max_iterations, kFineTolerance, best.radius);
-        if (f.termination == ceres::FAILURE) {
-          usable = false;
-          break;
+      auto linearized_halves = [&]() {
+        if (!linearized) return false;
+        for (int h = 0; h < 2; ++h) {
+          GroupEstimate g = estimate_group(lin, data, h == 0 ? 0 : split, h == 0 ? split : count, best.p, friction,
+                                           names, -1.0, per_segment);
+          half_value[h] = std::move(g.values);
+          half_stddev[h] = std::move(g.stddev);
         }
-        std::size_t m = 0;
-        for (const Segment& seg : part.segments) m += seg.end - seg.begin;
-        const std::size_t n = np + per_segment * part.segments.size();
-        const double part_sigma2 = 2.0 * f.cost / (m > n ? static_cast<double>(m - n) : 1.0);
-        std::vector<std::vector<double>> unused;
-        usable = parameter_covariance(part_setup, f.p, f.omega0, names, part_sigma2, half_stddev[h], unused);
-        for (const auto& [index, name] : names)
-          half_value[h].push_back(name == "static_excess" ? f.p[2] + f.p[3] : f.p[index]);
-      }
-      // What difference matters: a fraction of the smaller half's value for K and τ; for the
-      // friction and offset (input units) a fraction of the friction level (or of the input range).
-      double friction_level = 0.01 * std::max(std::fabs(u_lo), std::fabs(u_hi));
-      for (std::size_t i = 2; usable && i < np; ++i)
-        if (result.names[i] != "offset")
-          friction_level = std::max({friction_level, std::fabs(half_value[0][i]), std::fabs(half_value[1][i])});
-      for (std::size_t i = 0; usable && i < np; ++i) {
+        return true;
+      };
+      auto refitted_halves = [&]() {
+        for (int h = 0; h < 2; ++h) {
+          const std::size_t from = h == 0 ? 0 : split, to = h == 0 ? split : count;
+          Prepared part = data;
+          part.segments.assign(data.segments.begin() + static_cast<std::ptrdiff_t>(from),
+                               data.segments.begin() + static_cast<std::ptrdiff_t>(to));
+          const std::vector<double> omega0(best.omega0.begin() + static_cast<std::ptrdiff_t>(from),
+                                           best.omega0.begin() + static_cast<std::ptrdiff_t>(to));
+          const Setup part_setup{part, options, setup.reg, setup.substep, setup.tau_lower, setup.state_prior,
+                                 setup.rest_velocity, setup.hold_offset, setup.hold_friction, setup.exact};
+          const Fit f = solve(part_setup, best.p, omega0, options.max_iterations, kFineTolerance, best.radius);
+          if (f.termination == ceres::FAILURE) return false;
+          std::size_t m = 0;
+          for (const Segment& seg : part.segments) m += seg.end - seg.begin;
+          const std::size_t n = np + per_segment * part.segments.size();
+          const double part_sigma2 = 2.0 * f.cost / (m > n ? static_cast<double>(m - n) : 1.0);
+          std::vector<std::vector<double>> unused;
+          if (!parameter_covariance(part_setup, f.p, f.omega0, names, part_sigma2, half_stddev[h], unused))
+            return false;
+          half_value[h].clear();
+          for (const auto& [index, name] : names)
+            half_value[h].push_back(name == "static_excess" ? f.p[2] + f.p[3] : f.p[index]);
+        }
+        return true;
+      };
+      // The parameters whose halves differ by more than kConsistencySigmas combined σ and more than
+      // kConsistencyRelative of what matters: a fraction of the smaller half's value for K and τ; for
+      // the friction and offset (input units) a fraction of the friction level (or of the input range).
+      auto disagreeing = [&]() {
+        std::vector<std::size_t> differ;
+        double friction_level = 0.01 * std::max(std::fabs(u_lo), std::fabs(u_hi));
+        for (std::size_t i = 2; i < np; ++i)
+          if (result.names[i] != "offset" && std::isfinite(half_value[0][i] + half_value[1][i]))
+            friction_level = std::max({friction_level, std::fabs(half_value[0][i]), std::fabs(half_value[1][i])});
+        for (std::size_t i = 0; i < np; ++i) {
+          const double a = half_value[0][i], b = half_value[1][i];
+          const bool gain = result.names[i] == "K" || result.names[i] == "tau";
+          const double scale = gain ? std::min(std::fabs(a), std::fabs(b)) : friction_level;
+          const double combined = std::hypot(half_stddev[0][i], half_stddev[1][i]);
+          const double difference = std::fabs(a - b);
+          if (difference > kConsistencySigmas * combined && difference > kConsistencyRelative * scale)
+            differ.push_back(i);
+        }
+        return differ;
+      };
+      std::vector<std::size_t> differ;
+      if (linearized_halves()) differ = disagreeing();
+      if (!differ.empty()) differ = refitted_halves() ? disagreeing() : std::vector<std::size_t>{};
+      for (std::size_t i : differ) {
         const double a = half_value[0][i], b = half_value[1][i];
-        const bool gain = result.names[i] == "K" || result.names[i] == "tau";
-        const double scale = gain ? std::min(std::fabs(a), std::fabs(b)) : friction_level;
-        const double combined = std::hypot(half_stddev[0][i], half_stddev[1][i]);
-        const double difference = std::fabs(a - b);
-        if (!(difference > kConsistencySigmas * combined) || !(difference > kConsistencyRelative * scale))
-          continue;
         inconsistent.push_back(result.names[i] + " " + format_number(a) + " vs " + format_number(b));
-        if (!gain) continue;  // (friction/offset σ stay statistical; the warning names them)
+        if (result.names[i] != "K" && result.names[i] != "tau") continue;  // (friction/offset σ stay statistical)
         // Honest spread: the joint value can lie outside both halves' (it fits neither), so the
         // reported σ covers the distance to the farther half.
         const double spread = std::max(std::fabs(result.values[i] - a), std::fabs(result.values[i] - b));
@@ -1360,7 +1569,9 @@ FitFigures evaluate_fit(const PlantModel& plant, const std::vector<Experiment>& 
   options.friction = FrictionModel::kStiction;  // the general layout: c1 = Vc, c2 = Vs − Vc
   options.fit_offset = true;
   Prepared data = prepare(experiments, options);
-  const Setup setup = known_plant_setup(data, plant, options);
+  // (Without stiction the states that fit the exact model best; the smooth model's would carry its
+  // creep at rest into the figures.)
+  const Setup setup = known_plant_setup(data, plant, options, !(plant.static_friction > plant.coulomb));
   const double p[kParameters] = {plant.K, plant.tau, plant.coulomb,
                                  std::max(0.0, plant.static_friction - plant.coulomb), plant.offset};
   const std::vector<double> omega0 = fit_states(setup, p);
@@ -1377,7 +1588,7 @@ std::vector<double> cramer_rao_stddev(const PlantModel& plant, const std::vector
   IdentifyOptions options = options_in;
   if (options.friction == FrictionModel::kAsymmetric) options.fit_offset = false;
   Prepared data = prepare(experiments, options);
-  const Setup setup = known_plant_setup(data, plant, options);
+  const Setup setup = known_plant_setup(data, plant, options, exact_fit(options.friction));
   double p[kParameters] = {plant.K, plant.tau, plant.coulomb,
                            std::max(0.0, plant.static_friction - plant.coulomb), plant.offset};
   if (options.friction == FrictionModel::kAsymmetric) {
