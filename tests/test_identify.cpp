@@ -568,7 +568,8 @@ namespace {
 
 // A long closed-loop log (issue 3's benchmark: 25,000 samples, resting most of the time between the
 // steps): the coarse stage runs on a stratified subset of the segments, the stuck segment starts carry
-// the state prior, and the fit must still meet the round-trip tolerances without creeping.
+// the state prior there and start exactly at rest in the exact final fit, and the fit must still meet
+// the round-trip tolerances without creeping.
 TEST(Identify, LongClosedLoopLogFitsWithoutCreeping) {
   const PlantModel truth = lab_truth();
   std::vector<double> levels;
@@ -581,6 +582,25 @@ TEST(Identify, LongClosedLoopLogFitsWithoutCreeping) {
   // (59 in all) to creep through the nuisance states; the whole fit now takes ~20.
   constexpr int kIterationBudget = 40;
   EXPECT_LE(r.iterations, kIterationBudget);
+}
+
+// Without noise the final fit must find the truth itself: it simulates the exact Karnopp model that
+// made the log. (The smooth model it replaced crept at rest, ω = ε·atanh(v/Vc), where a PD loop
+// leaves the motor with |v| just below Vc: τ came out 0.05 % low, K 0.004 % high on this log.)
+TEST(Identify, NoiseFreeClosedLoopLogIsRecoveredExactly) {
+  constexpr double kExactTolerance = 1e-5;  // relative: the optimizer's stopping rule, not model error
+  const PlantModel truth = lab_truth();
+  SimulationOptions options;
+  options.duration = 8.0;  // (no noise, no quantization)
+  const Trajectory tr = simulate_closed_loop(truth, kPdSlow, make_staircase({1.0, -1.0, 2.0, 0.0, -2.0, 0.5, 3.0, -0.5}, 1.0), options);
+  const IdentifyResult r = identify({to_experiment(tr, "exact")}, {});
+  EXPECT_EQ(r.status, IdentifyStatus::kConverged) << r.termination;
+  EXPECT_NEAR(r.plant.K, truth.K, kExactTolerance * truth.K);
+  EXPECT_NEAR(r.plant.tau, truth.tau, kExactTolerance * truth.tau);
+  EXPECT_NEAR(r.plant.coulomb, truth.coulomb, kExactTolerance * truth.coulomb);
+  EXPECT_NEAR(r.plant.offset, truth.offset, kExactTolerance * truth.coulomb);
+  EXPECT_EQ(r.delay_samples, 0);
+  EXPECT_LT(r.fit.rmse, 1e-5);  // [rad]: the smooth model left 1e-3 (its creep at rest)
 }
 
 }  // namespace

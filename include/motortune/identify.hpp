@@ -19,12 +19,18 @@
 // depends on past measurement noise only; with white output noise the output-error estimate stays
 // consistent.) The segment states are nuisance parameters that Ceres eliminates (Schur complement).
 //
-// Friction while fitting is the smooth model (smooth_advance, regularization ε = 5e-4 × the log's
-// velocity scale, the 90th percentile of |ω|; intervals where the velocity may reverse are
-// integrated in 8 sub-steps so the switch of the friction is resolved, the count decided at the start
-// of each fit); the reported fit figures re-simulate every segment with the exact KarnoppMotor from
-// the fitted segment states. A segment that starts stuck (at rest, with a drive its static friction
-// holds) has an initial velocity the output hardly shows; a prior holds it at the data's estimate.
+// Two stages. The coarse stage and the delay search fit the smooth model (smooth_advance,
+// regularization 3ε, ε = 5e-4 × the log's velocity scale, the 90th percentile of |ω|; intervals where
+// the velocity may reverse are integrated in 8 sub-steps so the switch of the friction is resolved,
+// the count decided at the start of each fit): a smoothed cost that converges from a rough guess. The
+// final fit, the covariance and the split-half check use the exact integrator (ExactIntegrator, the
+// simulator's own algorithm with Jets): no model error, where the smooth model's creep at rest biased
+// closed-loop logs (τ −2.4 σ over 100 seeds of a PD loop). Only the stiction model stays smooth to the
+// end (Vs − Vc has no derivative in the exact model). The reported fit figures re-simulate every
+// segment with KarnoppMotor from the fitted segment states. A segment that starts stuck (at rest, with
+// a drive its static friction holds) has an initial velocity the output hardly shows: in the smooth
+// stages a prior holds it at the data's estimate; the exact fit starts it at exactly 0 (where it stays)
+// when that explains the segment at least as well.
 // Initial guess, with nothing from the user: ω = K ū − τ ω' − K Vc sign ω − K·offset by linear least
 // squares on differences filtered over several spans, each candidate judged by its simulated cost.
 // Delay: hill climb over whole samples from the guess's best candidate, within 0..max_delay_samples
@@ -45,13 +51,19 @@
 //               constant while moving and shift both break-away thresholds alike), so asymmetric
 //               fits Vc+ and Vc− without a separate offset and reports the equivalent PlantModel.
 //
-// Uncertainty. stddev = sqrt(diag(σ² (JᵀJ)⁻¹)) marginalized over the segment states (SVD of the
-// column-scaled Jacobian; rank deficient below σmin/σmax 1e-10: NaN and a warning),
-// σ² = Σ r² / (m − n) the residual variance; correlation from the same matrix. Split-half check: the
-// first and second half of the segments (each with ≥ 20 % of the motion) are refitted; K, τ, friction
-// or offset that differ by > 5 combined σ and > 10 % give a warning (the model does not explain the
-// whole log: an unlogged load, a changing plant), and the stddev of K and τ is widened to reach both
-// halves' values. A fitted τ longer than the shooting horizon is warned about (only K/τ is seen).
+// Uncertainty. stddev = sqrt(diag(σ² (JᵀJ)⁻¹)) marginalized over the segment states: each segment's
+// rows of the column-scaled Jacobian reduced by a QR that eliminates its state, the plant's rows of
+// all segments stacked, then an SVD. σ² = Σ r² / (m − n) the residual variance; correlation from the
+// same matrix. Rank deficient (singular values below 1e-10 of the largest): the parameters with a
+// component along the null space are not determined by the log (e.g. Coulomb and offset of a motor
+// that never reverses: only their sum is) — their stddev and correlations are NaN and a warning names
+// them; the others keep theirs (pseudo-inverse, exact for them). Split-half check: the first and
+// second half of the segments (each with ≥ 20 % of the motion) are refitted, first by one
+// Gauss–Newton step each from the same Jacobian, and where that shows a disagreement by the optimizer;
+// K, τ, friction or offset that differ by > 5 combined σ and > 10 % give a warning (the model does not
+// explain the whole log: an unlogged load, a changing plant), and the stddev of K and τ is widened to
+// reach both halves' values. A fitted τ longer than the shooting horizon is warned about (only K/τ is
+// seen).
 //
 // Fit figures: rmse = sqrt(mean r²), nrmse_fit_percent = 100 (1 − ‖y − ŷ‖ / ‖y − ȳ‖) with ȳ the mean of
 // each experiment, over all fitted samples; ŷ from the exact model on the same shooting segments.
@@ -198,7 +210,8 @@ FitFigures evaluate_fit(const PlantModel& plant, const std::vector<Experiment>& 
                         const IdentifyOptions& options, std::vector<FitTrace>* traces = nullptr);
 
 /// Cramér–Rao bound of the fitted parameters at a known `plant`: sqrt(diag(σ² (JᵀJ)⁻¹)), J the
-/// Jacobian of the (smooth-model, multiple-shooting) residuals at the plant and the segment states
+/// Jacobian of the multiple-shooting residuals (of the model the final fit uses: exact, or smooth for
+/// options.friction = stiction) at the plant and the segment states
 /// that fit the data best for it, marginalized over those states; σ = `noise_stddev` [out].
 /// Same order as IdentifyResult::names for options.friction. For Monte-Carlo checks of the estimator.
 std::vector<double> cramer_rao_stddev(const PlantModel& plant, const std::vector<Experiment>& experiments,

@@ -18,7 +18,7 @@
 //       |v| >  Vs → it breaks away in the direction of v and slides (f = Vc · sign(v)).
 //   with 0 ≤ Vc ≤ Vs. Vs = Vc gives pure Coulomb friction; Vc = Vs = 0 the linear plant.
 //
-// Two integrators of this model:
+// Three integrators of this model:
 //
 // 1. KarnoppMotor — exact, double precision. Between velocity zero crossings and with v held constant
 //    (zero-order hold) the model is linear with constant forcing, so with w = K (v − Vc s), s = sign(ω):
@@ -38,6 +38,15 @@
 //    resulting linear ODE solved exactly). It is second order and stable for any ε and step, which
 //    matters because tanh(ω/ε) makes the ODE stiff for small ε. As ε → 0 (and ωs → 0) with Vs = Vc it
 //    converges to the exact Coulomb solution; with Vs > Vc it reproduces break-away only approximately.
+//    Its creep at rest (ω = ε·atanh(v/Vc) while |v| < Vc) is its model error.
+//
+// 3. ExactIntegrator — KarnoppMotor's event algorithm (detail::karnopp_interval, which KarnoppMotor
+//    itself runs for stops, breakaways and reversals) templated on the scalar: no ε, no sub-steps.
+//    Every decision (direction, crossing, stick) is taken on values, so with ceres::Jet the derivatives
+//    are those of the branch taken; the stop instant t* carries them, and a motor at rest has ω = 0 with
+//    no derivative. With Vs = Vc the trajectory is continuous and piecewise smooth in the parameters:
+//    identification fits it directly (no model error). Vs − Vc acts only through the stick test and has
+//    no derivative, so a stiction fit uses the smooth model.
 #pragma once
 
 #include <cassert>
