@@ -253,7 +253,9 @@ std::vector<BadInputCase> model_file_cases(const std::string& command, const std
   add("ModelKAsString", model_with_plant(R"("K": "4.9", "tau": 0.085)"),
       "bad\\.json: plant\\.K: must be a number, found a string \"4\\.9\"");
   add("ModelNullTau", model_with_plant(R"("K": 4.9, "tau": null)"), "bad\\.json: plant\\.tau: must be a number");
-  add("ModelZeroK", model_with_plant(R"("K": 0, "tau": 0.085)"), "bad\\.json: plant\\.K: must be finite and non-zero");
+  add("ModelZeroK", model_with_plant(R"("K": 0, "tau": 0.085)"), "bad\\.json: plant\\.K: must be finite and > 0");
+  add("ModelNegativeK", model_with_plant(R"("K": -4.9, "tau": 0.085)"),
+      "bad\\.json: plant\\.K: must be finite and > 0 \\(a motor that turns backwards: negate the input");
   add("ModelNegativeTau", model_with_plant(R"("K": 4.9, "tau": -0.085)"), "bad\\.json: plant\\.tau: must be finite and > 0");
   add("ModelNegativeCoulomb", model_with_plant(R"("K": 4.9, "tau": 0.085, "coulomb": -0.3)"),
       "bad\\.json: plant\\.coulomb");

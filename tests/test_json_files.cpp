@@ -58,7 +58,7 @@ TEST(ModelJson, RoundTripsBitForBit) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (int trial = 0; trial < 500; ++trial) {
     PlantModel m;
-    m.K = (trial % 2 ? -1.0 : 1.0) * std::exp(20.0 * (unit(engine) - 0.5));
+    m.K = std::exp(20.0 * (unit(engine) - 0.5));  // (K > 0: the plant's sign convention)
     m.tau = std::exp(10.0 * (unit(engine) - 0.8));
     m.coulomb = trial % 5 == 0 ? 0.0 : unit(engine) / 3.0;
     m.static_friction = m.coulomb + unit(engine) * 1e-3;

@@ -335,6 +335,10 @@ TEST(PlantModelProblem, NamesTheOffendingParameter) {
   m = lab_plant();
   m.K = std::nan("");
   EXPECT_NE(std::string(plant_model_problem(m)).find("K"), std::string::npos);
+  // K < 0 breaks the sign convention the friction relies on (it would push the motion along).
+  m = lab_plant(0.3, 0.3);
+  m.K = -kLabK;
+  EXPECT_NE(std::string(plant_model_problem(m)).find("K must be finite and > 0"), std::string::npos);
   EXPECT_STREQ(plant_model_problem(lab_plant(0.3, 0.5)), "");
 }
 

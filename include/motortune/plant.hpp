@@ -9,7 +9,8 @@
 //
 // so that, without friction and offset, P(s) = Θ(s)/U(s) = K e^{−s·delay} / (s (τ s + 1)).
 // d is a load disturbance expressed in input-equivalent units (a torque divided by the torque constant).
-// Signs: positive input drives positive velocity; friction opposes motion.
+// Signs: positive input drives positive velocity (K > 0, which the friction terms rely on; a motor
+// wired backwards is this plant with the input or output negated); friction opposes motion.
 //
 // Friction, Karnopp model (Coulomb + static):
 //   * sliding (ω ≠ 0):            f = Vc · sign(ω)
@@ -58,7 +59,7 @@ namespace motortune {
 
 /// Identified (or assumed) parameters of the motor, in the log's own units.
 struct PlantModel {
-  double K = 4.9;                ///< velocity gain [out/(in·s)], e.g. rad/(V·s)
+  double K = 4.9;                ///< velocity gain > 0 [out/(in·s)], e.g. rad/(V·s)
   double tau = 0.085;            ///< mechanical time constant [s]
   double coulomb = 0.0;          ///< Coulomb (sliding) friction Vc ≥ 0 [in]
   double static_friction = 0.0;  ///< static (break-away) friction Vs ≥ Vc [in]; JSON key "static"

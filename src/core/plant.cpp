@@ -5,7 +5,12 @@
 namespace motortune {
 
 const char* plant_model_problem(const PlantModel& m) {
-  if (!std::isfinite(m.K) || m.K == 0.0) return "K must be finite and non-zero";
+  // K > 0 is the sign convention (positive input drives positive velocity) that the friction relies
+  // on: with K < 0 the term K·Vc·sign(ω) would push the motion along instead of braking it, and the
+  // break-away direction sign(v) would be backwards. A reversed motor is the same plant with the
+  // input (or output) negated.
+  if (!std::isfinite(m.K) || !(m.K > 0.0))
+    return "K must be finite and > 0 (a motor that turns backwards: negate the input or the output scale)";
   if (!std::isfinite(m.tau) || m.tau <= 0.0) return "tau must be finite and > 0";
   if (!std::isfinite(m.coulomb) || m.coulomb < 0.0) return "coulomb must be finite and >= 0";
   if (!std::isfinite(m.static_friction) || m.static_friction < 0.0)

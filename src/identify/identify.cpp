@@ -49,6 +49,7 @@ constexpr double kRankTolerance = 1e-10;
 // A parameter whose (scaled) direction has more than this component along the null space of the
 // Jacobian is not identifiable; far above rounding, far below a collinear pair's ~0.7.
 constexpr double kNullLeakage = 1e-6;
+constexpr double kGainFloor = 1e-6;            // K ≥ this × the initial guess's K (> 0, see plant.hpp)
 constexpr double kCoarseEpsilon = 3.0;         // ε multiplier of the first (delay-search) stage
 // Ceres' default first trust region. A fit that starts where another ended starts with that one's
 // final region instead: from the default, the warm final fit of a 25,000-sample closed-loop log
@@ -469,6 +470,7 @@ struct Setup {
   Regularization reg;
   double substep = 0.0;
   double tau_lower = 0.0;
+  double gain_lower = 0.0;     // K > 0, the plant's sign convention (a stop short of 0) [out/(in·s)]
   double state_prior = 0.0;    // weight of the stuck segment states' prior residuals [s] (0: none)
   double rest_velocity = 0.0;  // |ω̂| below which a segment starts at rest [out/s]
   double hold_offset = 0.0;    // offset and static friction of the initial guess: the motor at rest
@@ -562,6 +564,7 @@ void build(ceres::Problem& problem, const Setup& setup, double* block, std::vect
     problem.SetParameterBlockConstant(block);
     return;
   }
+  problem.SetParameterLowerBound(block, 0, setup.gain_lower);
   problem.SetParameterLowerBound(block, 1, setup.tau_lower);
   for (int i = 0; i < size; ++i) {
     const int slot = kSlots[model_index(friction)][i];
@@ -1203,6 +1206,7 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
   setup.reg.stribeck_velocity = stribeck_velocity(options.friction, setup.reg.epsilon);
   setup.substep = std::max(kSubstepFraction * guess[1], 0.25 * Ts);  // (a floor against a wild guess)
   setup.tau_lower = 0.05 * Ts;
+  setup.gain_lower = kGainFloor * guess[0];
   result.epsilon = setup.reg.epsilon;
   if (kind == OutputKind::kPosition) {
     // The prior on the states of segments that start stuck (see StatePrior), scaled by the noise
@@ -1451,7 +1455,7 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
                                data.segments.begin() + static_cast<std::ptrdiff_t>(to));
           const std::vector<double> omega0(best.omega0.begin() + static_cast<std::ptrdiff_t>(from),
                                            best.omega0.begin() + static_cast<std::ptrdiff_t>(to));
-          const Setup part_setup{part, options, setup.reg, setup.substep, setup.tau_lower, setup.state_prior,
+          const Setup part_setup{part, options, setup.reg, setup.substep, setup.tau_lower, setup.gain_lower, setup.state_prior,
                                  setup.rest_velocity, setup.hold_offset, setup.hold_friction, setup.exact};
           const Fit f = solve(part_setup, best.p, omega0, options.max_iterations, kFineTolerance, best.radius);
           if (f.termination == ceres::FAILURE) return false;
@@ -1528,6 +1532,10 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
                                   ": this log hardly separates them; their individual values are unreliable");
       }
     }
+  if (best.p[0] <= setup.gain_lower * 1.001)
+    result.warnings.push_back("K is at its lower bound (" + format_number(setup.gain_lower) +
+                              ", a millionth of the initial guess): the output hardly follows the input; "
+                              "check the column choice and the log");
   if (best.p[1] <= setup.tau_lower * 1.001)
     result.warnings.push_back("tau is at its lower bound (" + format_number(setup.tau_lower) +
                               " s): the time constant is not resolved at this sampling rate");
