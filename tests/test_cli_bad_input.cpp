@@ -8,6 +8,7 @@
 // Then the numerical guards: a diverging simulation, a singular covariance and an early-stopped tuner
 // are reported as such, never printed as results.
 #include <filesystem>
+#include <cctype>
 #include <fstream>
 #include <limits>
 #include <regex>
@@ -229,43 +230,59 @@ std::vector<BadInputCase> identify_cases() {
   return c;
 }
 
+// One JSON input file of a command: `run` = prefix + " @/FILE " + suffix. First the file missing
+// (case "Missing" + what), then each row's content in its place: name, content, expected message.
+struct FileRow {
+  std::string name, content, message;
+};
+std::vector<BadInputCase> json_file_cases(const std::string& command, const std::string& prefix,
+                                          const std::string& suffix, const std::string& file,
+                                          const std::string& what, const std::vector<FileRow>& rows,
+                                          const std::vector<std::string>& out, const std::vector<std::string>& kept) {
+  std::vector<BadInputCase> c;
+  std::string missing_file = "no_such_" + what;
+  for (char& ch : missing_file) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  missing_file += ".json";
+  c.push_back({command + "_Missing" + what, prefix + " @/" + missing_file + " " + suffix, {}, kExitDataError,
+               std::regex_replace(missing_file, std::regex("\\."), "\\.") + ": cannot open: No such file", out,
+               kept});
+  for (const FileRow& row : rows)
+    c.push_back({command + "_" + row.name, prefix + " @/" + file + " " + suffix, {{file, row.content}},
+                 kExitDataError, row.message, out, kept});
+  return c;
+}
+
 std::vector<BadInputCase> model_file_cases(const std::string& command, const std::string& prefix,
                                            const std::string& suffix, const std::vector<std::string>& out,
                                            const std::vector<std::string>& kept) {
-  std::vector<BadInputCase> c;
-  const std::string run = prefix + " @/bad.json " + suffix;
-  auto add = [&](const std::string& name, const std::string& content, const std::string& message) {
-    c.push_back({command + "_" + name, run, {{"bad.json", content}}, kExitDataError, message, out, kept});
+  const std::vector<FileRow> rows = {
+      {"EmptyModel", "", "bad\\.json:1:1: invalid JSON"},
+      {"TruncatedModel", R"({"format": "motortune.model/1", "plant": {"K": 4.9, "tau": )", "bad\\.json:1:\\d+: invalid JSON"},
+      {"ModelSyntaxErrorOnLine3", "{\"format\": \"motortune.model/1\",\n \"plant\": {\"K\": 4.9,\n \"tau\": 0.085,,}}",
+       "bad\\.json:3:\\d+: invalid JSON"},
+      {"ModelIsAnArray", "[4.9, 0.085]\n", "bad\\.json: the top level must be a JSON object, found an array"},
+      {"ModelWithoutFormat", R"({"plant": {"K": 4.9, "tau": 0.085}})", "bad\\.json: format: missing"},
+      {"GainsGivenAsModel", kGains, "bad\\.json: format is 'motortune.gains/1', expected 'motortune.model/1'"},
+      {"ModelWithoutPlant", R"({"format": "motortune.model/1"})", "bad\\.json: plant: missing"},
+      {"ModelPlantNotAnObject", R"({"format": "motortune.model/1", "plant": [4.9, 0.085]})",
+       "bad\\.json: plant: must be an object, found an array"},
+      {"ModelMissingTau", model_with_plant(R"("K": 4.9)"), "bad\\.json: plant\\.tau: missing"},
+      {"ModelKAsString", model_with_plant(R"("K": "4.9", "tau": 0.085)"),
+       "bad\\.json: plant\\.K: must be a number, found a string \"4\\.9\""},
+      {"ModelNullTau", model_with_plant(R"("K": 4.9, "tau": null)"), "bad\\.json: plant\\.tau: must be a number"},
+      {"ModelZeroK", model_with_plant(R"("K": 0, "tau": 0.085)"), "bad\\.json: plant\\.K: must be finite and > 0"},
+      {"ModelNegativeK", model_with_plant(R"("K": -4.9, "tau": 0.085)"),
+       "bad\\.json: plant\\.K: must be finite and > 0 \\(a motor that turns backwards: negate the input"},
+      {"ModelNegativeTau", model_with_plant(R"("K": 4.9, "tau": -0.085)"), "bad\\.json: plant\\.tau: must be finite and > 0"},
+      {"ModelNegativeCoulomb", model_with_plant(R"("K": 4.9, "tau": 0.085, "coulomb": -0.3)"), "bad\\.json: plant\\.coulomb"},
+      {"ModelNegativeDelay", model_with_plant(R"("K": 4.9, "tau": 0.085, "delay": -0.01)"), "bad\\.json: plant\\.delay"},
+      {"ModelZeroUMax", model_with_plant(R"("K": 4.9, "tau": 0.085, "u_max": 0)"), "bad\\.json: plant\\.u_max"},
+      {"ModelOverflowingNumber", model_with_plant(R"("K": 4.9e999, "tau": 0.085)"),
+       "bad\\.json:1:\\d+: number '4\\.9e999' is not a finite double"},
+      {"ModelUnitsNotAnObject", R"({"format": "motortune.model/1", "plant": {"K": 4.9, "tau": 0.085}, "units": "V"})",
+       "bad\\.json: units: must be an object"},
   };
-  c.push_back({command + "_MissingModel", prefix + " @/no_such_model.json " + suffix, {}, kExitDataError,
-               "no_such_model\\.json: cannot open: No such file", out, kept});
-  add("EmptyModel", "", "bad\\.json:1:1: invalid JSON");
-  add("TruncatedModel", R"({"format": "motortune.model/1", "plant": {"K": 4.9, "tau": )", "bad\\.json:1:\\d+: invalid JSON");
-  add("ModelSyntaxErrorOnLine3", "{\"format\": \"motortune.model/1\",\n \"plant\": {\"K\": 4.9,\n \"tau\": 0.085,,}}",
-      "bad\\.json:3:\\d+: invalid JSON");
-  add("ModelIsAnArray", "[4.9, 0.085]\n", "bad\\.json: the top level must be a JSON object, found an array");
-  add("ModelWithoutFormat", R"({"plant": {"K": 4.9, "tau": 0.085}})", "bad\\.json: format: missing");
-  add("GainsGivenAsModel", kGains, "bad\\.json: format is 'motortune.gains/1', expected 'motortune.model/1'");
-  add("ModelWithoutPlant", R"({"format": "motortune.model/1"})", "bad\\.json: plant: missing");
-  add("ModelPlantNotAnObject", R"({"format": "motortune.model/1", "plant": [4.9, 0.085]})",
-      "bad\\.json: plant: must be an object, found an array");
-  add("ModelMissingTau", model_with_plant(R"("K": 4.9)"), "bad\\.json: plant\\.tau: missing");
-  add("ModelKAsString", model_with_plant(R"("K": "4.9", "tau": 0.085)"),
-      "bad\\.json: plant\\.K: must be a number, found a string \"4\\.9\"");
-  add("ModelNullTau", model_with_plant(R"("K": 4.9, "tau": null)"), "bad\\.json: plant\\.tau: must be a number");
-  add("ModelZeroK", model_with_plant(R"("K": 0, "tau": 0.085)"), "bad\\.json: plant\\.K: must be finite and > 0");
-  add("ModelNegativeK", model_with_plant(R"("K": -4.9, "tau": 0.085)"),
-      "bad\\.json: plant\\.K: must be finite and > 0 \\(a motor that turns backwards: negate the input");
-  add("ModelNegativeTau", model_with_plant(R"("K": 4.9, "tau": -0.085)"), "bad\\.json: plant\\.tau: must be finite and > 0");
-  add("ModelNegativeCoulomb", model_with_plant(R"("K": 4.9, "tau": 0.085, "coulomb": -0.3)"),
-      "bad\\.json: plant\\.coulomb");
-  add("ModelNegativeDelay", model_with_plant(R"("K": 4.9, "tau": 0.085, "delay": -0.01)"), "bad\\.json: plant\\.delay");
-  add("ModelZeroUMax", model_with_plant(R"("K": 4.9, "tau": 0.085, "u_max": 0)"), "bad\\.json: plant\\.u_max");
-  add("ModelOverflowingNumber", model_with_plant(R"("K": 4.9e999, "tau": 0.085)"),
-      "bad\\.json:1:\\d+: number '4\\.9e999' is not a finite double");
-  add("ModelUnitsNotAnObject", R"({"format": "motortune.model/1", "plant": {"K": 4.9, "tau": 0.085}, "units": "V"})",
-      "bad\\.json: units: must be an object");
-  return c;
+  return json_file_cases(command, prefix, suffix, "bad.json", "Model", rows, out, kept);
 }
 
 std::vector<BadInputCase> tune_cases() {
@@ -343,31 +360,25 @@ std::vector<BadInputCase> tune_cases() {
 std::vector<BadInputCase> gains_file_cases(const std::string& command, const std::string& prefix,
                                            const std::string& suffix, const std::vector<std::string>& out,
                                            const std::vector<std::string>& kept) {
-  std::vector<BadInputCase> c;
-  const std::string run = prefix + " @/bad_gains.json " + suffix;
-  auto add = [&](const std::string& name, const std::string& content, const std::string& message) {
-    c.push_back({command + "_" + name, run, {{"bad_gains.json", content}}, kExitDataError, message, out, kept});
+  const std::vector<FileRow> rows = {
+      {"EmptyGains", "", "bad_gains\\.json:1:1: invalid JSON"},
+      {"TruncatedGains", R"({"format": "motortune.gains/1", "controller": {"kp": 1)", "bad_gains\\.json:1:\\d+: invalid JSON"},
+      {"GainsIsAString", "\"kp=1\"\n", "bad_gains\\.json: the top level must be a JSON object, found a string"},
+      {"ModelGivenAsGains", kModel, "bad_gains\\.json: format is 'motortune.model/1'"},
+      {"GainsMissingTs", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07)"), "bad_gains\\.json: controller\\.Ts: missing"},
+      {"GainsKpAsBoolean", gains_with_controller(R"("kp": true, "ki": 0, "kd": 0.07, "Ts": 0.001)"),
+       "bad_gains\\.json: controller\\.kp: must be a number, found a boolean"},
+      {"GainsZeroTs", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07, "Ts": 0)"),
+       "bad_gains\\.json: controller\\.Ts: must be finite and > 0"},
+      {"GainsNegativeTf", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07, "Ts": 0.001, "Tf": -1)"),
+       "bad_gains\\.json: controller\\.Tf"},
+      {"GainsUnknownAntiWindup",
+       gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07, "Ts": 0.001, "anti_windup": "sometimes")"),
+       "bad_gains\\.json: controller\\.anti_windup: unknown mode 'sometimes'"},
+      {"GainsNegativeUMax", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07, "Ts": 0.001, "u_max": -1)"),
+       "bad_gains\\.json: controller\\.u_max"},
   };
-  c.push_back({command + "_MissingGains", prefix + " @/no_such_gains.json " + suffix, {}, kExitDataError,
-               "no_such_gains\\.json: cannot open", out, kept});
-  add("EmptyGains", "", "bad_gains\\.json:1:1: invalid JSON");
-  add("TruncatedGains", R"({"format": "motortune.gains/1", "controller": {"kp": 1)", "bad_gains\\.json:1:\\d+: invalid JSON");
-  add("GainsIsAString", "\"kp=1\"\n", "bad_gains\\.json: the top level must be a JSON object, found a string");
-  add("ModelGivenAsGains", kModel, "bad_gains\\.json: format is 'motortune.model/1'");
-  add("GainsMissingTs", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07)"),
-      "bad_gains\\.json: controller\\.Ts: missing");
-  add("GainsKpAsBoolean", gains_with_controller(R"("kp": true, "ki": 0, "kd": 0.07, "Ts": 0.001)"),
-      "bad_gains\\.json: controller\\.kp: must be a number, found a boolean");
-  add("GainsZeroTs", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07, "Ts": 0)"),
-      "bad_gains\\.json: controller\\.Ts: must be finite and > 0");
-  add("GainsNegativeTf", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07, "Ts": 0.001, "Tf": -1)"),
-      "bad_gains\\.json: controller\\.Tf");
-  add("GainsUnknownAntiWindup",
-      gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07, "Ts": 0.001, "anti_windup": "sometimes")"),
-      "bad_gains\\.json: controller\\.anti_windup: unknown mode 'sometimes'");
-  add("GainsNegativeUMax", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07, "Ts": 0.001, "u_max": -1)"),
-      "bad_gains\\.json: controller\\.u_max");
-  return c;
+  return json_file_cases(command, prefix, suffix, "bad_gains.json", "Gains", rows, out, kept);
 }
 
 std::vector<BadInputCase> report_cases() {
