@@ -187,9 +187,10 @@ TEST(Identify, FrictionNoneOnLinearPlant) {
 }
 
 TEST(Identify, StictionModelSeesBreakAwayAboveCoulomb) {
-  // The smooth model reproduces break-away only approximately (plant.hpp): its static level is not the
-  // Karnopp Vs (measured here: 0.95 for a true 0.6 on this closed-loop log), so only K, τ, Vc are held
-  // to the round-trip tolerances and Vs to "clearly above Vc".
+  // The smooth model reproduces break-away only approximately (plant.hpp), and this closed-loop log does
+  // not show it at all: the PD drive jumps past Vs at every set-point step (measured: Vs 0.94 for a
+  // true 0.6; the exact model fits the log as well anywhere from 0.46 to beyond 1.48). So K, τ, Vc are
+  // held to the round-trip tolerances, and Vs must come with a warning and a stddev that covers that.
   PlantModel truth = lab_truth();
   truth.static_friction = 0.6;
   IdentifyOptions options;
@@ -203,6 +204,12 @@ TEST(Identify, StictionModelSeesBreakAwayAboveCoulomb) {
   EXPECT_NEAR(r.plant.coulomb, truth.coulomb, kCoulombTolerance * truth.coulomb);
   EXPECT_NEAR(r.plant.offset, truth.offset, kOffsetTolerance);
   EXPECT_GT(r.plant.static_friction, r.plant.coulomb + 0.1);
+  bool undetermined = false;
+  for (const std::string& w : r.warnings)
+    undetermined = undetermined || (w.find("static (") != std::string::npos &&
+                                    w.find("is determined by this log only to within") != std::string::npos);
+  EXPECT_TRUE(undetermined);
+  EXPECT_LE(std::fabs(r.plant.static_friction - truth.static_friction), 2.0 * r.stddev[3]);  // honest: within 2σ
 }
 
 TEST(Identify, AsymmetricCoulombIsEquivalentCoulombAndOffset) {

@@ -43,8 +43,12 @@
 //   coulomb     f = Vc sign ω               K, τ, Vc, offset            (default)
 //   stiction    Karnopp Vc + static Vs ≥ Vc K, τ, Vc, Vs, offset
 //               (Vs through the smooth model's Stribeck bump, ωs = 10 ε: an approximation of the
-//               Karnopp break-away; on a simulated closed-loop log the fitted Vs came out 0.95 for a
-//               true 0.6 while K, τ, Vc stayed within 1 %)
+//               Karnopp break-away. Vs acts only at break-away, and a log whose drive jumps past it
+//               (steps, a loop's set-point changes) does not show it: the exact model is probed over
+//               Vs at the fit, and where it fits as well over a range, the stddev is widened to a
+//               quarter of it and a warning gives it. A simulated closed-loop PD log: Vs 0.94 for a
+//               true 0.6, range 0.46 to beyond 1.48, K, τ, Vc within 1 %. A log of slow ramps from
+//               rest shows the break-away: Vs 0.55, but the smooth model then puts K 4 % high.)
 //   asymmetric  f = Vc+ (ω > 0), −Vc− (ω < 0)  K, τ, Vc+, Vc−
 //               Direction-dependent Coulomb friction with an offset is the same model as symmetric
 //               Coulomb Vc = (Vc+ + Vc−)/2 with offset (Vc+ − Vc−)/2 (both shift the drive by a

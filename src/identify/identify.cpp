@@ -50,6 +50,11 @@ constexpr double kRankTolerance = 1e-10;
 // Jacobian is not identifiable; far above rounding, far below a collinear pair's ~0.7.
 constexpr double kNullLeakage = 1e-6;
 constexpr double kGainFloor = 1e-6;            // K ≥ this × the initial guess's K (> 0, see plant.hpp)
+// A change of static friction that moves the squared error by less than this × σ² is not seen by
+// the log (a 2-σ change of one parameter moves it by 4 σ²); probed in 2 × this many steps
+// (check_static_friction).
+constexpr double kStaticResolution = 4.0;
+constexpr int kStaticProbes = 8;
 constexpr double kCoarseEpsilon = 3.0;         // ε multiplier of the first (delay-search) stage
 // Ceres' default first trust region. A fit that starts where another ended starts with that one's
 // final region instead: from the default, the warm final fit of a 25,000-sample closed-loop log
@@ -1058,6 +1063,51 @@ std::vector<double> fit_states(const Setup& setup, const double* p) {
 }
 
 // Data prepared for a known plant (validation, Cramér–Rao): derivatives, segments, regularization.
+// Static friction acts only through the stick test, at break-away. Where the drive jumps past Vs (a
+// staircase, a loop's set-point steps) the log shows where the motor sticks but not where it breaks
+// away, and the smooth model's Stribeck bump alone sets the value: on a closed-loop PD log Vs came out
+// 0.94 ± 6e-8 for a true 0.6, and the exact model fitted that log as well for any Vs from 0.4 to 1.0.
+// So the exact model (at the fitted states) is probed over Vs from Vc up; the run of probes around the
+// fit whose squared error is within kStaticResolution σ² of the fit's is the range the log allows. Where that is wider than ±2 stddev, the stddev is widened to a quarter of
+// it and a warning gives the range.
+void check_static_friction(IdentifyResult& result, const PlantModel& plant, Prepared& data,
+                           const std::vector<double>& omega0, OutputKind kind, double sigma2) {
+  std::size_t index = result.names.size();
+  for (std::size_t i = 0; i < result.names.size(); ++i)
+    if (result.names[i] == "static") index = i;
+  const double excess = plant.static_friction - plant.coulomb;
+  if (index == result.names.size() || !(excess > 0.0) || result.fit.samples == 0 || !(sigma2 > 0.0)) return;
+  const double n = static_cast<double>(result.fit.samples);
+  const double sse = result.fit.rmse * result.fit.rmse * n;
+  auto seen = [&](double vs) {
+    PlantModel probe = plant;
+    probe.static_friction = vs;
+    const double r = exact_figures(probe, data, omega0, kind, nullptr).rmse;
+    return std::fabs(r * r * n - sse) > kStaticResolution * sigma2;
+  };
+  // Probes at Vc + span·k/(2 kStaticProbes), k = 0 … 2 kStaticProbes, span = the larger of twice the
+  // fitted excess and Vc itself (a fit just above Vc would otherwise probe a sliver); the run starts at
+  // the probe nearest the fit.
+  const double span = std::max(2.0 * excess, plant.coulomb);
+  auto at = [&](int k) { return plant.coulomb + span * static_cast<double>(k) / (2.0 * kStaticProbes); };
+  const int nearest = std::clamp(static_cast<int>(std::lround(excess / span * 2.0 * kStaticProbes)), 0, 2 * kStaticProbes);
+  int low = nearest, high = nearest;
+  while (low > 0 && !seen(at(low - 1))) --low;
+  while (high < 2 * kStaticProbes && !seen(at(high + 1))) ++high;
+  const double from = at(low), to = at(high);
+  const double width = to - from;
+  double& stddev = result.stddev[index];
+  if (!(width > 4.0 * stddev)) return;
+  stddev = 0.25 * width;
+  result.warnings.push_back(
+      "static (" + format_number(plant.static_friction) + ") is determined by this log only to within " +
+      format_number(from) + (low == 0 ? " (= coulomb)" : "") + " to " + format_number(to) +
+      (high == 2 * kStaticProbes ? " or more" : "") +
+      ": the exact model fits it as well anywhere there (the drive jumps past the break-away level "
+      "instead of crossing it slowly); its stddev is widened to a quarter of that range; record a slow "
+      "ramp of the input from rest in both directions");
+}
+
 // `exact`: the states are fitted with the exact integrator (see exact_fit).
 Setup known_plant_setup(Prepared& data, const PlantModel& plant, const IdentifyOptions& options, bool exact) {
   const double Ts = data.sample_time;
@@ -1563,6 +1613,7 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
 
   // 5. Exact-model figures.
   result.fit = exact_figures(plant, data, best.omega0, kind, &result.traces);
+  if (friction == FrictionModel::kStiction) check_static_friction(result, plant, data, best.omega0, kind, sigma2);
   return result;
 }
 
