@@ -212,8 +212,8 @@ double stribeck_velocity(FrictionModel friction, double epsilon) {
 // the stiction model stays smooth.
 bool exact_fit(FrictionModel friction) { return friction != FrictionModel::kStiction; }
 
-// Residuals of one shooting segment: ŷ_k − y_k, ŷ simulated with smooth_advance from the segment's
-// own initial state. The state block is ω0 alone: θ enters the model additively (θ_k = θ0 + θ̃_k,
+// Residuals of one shooting segment: ŷ_k − y_k, ŷ simulated (smooth model, or the exact integrator
+// when `exact`) from the segment's own initial state. The state block is ω0 alone: θ enters the model additively (θ_k = θ0 + θ̃_k,
 // nothing feeds back from θ), so the optimal θ0 = mean(y − θ̃) is eliminated in closed form
 // (variable projection) — exact, and one Jet dimension less per sample.
 // Sub-steps of the interval of length h that starts at velocity ω under input u (double: decided
@@ -268,18 +268,18 @@ struct SegmentResidual {
     T theta(0.0);
     T omega = state[0];
     residual[0] = (position ? theta : omega) - T(y[0]);
+    auto simulate = [&](auto&& advance) {  // advance(k): over [t_{k−1}, t_k]
+      for (int k = 1; k < n; ++k) {
+        advance(k);
+        residual[k] = (position ? theta : omega) - T(y[k]);
+      }
+    };
     if (exact) {
       ExactIntegrator<T> integrator(plant);
-      for (int k = 1; k < n; ++k) {
-        integrator.advance(theta, omega, u[k - 1], t[k] - t[k - 1]);
-        residual[k] = (position ? theta : omega) - T(y[k]);
-      }
+      simulate([&](int k) { integrator.advance(theta, omega, u[k - 1], t[k] - t[k - 1]); });
     } else {
       SmoothIntegrator<T> integrator(plant, reg);
-      for (int k = 1; k < n; ++k) {
-        integrator.advance(theta, omega, u[k - 1], t[k] - t[k - 1], substeps[k - 1]);
-        residual[k] = (position ? theta : omega) - T(y[k]);
-      }
+      simulate([&](int k) { integrator.advance(theta, omega, u[k - 1], t[k] - t[k - 1], substeps[k - 1]); });
     }
     if (position) {
       T mean(0.0);
@@ -338,6 +338,22 @@ void simulate_exact(const PlantModel& m, const Series& s, const Segment& seg, do
   for (std::size_t k = 0; k < n; ++k) out[k] += theta0;
 }
 
+// Σ (ŷ − y)² of one segment simulated exactly from ω0 (simulate_exact; `yhat` is scratch).
+double segment_sse(const PlantModel& m, const Series& s, const Segment& seg, double omega0, OutputKind kind,
+                   std::vector<double>& yhat) {
+  yhat.resize(seg.end - seg.begin);
+  simulate_exact(m, s, seg, omega0, kind, yhat.data());
+  double sse = 0.0;
+  for (std::size_t k = seg.begin; k < seg.end; ++k) sse += (yhat[k - seg.begin] - s.y[k]) * (yhat[k - seg.begin] - s.y[k]);
+  return sse;
+}
+
+// Whether a segment starts held at rest: the data's velocity below `rest_velocity` and a drive
+// |u − offset| its static friction holds (the StatePrior's segments; the exact fit starts them at 0).
+bool starts_held(const Series& s, const Segment& seg, double rest_velocity, double offset, double static_friction) {
+  return std::fabs(s.omega[seg.begin]) < rest_velocity && std::fabs(s.shifted[seg.begin] - offset) <= static_friction;
+}
+
 void shift_inputs(Prepared& data, int delay) {
   for (Series& s : data.series) {
     s.shifted.resize(s.u.size());
@@ -355,12 +371,8 @@ double shooting_cost(Prepared& data, const double* p, FrictionModel friction, Ou
   const PlantModel m = exact_plant(p, friction);
   double sse = 0.0;
   std::vector<double> yhat;
-  for (const Segment& seg : data.segments) {
-    const Series& s = data.series[seg.series];
-    yhat.resize(seg.end - seg.begin);
-    simulate_exact(m, s, seg, s.omega[seg.begin], kind, yhat.data());
-    for (std::size_t k = seg.begin; k < seg.end; ++k) sse += (yhat[k - seg.begin] - s.y[k]) * (yhat[k - seg.begin] - s.y[k]);
-  }
+  for (const Segment& seg : data.segments)
+    sse += segment_sse(m, data.series[seg.series], seg, data.series[seg.series].omega[seg.begin], kind, yhat);
   return std::isfinite(sse) ? sse : std::numeric_limits<double>::infinity();
 }
 
@@ -540,8 +552,8 @@ void add_segments(ceres::Problem& problem, const Setup& setup, double* block, st
     problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<SegmentResidual<kBlock>, ceres::DYNAMIC, 1, kBlock>(f, n), nullptr,
         &omega0[j], block);
-    if (!setup.exact && setup.state_prior > 0.0 && std::fabs(s.omega[seg.begin]) < setup.rest_velocity &&
-        std::fabs(s.shifted[seg.begin] - setup.hold_offset) <= setup.hold_friction)
+    if (!setup.exact && setup.state_prior > 0.0 &&
+        starts_held(s, seg, setup.rest_velocity, setup.hold_offset, setup.hold_friction))
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<StatePrior, 1, 1>(
                                    new StatePrior{s.omega[seg.begin], setup.state_prior}),
                                nullptr, &omega0[j]);
@@ -1033,19 +1045,26 @@ GroupEstimate estimate_group(const Linearization& lin, const Prepared& data, std
 
 // σ² (JᵀJ)⁻¹ of the reported parameters at (p, ω0) over all segments (estimate_group); false when J
 // is not finite or shows a parameter not at all (no covariance).
-bool parameter_covariance(const Setup& setup, const double* p, const std::vector<double>& omega0,
-                          const std::vector<std::pair<int, std::string>>& names, double sigma2,
-                          std::vector<double>& stddev, std::vector<std::vector<double>>& correlation,
-                          std::vector<std::size_t>* unresolved = nullptr) {
-  Linearization lin;
-  if (!linearize(setup, p, omega0, lin)) return false;
-  GroupEstimate g = estimate_group(lin, setup.data, 0, setup.data.segments.size(), p, setup.options.friction,
-                                   names, sigma2, 1);
+// The same from a Linearization of all segments (the joint fit keeps it for the split-half check).
+bool covariance_from(const Linearization& lin, const Prepared& data, const double* p, FrictionModel friction,
+                     const std::vector<std::pair<int, std::string>>& names, double sigma2,
+                     std::vector<double>& stddev, std::vector<std::vector<double>>& correlation,
+                     std::vector<std::size_t>* unresolved) {
+  GroupEstimate g = estimate_group(lin, data, 0, data.segments.size(), p, friction, names, sigma2, 1);
   if (g.unresolved.size() == names.size()) return false;
   stddev = std::move(g.stddev);
   correlation = std::move(g.correlation);
   if (unresolved) *unresolved = std::move(g.unresolved);
   return true;
+}
+
+bool parameter_covariance(const Setup& setup, const double* p, const std::vector<double>& omega0,
+                          const std::vector<std::pair<int, std::string>>& names, double sigma2,
+                          std::vector<double>& stddev, std::vector<std::vector<double>>& correlation,
+                          std::vector<std::size_t>* unresolved = nullptr) {
+  Linearization lin;
+  return linearize(setup, p, omega0, lin) &&
+         covariance_from(lin, setup.data, p, setup.options.friction, names, sigma2, stddev, correlation, unresolved);
 }
 
 // Segment initial velocities that fit the data best for fixed plant parameters p (canonical).
@@ -1062,14 +1081,13 @@ std::vector<double> fit_states(const Setup& setup, const double* p) {
   return omega0;
 }
 
-// Data prepared for a known plant (validation, Cramér–Rao): derivatives, segments, regularization.
 // Static friction acts only through the stick test, at break-away. Where the drive jumps past Vs (a
 // staircase, a loop's set-point steps) the log shows where the motor sticks but not where it breaks
 // away, and the smooth model's Stribeck bump alone sets the value: on a closed-loop PD log Vs came out
 // 0.94 ± 6e-8 for a true 0.6, and the exact model fitted that log as well for any Vs from 0.4 to 1.0.
 // So the exact model (at the fitted states) is probed over Vs from Vc up; the run of probes around the
-// fit whose squared error is within kStaticResolution σ² of the fit's is the range the log allows. Where that is wider than ±2 stddev, the stddev is widened to a quarter of
-// it and a warning gives the range.
+// fit whose squared error is within kStaticResolution σ² of the fit's is the range the log allows.
+// Where that is wider than ±2 stddev, the stddev is widened to a quarter of it and a warning gives it.
 void check_static_friction(IdentifyResult& result, const PlantModel& plant, Prepared& data,
                            const std::vector<double>& omega0, OutputKind kind, double sigma2) {
   std::size_t index = result.names.size();
@@ -1108,6 +1126,7 @@ void check_static_friction(IdentifyResult& result, const PlantModel& plant, Prep
       "ramp of the input from rest in both directions");
 }
 
+// Data prepared for a known plant (validation, Cramér–Rao): derivatives, segments, regularization.
 // `exact`: the states are fitted with the exact integrator (see exact_fit).
 Setup known_plant_setup(Prepared& data, const PlantModel& plant, const IdentifyOptions& options, bool exact) {
   const double Ts = data.sample_time;
@@ -1371,22 +1390,14 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
     // hardly moves (closed-loop PD Monte Carlo, 200 seeds: offset bias 0.26 σ). Which start it is,
     // the segment's exact-model cost decides: a motor still creeping to a stop is not at rest.
     const PlantModel held = exact_plant(best.p, friction);
-    std::vector<double> moving, resting;
-    auto segment_cost = [&](const Segment& seg, double omega0, std::vector<double>& yhat) {
-      const Series& s = data.series[seg.series];
-      yhat.resize(seg.end - seg.begin);
-      simulate_exact(held, s, seg, omega0, kind, yhat.data());
-      double sse = 0.0;
-      for (std::size_t k = seg.begin; k < seg.end; ++k) sse += (yhat[k - seg.begin] - s.y[k]) * (yhat[k - seg.begin] - s.y[k]);
-      return sse;
-    };
+    std::vector<double> yhat;
     for (std::size_t j = 0; j < data.segments.size(); ++j) {
       const Segment& seg = data.segments[j];
       const Series& s = data.series[seg.series];
-      if (best.omega0[j] == 0.0 || !(std::fabs(s.omega[seg.begin]) < setup.rest_velocity) ||
-          !(std::fabs(s.shifted[seg.begin] - held.offset) <= held.static_friction))
+      if (best.omega0[j] == 0.0 || !starts_held(s, seg, setup.rest_velocity, held.offset, held.static_friction))
         continue;
-      if (segment_cost(seg, 0.0, resting) <= segment_cost(seg, best.omega0[j], moving)) best.omega0[j] = 0.0;
+      if (segment_sse(held, s, seg, 0.0, kind, yhat) <= segment_sse(held, s, seg, best.omega0[j], kind, yhat))
+        best.omega0[j] = 0.0;
     }
   }
   {
@@ -1433,17 +1444,8 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
   std::vector<std::size_t> unresolved;
   Linearization lin;
   const bool linearized = linearize(setup, best.p, best.omega0, lin);
-  bool covariance = false;
-  if (linearized) {
-    GroupEstimate joint = estimate_group(lin, data, 0, data.segments.size(), best.p, friction, names, sigma2, per_segment);
-    covariance = joint.unresolved.size() < np;
-    if (covariance) {
-      result.stddev = std::move(joint.stddev);
-      result.correlation = std::move(joint.correlation);
-      unresolved = std::move(joint.unresolved);
-    }
-  }
-  if (!covariance) {
+  if (!linearized || !covariance_from(lin, data, best.p, friction, names, sigma2, result.stddev, result.correlation,
+                                      &unresolved)) {
     result.warnings.push_back(
         "the covariance could not be computed (the Jacobian is rank deficient): some parameters are "
         "not identifiable from this log; excite the motor with steps of both polarities and several "
