@@ -331,6 +331,14 @@ std::vector<BadInputCase> tune_cases() {
   usage("RobustWithoutStddev", "--robust 4", "--robust needs the model's uncertainty");
   usage("UnknownExport", "--export matlab", "--export");
   c.push_back({"Tune_NoModel", "tune -o @/gains.json", {}, kExitUsage, "model", out, {}});
+  c.push_back({"Tune_ModelWithoutUMax", "tune @/nou.json -o @/gains.json --max-evaluations 20",
+               {{"nou.json", R"({"format": "motortune.model/1", "plant": {"K": 4.9, "tau": 0.085}})"}}, kExitUsage,
+               "u_max: .*nou\\.json has no plant\\.u_max and no --u-max", out, {}});
+  usage("UncertaintyNotANumber", "--uncertainty K=abc", "--uncertainty: 'K=abc'");
+  usage("UncertaintyUnknownName", "--uncertainty mass=3", "--uncertainty: .*unknown name 'mass'");
+  usage("UncertaintyTooLarge", "--uncertainty K=95%", "--uncertainty: .*below 90");
+  usage("NegativeNoise", "--noise -1", "noise_stddev must be");
+  usage("ZeroMaxInputNoise", "--max-input-noise 0", "max_input_noise must be > 0");
   auto spec = [&](const std::string& name, const std::string& content, const std::string& message) {
     c.push_back({"Tune_" + name, run + "--spec @/spec.json", {{"spec.json", content}}, kExitDataError, message, out, {}});
   };
@@ -419,15 +427,18 @@ std::vector<BadInputCase> autotune_cases() {
   std::vector<BadInputCase> c;
   // Nothing may be written, not even the output folder.
   const std::vector<std::string> out = {"out"};
-  add_log_cases(c, "Autotune", "autotune", "--out @/out -q", out, {});
+  add_log_cases(c, "Autotune", "autotune", "--out @/out -q --u-max 12", out, {});
   const std::vector<std::string> kept = {"old/model.json", "old/gains.json", "old/report.html"};
   const std::size_t first = c.size();
-  add_log_cases(c, "AutotuneKeepsOld", "autotune", "--out @/old -q", {}, kept);
+  add_log_cases(c, "AutotuneKeepsOld", "autotune", "--out @/old -q --u-max 12", {}, kept);
   keep_only(c, first, kKeepsOldLogCases);
   const std::string run = "autotune @/log.csv --out @/out -q --max-evaluations 20 ";
+  // Every case but the u_max ones gives the supply limit, which autotune requires before identifying.
   auto usage = [&](const std::string& name, const std::string& args, const std::string& message) {
-    c.push_back({"Autotune_" + name, run + args, {}, kExitUsage, message, out, {}});
+    const std::string limit = args.find("--u-max") == std::string::npos ? " --u-max 12" : "";
+    c.push_back({"Autotune_" + name, run + args + limit, {}, kExitUsage, message, out, {}});
   };
+  c.push_back({"Autotune_NoUMax", run, {}, kExitUsage, "u_max: autotune needs the controller output limit", out, {}});
   usage("UnknownOption", "--speed 3", "--speed");
   usage("MissingOptionValue", "--max-overshoot", "--max-overshoot");
   usage("NegativeOvershoot", "--max-overshoot -3", "overshoot");
@@ -450,9 +461,9 @@ std::vector<BadInputCase> autotune_cases() {
   c.push_back({"Autotune_OutMissingValue", "autotune @/log.csv -q --out", {}, kExitUsage, "--out", out, {}});
   c.push_back({"Autotune_OutIsAFile", "autotune @/log.csv -q --max-evaluations 20 --out @/log.csv", {}, kExitUsage,
                "--out: .*log\\.csv' is not a folder", {}, {}});
-  c.push_back({"Autotune_OutBelowAFile", "autotune @/log.csv -q --max-evaluations 20 --out @/log.csv/out", {},
+  c.push_back({"Autotune_OutBelowAFile", "autotune @/log.csv -q --max-evaluations 20 --u-max 12 --out @/log.csv/out", {},
                kExitDataError, "log\\.csv/out", {}, {}});
-  c.push_back({"Autotune_OutInUnwritableFolder", "autotune @/log.csv -q --max-evaluations 20 --out /proc/motortune_out",
+  c.push_back({"Autotune_OutInUnwritableFolder", "autotune @/log.csv -q --max-evaluations 20 --u-max 12 --out /proc/motortune_out",
                {}, kExitDataError, "/proc/motortune_out", {}, {}});
   c.push_back({"Autotune_MissingSpec", run + "--spec @/no_such_spec.json", {}, kExitDataError,
                "no_such_spec\\.json: cannot open", out, {}});

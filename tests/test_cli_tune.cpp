@@ -43,7 +43,7 @@ TEST_F(TuneCli, MeetsTheLabSpecAndWritesGainsThatSimulateAsReported) {
   options.duration = 2.0;  // the default horizon, 10 × settling limit
   const Trajectory t = simulate_closed_loop(io::read_model_file(kLabPlant).plant, gains.controller,
                                             make_step(1.0), options);
-  const StepMetrics m = step_metrics(t.time, t.reference, t.output, t.input);
+  const StepMetrics m = step_metrics(t.time, t.reference, t.position, t.input);  // of the motor, as tune
   EXPECT_LE(m.overshoot_percent, 3.0);
   EXPECT_LE(m.settling_time, 0.2);
   EXPECT_LE(std::fabs(m.steady_state_error), 0.01);

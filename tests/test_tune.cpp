@@ -48,7 +48,8 @@ StepMetrics stored_metrics(const PlantModel& plant, const PidGains& gains, const
   StepMetricsOptions mo;
   mo.settling_band = spec.settling_band;
   mo.u_max = gains.u_max;
-  return step_metrics(t.time, t.reference, t.output, t.input, mo);
+  // The tuner's figures are of the motor (the true angle), not of its sensor.
+  return step_metrics(t.time, t.reference, t.position, t.input, mo);
 }
 
 // Online and stored figures come from the same samples; they differ only by the order of rounding.
@@ -267,6 +268,7 @@ TEST(Tune, HonoursMarginLimitsAndTunesTheFilterWithinItsBounds) {
   spec.min_phase_margin = 75.0;
   spec.max_sensitivity = 1.3;
   spec.tune_filter = true;
+  spec.unmodelled = false;  // the margins of the model's own loop (with the unmodelled set: below)
   TuneOptions options;
   options.max_evaluations = 400;
   const TuneResult r = tune(lab_plant(), spec, options);
@@ -359,9 +361,14 @@ TEST(Tune, RobustTuningReportsTheFractionOfSampledPlantsMeetingTheSpec) {
   const TuneResult r = tune(lab_plant(), lab_spec(), options);
   EXPECT_EQ(r.robust_plants, 6);
   int met = 0;
+  // Sampled plants are simulated with the unmodelled delay and lag too, and judged on the margins.
+  EvaluationPath path;
+  path.extra_delay = r.spec.extra_delay;
+  path.actuator_lag = r.spec.actuator_lag;
+  path.noise_figures = false;
   for (const PlantModel& p : plants) {
-    CandidateEvaluator e(p, lab_spec());
-    if (score(lab_spec(), e.evaluate(r.gains), nullptr).satisfied) ++met;
+    CandidateEvaluator e(p, lab_spec(), path);
+    if (score(r.spec, e.evaluate(r.gains), &r.margins).satisfied) ++met;
   }
   EXPECT_DOUBLE_EQ(r.robust_fraction, met / 6.0);
   if (r.satisfied) {

@@ -18,6 +18,7 @@
 #include <limits>
 #include <optional>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include "motortune/pid.hpp"
@@ -87,6 +88,7 @@ struct Trajectory {
   std::vector<double> input;      ///< u_k [in]
   std::vector<double> output;     ///< measured y_k [out]
   std::vector<double> velocity;   ///< true ω(t_k) [out/s]
+  std::vector<double> position;   ///< true θ(t_k), before the sensor [out]
   std::size_t size() const { return time.size(); }
 };
 
@@ -115,8 +117,9 @@ class SampledPlant {
   /// Holds u_k over [t_k, t_{k+1}) (after the input delay) and advances to t_{k+1}.
   void apply(double u);
   /// The closed loop for up to n samples from the current one: y = measure(), u = controller(i, y),
-  /// apply(u), i = 0 … n−1 counted from the call. The controller returns NaN to stop; that sample is
-  /// not applied. Returns the number of samples applied. Same results as the three calls, but in the
+  /// apply(u), i = 0 … n−1 counted from the call. A controller callable as controller(i, y, θ) is also
+  /// given the true shaft angle θ(t_k) (figures of the motor, not of its sensor). The controller
+  /// returns NaN to stop; that sample is not applied. Returns the number of samples applied. Same results as the three calls, but in the
   /// common case (no delay, noise or pending disturbance) the motor state stays in registers for the
   /// whole run instead of going through the object's memory every sample.
   template <typename Controller>
@@ -215,11 +218,22 @@ inline void SampledPlant::apply(double u) {
   apply_delayed(u);
 }
 
+namespace detail {
+// controller(i, y, θ) when the controller takes the true angle, controller(i, y) otherwise.
+template <typename Controller>
+inline double call_controller(Controller& controller, std::size_t i, double y, double position) {
+  if constexpr (std::is_invocable_v<Controller&, std::size_t, double, double>)
+    return controller(i, y, position);
+  else
+    return controller(i, y);
+}
+}  // namespace detail
+
 template <typename Controller>
 std::size_t SampledPlant::run(std::size_t n, Controller&& controller) {
   std::size_t i = 0;
   for (; i < n && (noisy_ || disturbance_pending_); ++i) {
-    const double u = controller(i, measure());
+    const double u = detail::call_controller(controller, i, measure(), x_.position);
     if (std::isnan(u)) return i;
     apply(u);
   }
@@ -236,7 +250,7 @@ std::size_t SampledPlant::run(std::size_t n, Controller&& controller) {
   for (; i < n; ++i) {
     double y = x.position;  // measure(), without noise
     if (counts_per_unit > 0.0) y = nearest_integer(y * counts_per_unit) / counts_per_unit;
-    const double u = controller(i, y);
+    const double u = detail::call_controller(controller, i, y, x.position);
     if (std::isnan(u)) break;
     x = motor.advance(x, saturate(u, u_max), h);  // apply(), direct path
   }
@@ -264,7 +278,7 @@ std::size_t SampledPlant::run_locally(std::size_t i, std::size_t n, Controller& 
   for (; i < n; ++i) {
     double y = x.position;
     if (counts_per_unit > 0.0) y = nearest_integer(y * counts_per_unit) / counts_per_unit;
-    const double u = controller(i, y);
+    const double u = detail::call_controller(controller, i, y, x.position);
     if (std::isnan(u)) break;
     history[head] = u;
     const std::size_t current = head >= delay ? head - delay : head + size - delay;

@@ -75,7 +75,23 @@ struct TuneSpec {
   double sample_time = 0.001;            ///< controller sample time Ts [s]
   double u_max = kNaN;                   ///< controller output limit [in]; NaN = the model's u_max
   double Tf = 0.0;                       ///< derivative filter time constant when fixed [s]
-  bool tune_filter = false;              ///< search Tf with the gains (Tf ∈ [Ts, 2τ]) instead of fixing it
+  bool tune_filter = true;               ///< search Tf with the gains (Tf ∈ [Ts, 2τ]) instead of fixing it:
+                                         ///< on a real sensor an unfiltered derivative amplifies every count
+  // Measurement path: what the controller's sensor adds (measurement.hpp estimates it from the log).
+  double noise_stddev = 0.0;             ///< σ of the white sensor noise the candidates see [out]
+  double counts_per_unit = kNaN;         ///< sensor quantization [counts/out]; NaN = the model's counts_per_unit
+  int noise_realizations = 3;            ///< seeded noise realizations per candidate, the same for every
+                                         ///< candidate (common random numbers: the cost stays deterministic)
+  std::uint64_t noise_seed = 1;          ///< seed of the first realization (the others: +1, +2, …)
+  double max_input_noise = kNaN;         ///< limit on σ of u at standstill [in]; NaN = 4 % of u_max, ∞ = none
+  double max_rail_fraction = 0.01;       ///< limit on the fraction of hold samples with |u| ≥ u_max [-]
+  // What the model lacks: the step requirements must hold on every plant of this set.
+  bool unmodelled = true;                ///< judge candidates on the set below (false: the model alone)
+  double gain_uncertainty = 0.2;         ///< K × (1 ± this) [-]
+  double tau_uncertainty = 0.2;          ///< τ × (1 ± this) [-]
+  double extra_delay = kNaN;             ///< computation / transport delay the model lacks [s]; NaN = one Ts
+  double actuator_lag = kNaN;            ///< first-order actuator (electrical) lag the model lacks [s];
+                                         ///< NaN = one Ts
   AntiWindup anti_windup = AntiWindup::kClamping;  ///< integrator protection
   // Load disturbance (input-equivalent step at disturbance_time, in a second run).
   double disturbance_time = kInf;        ///< instant of the load step [s]; ∞ = no disturbance run
@@ -83,9 +99,13 @@ struct TuneSpec {
   double max_disturbance_peak = kInf;    ///< limit on max |r − y| after the load step [out]
   double max_recovery_time = kInf;       ///< limit on the time from the load step until |r − y| stays
                                          ///< within settling_band·|step| [s]
-  // Robustness of the linearized loop (delay + the hold's Ts/2), design.hpp loop_margins.
-  double min_phase_margin = 0.0;         ///< phase-margin floor [deg]; 0 = none
-  double max_sensitivity = kInf;         ///< peak-sensitivity limit Ms [-]; ∞ = none
+  // Robustness of the linearized loop, design.hpp loop_margins, with every delay the loop has: the
+  // model's, the hold's Ts/2, and (unmodelled) extra_delay + actuator_lag (a lag counted as a delay
+  // of its time constant: the delay's phase ωT is at least the lag's atan ωT, so this errs safe).
+  // Defaults: Åström & Hägglund, Advanced PID Control (ISA 2006), §4.4 and §7: Ms 1.2–2.0 is the
+  // usual range, 1.4–1.6 a robust design; a phase margin of 45°–60° is the textbook floor.
+  double min_phase_margin = 45.0;        ///< phase-margin floor [deg]; 0 = none
+  double max_sensitivity = 1.6;          ///< peak-sensitivity limit Ms [-]; ∞ = none
   // Friction hunting.
   double hunting_threshold = 0.0;        ///< smallest swing counted as a reversal [out]; 0 = 1e-3·|step|
   // Objective.
@@ -128,18 +148,47 @@ struct TuneMetrics {
   int hold_reversals = 0;                ///< counted reversals in the second half of the horizon [-]
   double hold_swing = 0.0;               ///< largest counted swing there [out]
   bool hunting = false;                  ///< hold_reversals ≥ 2
+  // What the actuator sees at standstill (measurement path on): the second half of the step run.
+  bool noise_figures = false;            ///< the four figures below were computed
+  double input_noise = kNaN;             ///< predicted σ of u at standstill, linear sampled loop:
+                                         ///< √(σ² + q²/12)·‖noise → u‖₂ (q = 1/counts_per_unit) [in]
+  double hold_input_stddev = kNaN;       ///< σ of u over the hold, nonlinear simulation (worst realization) [in]
+  double hold_total_variation = kNaN;    ///< Σ|u_k − u_{k−1}| per second over the hold (worst) [in/s]
+  double hold_rail_fraction = kNaN;      ///< fraction of hold samples with |u| ≥ u_max (worst) [-]
   bool disturbance_run = false;          ///< the disturbance figures below were computed
   double disturbance_peak = kNaN;        ///< max |r − y| after the load step [out]
   double recovery_time = kNaN;           ///< from the load step until back in the band for good [s]
   double disturbance_iae = kNaN;         ///< ∫|e| dt after the load step [out·s]
 };
 
+/// The signal path a candidate is simulated through, beyond the plant model itself.
+///   controller u_k → actuator lag v_k = v_{k−1} + (1 − e^{−Ts/T_lag})(u_k − v_{k−1}) (the lag sampled
+///   with the controller; T_lag = 0: v = u) → the plant with delay + extra_delay → θ(t_k) →
+///   y_k = Q(θ + n_k), n_k ~ N(0, σ²) seeded per realization, Q the spec's (or the model's) counts.
+/// Figures of the motor (overshoot, settling, hunting) are taken on the true θ(t_k); the worst
+/// realization counts (IAE, ITAE and effort: their mean).
+struct EvaluationPath {
+  double extra_delay = 0.0;   ///< delay added to the plant's [s]
+  double actuator_lag = 0.0;  ///< first-order lag between controller and plant [s]; 0 = none
+  bool noise = true;          ///< simulate the spec's noise (noise_realizations runs); false: none
+  bool noise_figures = true;  ///< compute and judge the standstill figures (input_noise, hold_*)
+};
+
+/// The evaluation paths of tune(): [0] the model with its sensor; with spec.unmodelled also [1] the
+/// model plus extra_delay and actuator_lag, and [2..5] its K/τ corners (K(1 ± δK), τ(1 ± δτ), one
+/// noise realization, no standstill figures). Returns the plants; paths[i] goes with plants[i].
+std::vector<PlantModel> uncertainty_set(const PlantModel& plant, const TuneSpec& spec,
+                                        std::vector<EvaluationPath>& paths);
+
+/// σ of the measurement the candidates see: √(σ² + q²/12) [out] (resolved spec).
+double effective_measurement_noise(const TuneSpec& spec, const PlantModel& plant);
+
 /// Simulates candidates on one plant for one spec. Construction validates and preallocates;
 /// evaluate() is allocation-free apart from SampledPlant's small delay line, and never throws.
 class CandidateEvaluator {
  public:
   /// Throws InvalidArgument for an invalid plant or spec.
-  CandidateEvaluator(const PlantModel& plant, const TuneSpec& spec);
+  CandidateEvaluator(const PlantModel& plant, const TuneSpec& spec, const EvaluationPath& path = {});
 
   /// Figures of `gains` (u_max taken from `gains`). Invalid gains, or gains.Ts ≠ spec.sample_time
   /// (the sample grid is fixed at construction), yield unstable = true.
@@ -150,14 +199,18 @@ class CandidateEvaluator {
   std::size_t samples() const { return samples_; }  ///< samples per step run
 
  private:
-  bool run_step(const PidGains& gains, TuneMetrics& m);
+  bool run_step(const PidGains& gains, TuneMetrics& m, int realization);
   bool run_disturbance(const PidGains& gains, TuneMetrics& m);
+  double noise_gain(const PidGains& gains);  // ‖noise → u‖₂ of the linear sampled loop [in/out]
 
   PlantModel plant_;
   TuneSpec spec_;
+  EvaluationPath path_;
+  int realizations_ = 1;
   std::size_t samples_ = 0;
   std::size_t disturbance_samples_ = 0;
-  std::vector<double> output_;     // y_k of the step run (preallocated; the figures are read off it)
+  std::vector<double> noise_;      // n_k of each realization, realization-major (drawn at construction)
+  std::vector<double> output_;     // θ(t_k) of the step run (preallocated; the figures are read off it)
   std::vector<double> time_;       // t_k = k·Ts of the step run [s]
   std::vector<double> half_step_;  // 0.5·(t_k − t_{k−1}), 0 at k = 0: the trapezoid weights [s]
 };
@@ -193,6 +246,9 @@ std::vector<Requirement> check_requirements(const TuneSpec& spec, const TuneMetr
 bool needs_margins(const TuneSpec& spec);
 /// Margins of the linearized sampled loop: loop_margins with the extra hold delay Ts/2.
 LoopMargins sampled_margins(const PlantModel& plant, const PidGains& gains);
+/// The margins the spec judges: loop_margins with Ts/2 and, with spec.unmodelled, the extra delay and
+/// the actuator lag (counted as a delay) on top of the plant's delay (resolved spec).
+LoopMargins spec_margins(const PlantModel& plant, const PidGains& gains, const TuneSpec& spec);
 
 /// A reference design scored like a candidate.
 struct Baseline {
@@ -234,6 +290,28 @@ struct GainRange {
   double max = 0.0;  ///< upper bound [gain unit]
 };
 
+/// Upper search bounds from the actuator and the sensor (resolved spec). With measurement noise
+/// σ_e = √(σ² + q²/12) > 0 and a noise limit L, G = 2L/σ_e: the P term alone passes kp·σ_e to u at
+/// standstill, so kp > G misses the limit twice over; otherwise G = u_max/(10⁻³·|step|), full output
+/// for an error of 0.1 % of the step. kp ≤ G, kd ≤ G·(2τ + Ts) (the filtered derivative's gain at
+/// Nyquist is kd/(Tf + Ts), Tf ≤ 2τ), ki ≤ G·ω0 (Ti ≥ 1/ω0 at the largest kp, ω0 as in TuneOptions).
+struct GainUpperBounds {
+  double kp = 0.0;  ///< [in/out]
+  double ki = 0.0;  ///< [in/(out·s)]
+  double kd = 0.0;  ///< [in·s/out]
+};
+GainUpperBounds gain_upper_bounds(const PlantModel& plant, const TuneSpec& spec);
+
+/// One plant of the uncertainty set and how the tuned controller does on it.
+struct SetMember {
+  std::string name;                       ///< e.g. "K +, tau - + delay + lag"
+  PlantModel plant;                       ///< the plant simulated (its delay includes the extra delay)
+  EvaluationPath path;                    ///< lag and measurement path used
+  TuneMetrics metrics;
+  std::vector<Requirement> requirements;  ///< spec vs achieved on this plant
+  bool satisfied = false;
+};
+
 struct TuneOptions {
   /// Global stage: "mlsl-lds" (G_MLSL_LDS: Sobol starts, each polished by the local algorithm),
   /// "direct-l" (GN_DIRECT_L), "direct" (GN_DIRECT), "crs2" (GN_CRS2_LM), "isres" (GN_ISRES), or
@@ -245,9 +323,10 @@ struct TuneOptions {
   int max_evaluations = 1500;      ///< budget of cost evaluations, both stages together [-]
   double global_fraction = 0.6;    ///< share of the budget for the global stage [-]
   std::uint64_t seed = 1;          ///< nlopt_srand seed: the same seed gives the same gains
-  /// Automatic bounds come from a reference frequency ω0 = 5/max_settling_time (or 1/τ when the
-  /// settling time is unlimited): kp0 = τω0²/|K|, kd0 = (2·0.8·ω0τ)/|K|, ki0 = kp0·ω0/4; the bounds
-  /// are kp ∈ [kp0/30, 30·kp0], ki ∈ [ki0/10⁴, 30·ki0], kd ∈ [kd0/30, 30·kd0].
+  /// Automatic lower bounds come from a reference frequency ω0 = 5/max_settling_time (or 1/τ when the
+  /// settling time is unlimited): kp0 = τω0²/|K|, kd0 = (2·0.8·ω0τ)/|K|, ki0 = kp0·ω0/4; kp ≥ kp0/100,
+  /// ki ≥ ki0/10⁴ (the integral switched off, in effect), kd ≥ kd0/100. The upper bounds are
+  /// gain_upper_bounds (at least kp0, ki0, kd0). Tf ∈ [Ts, max(2τ, 2Ts)].
   GainRange kp, ki, kd;
   /// Extra plants for robust tuning: the cost is the worst over the nominal plant and these.
   std::vector<PlantModel> robust_plants;
@@ -271,8 +350,8 @@ inline const char* to_string(TuneStatus status) {
 struct TuneResult {
   TuneStatus status = TuneStatus::kInfeasible;
   TuneSpec spec;                          ///< the resolved spec the result was judged against
-  bool satisfied = false;                 ///< every requirement met on the nominal plant (and, robust:
-                                          ///< on every sampled plant)
+  bool satisfied = false;                 ///< every requirement met on the nominal plant, on every plant
+                                          ///< of the uncertainty set (and, robust: every sampled plant)
   PidGains gains;                         ///< the tuned controller
   double cost = 0.0;                      ///< its cost (worst case when robust)
   Score nominal_score;                    ///< its score on the nominal plant
@@ -285,6 +364,8 @@ struct TuneResult {
   std::string optimizer_message;          ///< NLopt's stop reasons of both stages
   double lower[4] = {0, 0, 0, 0};         ///< search bounds used (kp, ki, kd, Tf)
   double upper[4] = {0, 0, 0, 0};
+  std::vector<SetMember> uncertainty_set; ///< the unmodelled-dynamics plants besides the nominal one
+  std::vector<std::string> bound_notes;   ///< gains that ended on a search bound (empty: none)
   int robust_plants = 0;                  ///< sampled plants besides the nominal one
   double robust_fraction = 1.0;           ///< fraction of sampled plants meeting the spec [-]
 };

@@ -68,7 +68,7 @@ void run(AutotuneArgs& a, Context& context) {
     if (flag.field == &TuneSpec::u_max && flag.option->count() > 0) a.identify.u_max = flag.value;
   // Options first, so a usage error costs no computation.
   const IdentifyOptions identify_opts = identify_options(a.identify, a.log);
-  const TuneSpec spec = build_spec(a.tune, !context.parse_only);
+  TuneSpec spec = build_spec(a.tune, !context.parse_only);
   if (context.parse_only) {
     validate_log_options(a.log);      // what read_experiments checks before it opens a file
     validate_robust_flag(a.tune);     // the rest of prepare_robust needs the identified model
@@ -78,6 +78,10 @@ void run(AutotuneArgs& a, Context& context) {
 
   progress.stage("reading " + std::to_string(a.log.files.size()) + " log file(s)");
   const std::vector<Experiment> experiments = read_experiments(a.log);
+  // The supply limit is needed by tuning; without it the identification would be wasted work.
+  if (!std::isfinite(a.identify.u_max) && !std::isfinite(spec.u_max))
+    throw InvalidArgument("u_max: autotune needs the controller output limit (the supply voltage): give --u-max, "
+                          "e.g. --u-max 12; gains tuned for an unlimited actuator saturate on a real one");
 
   progress.stage("identifying the plant (Ceres)");
   const IdentifyResult identified = identify(experiments, identify_opts);
@@ -92,6 +96,7 @@ void run(AutotuneArgs& a, Context& context) {
   if (!a.quiet) print_identify_summary(std::cout, identified, nullptr);
 
   std::string notes;
+  apply_model_measurement(a.tune, model, spec, model_path, notes);
   const bool correlated = prepare_robust(a.tune, model, model_path, notes);
   std::cerr << notes;
   progress.stage("tuning the controller (NLopt) on the identified nonlinear plant");

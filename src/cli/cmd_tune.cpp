@@ -30,7 +30,7 @@ struct TuneArgs {
 void run(TuneArgs& a, Context& context) {
   // parse_only: neither the model nor --spec FILE is read; the flags are validated on the defaults.
   const io::ModelDocument model = context.parse_only ? io::ModelDocument{} : io::read_model_file(a.model_path);
-  const TuneSpec spec = build_spec(a.flags, !context.parse_only);
+  TuneSpec spec = build_spec(a.flags, !context.parse_only);
   io::ExportFormat format = io::ExportFormat::kJson;
   if (!a.export_format.empty() && !io::parse_export_format(a.export_format, format))
     throw InvalidArgument("--export must be c-header, ros2-yaml or json, got '" + a.export_format + "'");
@@ -39,6 +39,7 @@ void run(TuneArgs& a, Context& context) {
     return;
   }
   std::string notes;
+  apply_model_measurement(a.flags, model, spec, a.model_path, notes);
   const bool correlated = prepare_robust(a.flags, model, a.model_path, notes);
   const bool export_to_stdout = !a.export_format.empty() && a.export_path == "-";
   // Both outputs are checked before the search and both texts made before either is written, so a

@@ -65,6 +65,12 @@ void add_tune_flags(CLI::App& cmd_ref, TuneFlags& flags, bool log_flags_too) {
       {"--weight-iae", &TuneSpec::weight_iae, "objective weight of IAE/|step| (default 1)"},
       {"--weight-itae", &TuneSpec::weight_itae, "objective weight of ITAE/|step| (default 0)"},
       {"--weight-effort", &TuneSpec::weight_effort, "objective weight of sum(u^2) Ts / u_max^2 (default 0)"},
+      {"--noise", &TuneSpec::noise_stddev,
+       "sensor noise sigma the tuning simulates [output units] (default: the model's measurement.noise_stddev)"},
+      {"--counts-per-unit", &TuneSpec::counts_per_unit,
+       "sensor quantization [counts per output unit] (default: the model's; 0 = none)"},
+      {"--max-input-noise", &TuneSpec::max_input_noise,
+       "limit on the controller output's noise sigma at standstill [input units] (default 4 % of u_max)"},
   };
   flags.numbers.reserve(std::size(defs));
   for (const Def& d : defs) {
@@ -76,7 +82,11 @@ void add_tune_flags(CLI::App& cmd_ref, TuneFlags& flags, bool log_flags_too) {
     if (log_flags_too && name == "--sample-time") name = "--controller-sample-time";
     flags.numbers.back().option = cmd->add_option(name, flags.numbers.back().value, d.help);
   }
-  flags.tf_option = cmd->add_option("--tf", flags.tf, "derivative filter time constant [s], or 'auto' to tune it");
+  flags.tf_option = cmd->add_option("--tf", flags.tf, "derivative filter time constant [s], or 'auto' to tune it (default auto)");
+  flags.uncertainty_option = cmd->add_option(
+      "--uncertainty", flags.uncertainty,
+      "what the model lacks, on which the step requirements must hold too: K=20%,tau=20%,delay=1,lag=0.001 "
+      "(delay in controller samples, lag in s; default K=20%,tau=20%,delay=1,lag=Ts), or none");
   flags.anti_windup_option =
       cmd->add_option("--anti-windup", flags.anti_windup, "none | clamping | back-calculation (default clamping)");
   flags.disturbance_option = cmd->add_option("--disturbance", flags.disturbance,
@@ -114,6 +124,13 @@ TuneSpec build_spec(const TuneFlags& flags, bool read_spec_file) {
       spec.tune_filter = false;
     }
   }
+  if (flags.uncertainty_option->count() > 0) {
+    try {
+      io::apply_uncertainty_spec(flags.uncertainty, spec);
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(std::string("--uncertainty: ") + e.what());
+    }
+  }
   if (flags.anti_windup_option->count() > 0 && !parse_anti_windup(flags.anti_windup, spec.anti_windup))
     throw InvalidArgument("--anti-windup must be none, clamping or back-calculation, got '" + flags.anti_windup + "'");
   if (flags.disturbance_option->count() > 0) {
@@ -130,6 +147,26 @@ TuneSpec build_spec(const TuneFlags& flags, bool read_spec_file) {
                           flag_name(flags, &TuneSpec::sample_time) + " (" + number(spec.sample_time) + " s)");
   validate_spec(spec);
   return spec;
+}
+
+bool flag_given(const TuneFlags& flags, double TuneSpec::*field) {
+  for (const TuneFlags::NumberFlag& flag : flags.numbers)
+    if (flag.field == field && flag.option != nullptr) return flag.option->count() > 0;
+  return false;
+}
+
+void apply_model_measurement(const TuneFlags& flags, const io::ModelDocument& model, TuneSpec& spec,
+                             const std::string& model_path, std::string& notes) {
+  if (!flag_given(flags, &TuneSpec::noise_stddev) && spec.noise_stddev == 0.0) spec.noise_stddev = model.noise_stddev;
+  if (!std::isfinite(effective_u_max(spec, model.plant)))
+    throw InvalidArgument("u_max: " + model_path +
+                          " has no plant.u_max and no --u-max was given: the controller output limit is needed "
+                          "(gains tuned for an unlimited actuator saturate on a real one), e.g. --u-max 12");
+  if (model.log_sample_time > 0.0 &&
+      std::fabs(model.log_sample_time - spec.sample_time) > 0.01 * spec.sample_time)
+    notes += "note: the controller sample time " + flag_name(flags, &TuneSpec::sample_time) + " " +
+             number(spec.sample_time) + " s differs from the log's sample time " + number(model.log_sample_time) +
+             " s: the gains are tuned for " + number(spec.sample_time) + " s; give the rate the controller runs at\n";
 }
 
 void validate_robust_flag(const TuneFlags& flags) {

@@ -32,6 +32,8 @@ struct TuneFlags {
   CLI::Option* tf_option = nullptr;
   CLI::Option* anti_windup_option = nullptr;
   CLI::Option* disturbance_option = nullptr;
+  std::string uncertainty;
+  CLI::Option* uncertainty_option = nullptr;
 };
 
 /// Registers the spec and search flags on `cmd`. `flags` must outlive the parse. With `log_flags_too`
@@ -41,6 +43,15 @@ void add_tune_flags(CLI::App& cmd, TuneFlags& flags, bool log_flags_too = false)
 /// The spec: defaults, then --spec FILE (skipped without `read_spec_file`: parse-only mode), then the
 /// flags given. Validated (InvalidArgument).
 TuneSpec build_spec(const TuneFlags& flags, bool read_spec_file = true);
+
+/// Whether the flag of a spec field was given on the command line.
+bool flag_given(const TuneFlags& flags, double TuneSpec::*field);
+
+/// The model's measurement (noise σ) into the spec unless --noise (or the spec file) set it; the
+/// u_max check (InvalidArgument naming u_max, before any work); a note when the controller sample
+/// time differs from the log's.
+void apply_model_measurement(const TuneFlags& flags, const io::ModelDocument& model, TuneSpec& spec,
+                             const std::string& model_path, std::string& notes);
 
 /// The --robust count on its own (InvalidArgument when negative); prepare_robust starts with it.
 void validate_robust_flag(const TuneFlags& flags);

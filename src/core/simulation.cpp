@@ -56,6 +56,7 @@ Trajectory allocate(std::size_t n) {
   trajectory.input.resize(n);
   trajectory.output.resize(n);
   trajectory.velocity.resize(n);
+  trajectory.position.resize(n);
   return trajectory;
 }
 
@@ -245,6 +246,7 @@ Trajectory simulate_closed_loop(const PlantModel& model, const PidGains& gains, 
     out.input[k] = u;
     out.output[k] = y;
     out.velocity[k] = plant.state().velocity;
+    out.position[k] = plant.state().position;
     plant.apply(u);
   }
   return out;
@@ -264,6 +266,7 @@ Trajectory simulate_open_loop(const PlantModel& model, const Signal& input, doub
     out.input[k] = u;
     out.output[k] = plant.measure();
     out.velocity[k] = plant.state().velocity;
+    out.position[k] = plant.state().position;
     plant.apply(u);
   }
   return out;

@@ -207,6 +207,20 @@ ModelDocument parse_model_json(std::string_view text, const std::string& source)
     units.optional_string("output", out.units.output);
     units.optional_string("time", out.units.time);
   }
+  // The sensor as identified: only the noise σ is read here (the quantum is plant.counts_per_unit).
+  if (out.document.contains("measurement") && !out.document["measurement"].is_null()) {
+    const Section measurement(require_object(out.document, source, "measurement", "noise_stddev, …"), source,
+                              "measurement");
+    if (const json* noise = measurement.find("noise_stddev"); noise != nullptr && !noise->is_null()) {
+      out.noise_stddev = measurement.number(*noise, "noise_stddev");
+      if (out.noise_stddev < 0.0) measurement.fail("noise_stddev", "must be >= 0");
+    }
+  }
+  if (const auto id = out.document.find("identification"); id != out.document.end() && id->is_object()) {
+    if (const auto ts = id->find("sample_time"); ts != id->end() && ts->is_number() && ts->get<double>() > 0.0 &&
+                                                 std::isfinite(ts->get<double>()))
+      out.log_sample_time = ts->get<double>();
+  }
   return out;
 }
 

@@ -155,12 +155,53 @@ TuneSpec parse_tune_spec_json(std::string_view text, const std::string& source, 
       else if (key == "weight_itae") s.weight_itae = x;
       else if (key == "weight_effort") s.weight_effort = x;
       else s.penalty_weight = x;
+    } else if (key == "noise_stddev") {
+      s.noise_stddev = r.number(v, it.key());
+      if (s.noise_stddev < 0.0) r.fail(it.key(), "must be >= 0");
+    } else if (key == "counts_per_unit") {
+      s.counts_per_unit = v.is_null() ? TuneSpec::kNaN : r.number(v, it.key());
+      if (s.counts_per_unit < 0.0) r.fail(it.key(), "must be >= 0 (0 = no quantization, null = the model's)");
+    } else if (key == "noise_realizations") {
+      const double x = r.number(v, it.key());
+      if (!(x >= 1.0 && x <= 64.0 && x == std::floor(x))) r.fail(it.key(), "must be a whole number in 1..64");
+      s.noise_realizations = static_cast<int>(x);
+    } else if (key == "max_input_noise") {
+      s.max_input_noise = r.limit(v, it.key(), true);
+    } else if (key == "max_rail_fraction") {
+      s.max_rail_fraction = r.number(v, it.key());
+      if (!(s.max_rail_fraction >= 0.0 && s.max_rail_fraction <= 1.0)) r.fail(it.key(), "must be in [0, 1]");
+    } else if (key == "uncertainty") {
+      if (v.is_string()) {
+        try {
+          apply_uncertainty_spec(v.get<std::string>(), s);
+        } catch (const InvalidArgument& e) {
+          r.fail(it.key(), e.what());
+        }
+      } else if (v.is_null()) {
+        s.unmodelled = false;
+      } else if (v.is_object()) {
+        s.unmodelled = true;
+        for (auto u = v.begin(); u != v.end(); ++u) {
+          const std::string name = it.key() + "." + u.key();
+          const double x = r.number(u.value(), name);
+          if (x < 0.0) r.fail(name, "must be >= 0");
+          if (u.key() == "K") s.gain_uncertainty = x;
+          else if (u.key() == "tau") s.tau_uncertainty = x;
+          else if (u.key() == "delay") s.extra_delay = x;
+          else if (u.key() == "lag") s.actuator_lag = x;
+          else r.fail(name, "unknown key (known: K, tau, delay [s], lag [s])");
+        }
+        if (!(s.gain_uncertainty < 0.9 && s.tau_uncertainty < 0.9)) r.fail(it.key(), "K and tau must be < 0.9");
+      } else {
+        r.fail(it.key(), "must be {\"K\", \"tau\", \"delay\", \"lag\"}, a string such as \"K=20%,tau=20%,delay=1,lag=0.001\", or null");
+      }
     } else {
       r.fail(it.key(),
              "unknown key (known: step, max_overshoot, max_rise_time, max_settling_time, "
              "max_steady_state_error, settling_band, horizon, sample_time, u_max, tf, anti_windup, "
              "disturbance, max_disturbance_peak, max_recovery_time, min_phase_margin, max_sensitivity, "
-             "hunting_threshold, weight_iae, weight_itae, weight_effort, penalty_weight)");
+             "hunting_threshold, weight_iae, weight_itae, weight_effort, penalty_weight, noise_stddev, "
+             "counts_per_unit, noise_realizations, max_input_noise, max_rail_fraction, uncertainty)");
     }
   }
   return s;
@@ -242,6 +283,13 @@ json tune_metrics_to_json(const TuneMetrics& m) {
   j["saturated_fraction"] = number_or_null(m.saturated_fraction);
   j["hold_reversals"] = m.hold_reversals;
   j["hunting"] = m.hunting;
+  if (m.noise_figures)
+    j["standstill"] = {{"input_noise_predicted", number_or_null(m.input_noise)},
+                       {"input_stddev", number_or_null(m.hold_input_stddev)},
+                       {"input_total_variation", number_or_null(m.hold_total_variation)},
+                       {"rail_fraction", number_or_null(m.hold_rail_fraction)}};
+  else
+    j["standstill"] = nullptr;
   if (m.disturbance_run) {
     j["disturbance"] = {{"peak", number_or_null(m.disturbance_peak)},
                         {"recovery_time", number_or_null(m.recovery_time)},
@@ -286,7 +334,60 @@ json spec_to_json(const TuneSpec& s) {
   j["weight_itae"] = s.weight_itae;
   j["weight_effort"] = s.weight_effort;
   j["penalty_weight"] = s.penalty_weight;
+  j["noise_stddev"] = s.noise_stddev;
+  j["counts_per_unit"] = std::isnan(s.counts_per_unit) ? json(nullptr) : json(s.counts_per_unit);
+  j["noise_realizations"] = s.noise_realizations;
+  j["max_input_noise"] = number_or_null(s.max_input_noise);
+  j["max_rail_fraction"] = s.max_rail_fraction;
+  if (s.unmodelled)
+    j["uncertainty"] = {{"K", s.gain_uncertainty}, {"tau", s.tau_uncertainty},
+                        {"delay", std::isnan(s.extra_delay) ? json(nullptr) : json(s.extra_delay)},
+                        {"lag", std::isnan(s.actuator_lag) ? json(nullptr) : json(s.actuator_lag)}};
+  else
+    j["uncertainty"] = nullptr;
   return j;
+}
+
+void apply_uncertainty_spec(const std::string& text, TuneSpec& s) {
+  if (text == "none") {
+    s.unmodelled = false;
+    return;
+  }
+  s.unmodelled = true;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t end = std::min(text.find(',', begin), text.size());
+    const std::string item = text.substr(begin, end - begin);
+    const std::size_t eq = item.find('=');
+    const std::string name = eq == std::string::npos ? item : item.substr(0, eq);
+    std::string value = eq == std::string::npos ? std::string() : item.substr(eq + 1);
+    const bool percent = !value.empty() && value.back() == '%';
+    if (percent) value.pop_back();
+    double x = 0.0;
+    std::size_t used = 0;
+    try {
+      x = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (value.empty() || used != value.size() || !std::isfinite(x) || x < 0.0)
+      throw InvalidArgument("'" + item + "' is not NAME=VALUE with a number >= 0 (e.g. K=20%,tau=20%,delay=1,lag=0.001, or none)");
+    if (name == "K" || name == "tau") {
+      const double fraction = percent ? x / 100.0 : x;
+      if (!(fraction < 0.9)) throw InvalidArgument("'" + item + "': must be below 90 %");
+      (name == "K" ? s.gain_uncertainty : s.tau_uncertainty) = fraction;
+    } else if (name == "delay") {
+      // delay=N: N controller samples (resolved against sample_time when the spec is complete).
+      if (percent) throw InvalidArgument("'" + item + "': delay is in samples, not a percentage");
+      s.extra_delay = x * s.sample_time;
+    } else if (name == "lag") {
+      if (percent) throw InvalidArgument("'" + item + "': lag is in seconds, not a percentage");
+      s.actuator_lag = x;
+    } else {
+      throw InvalidArgument("'" + item + "': unknown name '" + name + "' (K, tau, delay [samples], lag [s], or none)");
+    }
+    begin = end + 1;
+  }
 }
 
 std::string search_termination(const TuneResult& r) {
@@ -342,6 +443,18 @@ json tune_result_to_json(const TuneResult& r, const TuneSpec& spec, const TuneOp
                  {"converged", search_termination(r) == "converged"},
                  {"log10_lower", {r.lower[0], r.lower[1], r.lower[2], r.lower[3]}},
                  {"log10_upper", {r.upper[0], r.upper[1], r.upper[2], r.upper[3]}}};
+  json set = json::array();
+  for (const SetMember& member : r.uncertainty_set) {
+    json misses = json::array();
+    for (const Requirement& q : member.requirements)
+      if (!q.met) misses.push_back(q.name);
+    set.push_back({{"name", member.name}, {"K", member.plant.K}, {"tau", member.plant.tau},
+                   {"delay", member.plant.delay}, {"actuator_lag", member.path.actuator_lag},
+                   {"metrics", tune_metrics_to_json(member.metrics)}, {"satisfied", member.satisfied},
+                   {"missed", misses}});
+  }
+  j["uncertainty_set"] = set;
+  j["notes"] = r.bound_notes;
   if (r.robust_plants > 0)
     j["robust"] = {{"plants", r.robust_plants}, {"fraction_satisfied", r.robust_fraction}, {"correlated", correlated}};
   return j;

@@ -84,7 +84,7 @@ std::vector<Baseline> score_baselines(const PlantModel& plant, const TuneSpec& s
     }
     b.metrics = evaluator.evaluate(b.gains);
     try {
-      b.margins = sampled_margins(plant, b.gains);
+      b.margins = spec_margins(plant, b.gains, spec);
     } catch (const Error&) {
       b.margins = LoopMargins{};
     }

@@ -17,6 +17,10 @@ constexpr std::size_t kMaxSamples = 20'000'000;  // per run; a larger run is a t
 // unstable ones get here fast).
 constexpr double kDivergence = 1e3;
 constexpr double kFinalFraction = 0.05;        // as metrics.hpp: y_final over the last 5 % of samples
+// Standstill voltage noise allowed by default, as a fraction of u_max: 4 % (0.48 V of 12 V) keeps the
+// ripple a motor driver passes to the windings well below the Coulomb level of small DC motors.
+constexpr double kDefaultInputNoiseFraction = 0.04;
+constexpr int kMaxRealizations = 64;
 
 void require(bool ok, const std::string& message) {
   if (!ok) throw InvalidArgument(message);
@@ -29,6 +33,13 @@ std::size_t sample_count(double duration, double Ts) {
 std::size_t final_count(std::size_t n) {
   const auto m = static_cast<std::size_t>(std::floor(kFinalFraction * static_cast<double>(n) + 1e-9));
   return std::max<std::size_t>(1, m);
+}
+
+// Rounds to the nearest integer (ties to even) as SampledPlant's sensor does, without a library call.
+inline double round_to_integer(double v) {
+  constexpr double kShift = 6755399441055744.0;  // 1.5·2^52
+  if (!(std::fabs(v) < 2251799813685248.0)) [[unlikely]] return std::nearbyint(v);  // 2^51
+  return std::copysign((v + kShift) - kShift, v);
 }
 
 // Linear interpolation of the instant y crosses `level` between (t0, y0) and (t0 + h, y1).
@@ -48,7 +59,7 @@ struct Item {
   double violation;
   bool met;
 };
-constexpr int kMaxItems = 9;
+constexpr int kMaxItems = 12;
 
 // Relative miss of an upper limit; a missing figure (NaN) is scored as `fallback`.
 Item upper_limit(const char* name, const char* unit, double limit, double achieved, double fallback,
@@ -89,6 +100,17 @@ int collect(const TuneSpec& spec, const TuneMetrics& m, const LoopMargins* margi
     }
     items[count++] = item;
   }
+  if (m.noise_figures && std::isfinite(spec.max_input_noise)) {
+    // A candidate whose linear loop diverges has no noise figure: scored as 10 × the limit.
+    items[count++] = upper_limit("input_noise", "in", spec.max_input_noise,
+                                 std::isfinite(m.input_noise) ? m.input_noise : TuneMetrics::kNaN,
+                                 10.0 * spec.max_input_noise, spec.max_input_noise);
+    items[count++] = upper_limit("hold_input_noise", "in", spec.max_input_noise, m.hold_input_stddev,
+                                 10.0 * spec.max_input_noise, spec.max_input_noise);
+  }
+  if (m.noise_figures && spec.max_rail_fraction < 1.0)
+    items[count++] = upper_limit("rail_fraction", "-", spec.max_rail_fraction, m.hold_rail_fraction, 1.0,
+                                 std::max(spec.max_rail_fraction, 0.01));
   if (m.disturbance_run) {
     if (std::isfinite(spec.max_disturbance_peak))
       items[count++] = upper_limit("disturbance_peak", "out", spec.max_disturbance_peak, m.disturbance_peak,
@@ -121,7 +143,53 @@ TuneSpec resolve_spec(const TuneSpec& spec, const PlantModel& plant) {
   s.horizon = effective_horizon(s);
   s.hunting_threshold = effective_hunting_threshold(s);
   s.u_max = effective_u_max(s, plant);
+  if (std::isnan(s.counts_per_unit)) s.counts_per_unit = plant.counts_per_unit;
+  if (std::isnan(s.max_input_noise))
+    s.max_input_noise = std::isfinite(s.u_max) ? kDefaultInputNoiseFraction * s.u_max : TuneSpec::kInf;
+  if (std::isnan(s.extra_delay)) s.extra_delay = s.sample_time;
+  if (std::isnan(s.actuator_lag)) s.actuator_lag = s.sample_time;
   return s;
+}
+
+GainUpperBounds gain_upper_bounds(const PlantModel& plant, const TuneSpec& spec_in) {
+  const TuneSpec spec = resolve_spec(spec_in, plant);
+  const double noise = effective_measurement_noise(spec, plant);
+  const double g = noise > 0.0 && std::isfinite(spec.max_input_noise)
+                       ? 2.0 * spec.max_input_noise / noise
+                       : (std::isfinite(spec.u_max) ? spec.u_max : 1.0) / (1e-3 * std::fabs(spec.step));
+  const double omega0 = std::isfinite(spec.max_settling_time) ? 5.0 / spec.max_settling_time : 1.0 / plant.tau;
+  return {g, g * omega0, g * (2.0 * plant.tau + spec.sample_time)};
+}
+
+double effective_measurement_noise(const TuneSpec& spec, const PlantModel& plant) {
+  const double counts = std::isnan(spec.counts_per_unit) ? plant.counts_per_unit : spec.counts_per_unit;
+  const double q = counts > 0.0 ? 1.0 / counts : 0.0;
+  return std::sqrt(spec.noise_stddev * spec.noise_stddev + q * q / 12.0);
+}
+
+std::vector<PlantModel> uncertainty_set(const PlantModel& plant, const TuneSpec& spec_in,
+                                        std::vector<EvaluationPath>& paths) {
+  const TuneSpec spec = resolve_spec(spec_in, plant);
+  std::vector<PlantModel> plants{plant};
+  paths.assign(1, EvaluationPath{});
+  if (!spec.unmodelled) return plants;
+  EvaluationPath hardware;
+  hardware.extra_delay = spec.extra_delay;
+  hardware.actuator_lag = spec.actuator_lag;
+  plants.push_back(plant);
+  paths.push_back(hardware);
+  // The corners: a step response is monotone in neither K nor τ alone, so all four.
+  EvaluationPath corner = hardware;
+  corner.noise_figures = false;
+  for (const double k : {1.0 - spec.gain_uncertainty, 1.0 + spec.gain_uncertainty})
+    for (const double t : {1.0 - spec.tau_uncertainty, 1.0 + spec.tau_uncertainty}) {
+      PlantModel p = plant;
+      p.K *= k;
+      p.tau *= t;
+      plants.push_back(p);
+      paths.push_back(corner);
+    }
+  return plants;
 }
 
 double effective_horizon(const TuneSpec& spec) {
@@ -174,17 +242,51 @@ void validate_spec(const TuneSpec& s) {
   require(std::isfinite(s.weight_effort) && s.weight_effort >= 0.0, "weight_effort must be finite and >= 0");
   require(s.weight_iae + s.weight_itae + s.weight_effort > 0.0, "at least one objective weight must be > 0");
   require(std::isfinite(s.penalty_weight) && s.penalty_weight > 0.0, "penalty_weight must be finite and > 0");
+  require(std::isfinite(s.noise_stddev) && s.noise_stddev >= 0.0, "noise_stddev must be finite and >= 0");
+  require(std::isnan(s.counts_per_unit) || (std::isfinite(s.counts_per_unit) && s.counts_per_unit >= 0.0),
+          "counts_per_unit must be finite and >= 0 (0 = no quantization)");
+  require(s.noise_realizations >= 1 && s.noise_realizations <= kMaxRealizations,
+          "noise_realizations must be in 1..64");
+  require(std::isnan(s.max_input_noise) || s.max_input_noise > 0.0, "max_input_noise must be > 0");
+  require(std::isfinite(s.max_rail_fraction) && s.max_rail_fraction >= 0.0 && s.max_rail_fraction <= 1.0,
+          "max_rail_fraction must be in [0, 1]");
+  require(std::isfinite(s.gain_uncertainty) && s.gain_uncertainty >= 0.0 && s.gain_uncertainty < 0.9,
+          "gain_uncertainty (K) must be in [0, 0.9)");
+  require(std::isfinite(s.tau_uncertainty) && s.tau_uncertainty >= 0.0 && s.tau_uncertainty < 0.9,
+          "tau_uncertainty must be in [0, 0.9)");
+  require(std::isnan(s.extra_delay) || (std::isfinite(s.extra_delay) && s.extra_delay >= 0.0),
+          "extra_delay must be finite and >= 0");
+  require(std::isnan(s.actuator_lag) || (std::isfinite(s.actuator_lag) && s.actuator_lag >= 0.0),
+          "actuator_lag must be finite and >= 0");
 }
 
-CandidateEvaluator::CandidateEvaluator(const PlantModel& plant, const TuneSpec& spec) : plant_(plant) {
+CandidateEvaluator::CandidateEvaluator(const PlantModel& plant, const TuneSpec& spec, const EvaluationPath& path)
+    : plant_(plant), path_(path) {
   const std::string problem = plant_model_problem(plant);
   require(problem.empty(), "plant model: " + problem);
   validate_spec(spec);
+  require(std::isfinite(path.extra_delay) && path.extra_delay >= 0.0, "extra delay must be finite and >= 0");
+  require(std::isfinite(path.actuator_lag) && path.actuator_lag >= 0.0, "actuator lag must be finite and >= 0");
   spec_ = resolve_spec(spec, plant);
+  plant_.delay += path.extra_delay;
+  plant_.counts_per_unit = spec_.counts_per_unit;
+  if (!path.noise) spec_.noise_stddev = 0.0;
+  realizations_ = spec_.noise_stddev > 0.0 ? spec_.noise_realizations : 1;
+  if (!path.noise_figures) realizations_ = 1;
   samples_ = sample_count(spec_.horizon, spec_.sample_time);
   if (std::isfinite(spec_.disturbance_time))
     disturbance_samples_ = sample_count(spec_.disturbance_time + spec_.horizon, spec_.sample_time);
   output_.resize(samples_);
+  // The noise of every realization, drawn once: each candidate sees the same sequences (common random
+  // numbers), and the runs take SampledPlant's fast path with the sensor applied in the controller.
+  if (spec_.noise_stddev > 0.0) {
+    noise_.resize(static_cast<std::size_t>(realizations_) * samples_);
+    for (int r = 0; r < realizations_; ++r) {
+      NormalNoise normal(spec_.noise_seed + static_cast<std::uint64_t>(r));
+      for (std::size_t k = 0; k < samples_; ++k)
+        noise_[static_cast<std::size_t>(r) * samples_ + k] = spec_.noise_stddev * normal.next();
+    }
+  }
   time_.resize(samples_);
   half_step_.resize(samples_);
   for (std::size_t k = 0; k < samples_; ++k) {
@@ -199,19 +301,92 @@ TuneMetrics CandidateEvaluator::evaluate(const PidGains& gains) {
     m.unstable = true;
     return m;
   }
-  if (!run_step(gains, m)) {
-    m.unstable = true;
-    return m;
+  // Each realization is judged on its own; the worst figure of each kind counts.
+  for (int i = 0; i < realizations_; ++i) {
+    TuneMetrics one;
+    if (!run_step(gains, one, i)) {
+      m.unstable = true;
+      return m;
+    }
+    if (i == 0) {
+      m = one;
+      continue;
+    }
+    auto worst = [](double& a, double b) { if (std::isnan(a) || b > a) a = b; };
+    auto worst_abs = [](double& a, double b) { if (std::isnan(a) || std::fabs(b) > std::fabs(a)) a = b; };
+    auto mean = [i](double& a, double b) { a += (b - a) / static_cast<double>(i + 1); };
+    // A figure that does not exist in one realization (never settles) does not exist for the set.
+    m.rise_time = std::isnan(one.rise_time) ? one.rise_time : std::max(m.rise_time, one.rise_time);
+    m.settling_time = std::isnan(one.settling_time) || std::isnan(m.settling_time)
+                          ? TuneMetrics::kNaN
+                          : std::max(m.settling_time, one.settling_time);
+    if (one.overshoot_percent > m.overshoot_percent) {
+      m.overshoot_percent = one.overshoot_percent;
+      m.peak = one.peak;
+      m.peak_time = one.peak_time;
+    }
+    if (std::fabs(one.steady_state_error) > std::fabs(m.steady_state_error)) m.final_value = one.final_value;
+    worst_abs(m.steady_state_error, one.steady_state_error);
+    mean(m.iae, one.iae);
+    mean(m.itae, one.itae);
+    mean(m.effort, one.effort);
+    worst(m.max_abs_input, one.max_abs_input);
+    worst(m.saturated_fraction, one.saturated_fraction);
+    if (one.hold_reversals > m.hold_reversals) m.hold_reversals = one.hold_reversals;
+    m.hold_swing = std::max(m.hold_swing, one.hold_swing);
+    m.hunting = m.hunting || one.hunting;
+    worst(m.hold_input_stddev, one.hold_input_stddev);
+    worst(m.hold_total_variation, one.hold_total_variation);
+    worst(m.hold_rail_fraction, one.hold_rail_fraction);
+  }
+  if (path_.noise_figures) {
+    m.noise_figures = true;
+    m.input_noise = effective_measurement_noise(spec_, plant_) * noise_gain(gains);
   }
   if (disturbance_samples_ > 0 && !run_disturbance(gains, m)) m.unstable = true;
   return m;
 }
 
-bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m) {
+double CandidateEvaluator::noise_gain(const PidGains& gains) {
+  // Impulse response from the measurement to u of the linear loop (no friction, offset, limit or
+  // quantization) through the same path; its energy is ‖·‖₂². The impulse comes at k = 1: at k = 0 the
+  // controller takes s_{−1} := s_0 and would hide the derivative's response to it.
+  PlantModel linear = plant_;
+  linear.coulomb = linear.static_friction = linear.offset = 0.0;
+  linear.u_max = TuneSpec::kInf;
+  linear.counts_per_unit = 0.0;
+  PidGains g = gains;
+  g.u_max = TuneSpec::kInf;
   SimulationOptions options;
   options.duration = effective_horizon(spec_);
-  SampledPlant plant(plant_, gains.Ts, options);
+  SampledPlant plant(linear, g.Ts, options);
+  PidController controller(g);
+  const double alpha = path_.actuator_lag > 0.0 ? 1.0 - std::exp(-g.Ts / path_.actuator_lag) : 1.0;
+  double lagged = 0.0, energy = 0.0;
+  const std::size_t n = plant.run(samples_, [&](std::size_t k, double y) {
+    const double u = controller.update(0.0, k == 1 ? y + 1.0 : y);
+    energy += u * u;
+    if (!(energy < 1e300)) return TuneMetrics::kNaN;
+    lagged += alpha * (u - lagged);
+    return lagged;
+  });
+  if (n < samples_ || !std::isfinite(energy)) return TuneSpec::kInf;
+  return std::sqrt(energy);
+}
+
+bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m, int realization) {
+  SimulationOptions options;
+  options.duration = effective_horizon(spec_);
+  // The sensor (noise, then quantization) is applied below to the true angle, as SampledPlant would.
+  PlantModel motor = plant_;
+  motor.counts_per_unit = 0.0;
+  SampledPlant plant(motor, gains.Ts, options);
+  const double counts = plant_.counts_per_unit;
+  const double* const noise =
+      noise_.empty() ? nullptr : noise_.data() + static_cast<std::size_t>(realization) * samples_;
   PidController controller(gains);
+  const double alpha = path_.actuator_lag > 0.0 ? 1.0 - std::exp(-gains.Ts / path_.actuator_lag) : 1.0;
+  double lagged = 0.0;
   const double r = spec_.step;
   const double Ts = gains.Ts;
   const std::size_t n = samples_;
@@ -226,17 +401,39 @@ bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m) {
   // afterwards, so the loop around the plant's dependency chain stays short.
   double effort = 0.0, max_u = 0.0;
   std::size_t saturated = 0;
-  const std::size_t simulated = plant.run(n, [&](std::size_t k, double y) {
-    if (!(std::fabs(y) <= bound)) return TuneMetrics::kNaN;  // diverged (also catches NaN): stop
-    y_of[k] = y;
+  // The hold (second half): what the actuator sees at standstill.
+  double hold_sum = 0.0, hold_square = 0.0, hold_variation = 0.0, u_previous = 0.0;
+  std::size_t hold_rails = 0;
+  const std::size_t simulated = plant.run(n, [&](std::size_t k, double, double position) {
+    if (!(std::fabs(position) <= bound)) return TuneMetrics::kNaN;  // diverged (also catches NaN): stop
+    y_of[k] = position;
+    double y = noise != nullptr ? position + noise[k] : position;
+    if (counts > 0.0) y = round_to_integer(y * counts) / counts;
     const double u = controller.update(r, y);
     if (!std::isfinite(u)) return TuneMetrics::kNaN;
     effort += u * u * Ts;
     max_u = std::max(max_u, std::fabs(u));
-    if (std::fabs(u) >= u_limit) ++saturated;
-    return u;
+    const bool rail = std::fabs(u) >= u_limit;
+    if (rail) ++saturated;
+    if (k >= hold_start) {
+      hold_sum += u;
+      hold_square += u * u;
+      if (k > hold_start) hold_variation += std::fabs(u - u_previous);
+      if (rail) ++hold_rails;
+    }
+    u_previous = u;
+    if (alpha == 1.0) return u;
+    lagged += alpha * (u - lagged);
+    return lagged;
   });
   if (simulated < n) return false;
+  {
+    const double count = static_cast<double>(n - hold_start);
+    const double mean_u = hold_sum / count;
+    m.hold_input_stddev = std::sqrt(std::max(0.0, hold_square / count - mean_u * mean_u));
+    m.hold_total_variation = hold_variation / (std::max(count - 1.0, 1.0) * Ts);
+    m.hold_rail_fraction = static_cast<double>(hold_rails) / count;
+  }
 
   double final_sum = 0.0;
   for (std::size_t k = final_start; k < n; ++k) final_sum += y_of[k];
@@ -408,6 +605,11 @@ bool needs_margins(const TuneSpec& spec) {
 
 LoopMargins sampled_margins(const PlantModel& plant, const PidGains& gains) {
   return loop_margins(plant, gains, 0.5 * gains.Ts);
+}
+
+LoopMargins spec_margins(const PlantModel& plant, const PidGains& gains, const TuneSpec& spec) {
+  const double unmodelled = spec.unmodelled ? spec.extra_delay + spec.actuator_lag : 0.0;
+  return loop_margins(plant, gains, 0.5 * gains.Ts + (std::isfinite(unmodelled) ? unmodelled : 0.0));
 }
 
 Score score(const TuneSpec& spec, const TuneMetrics& m, const LoopMargins* margins) {

@@ -20,7 +20,7 @@ using Point = std::array<double, kMaxDimensions>;
 struct Problem {
   const TuneSpec* spec = nullptr;
   PlantModel nominal;
-  std::vector<CandidateEvaluator> evaluators;  // nominal plant first, then the robust set
+  std::vector<CandidateEvaluator> evaluators;  // nominal plant first, the uncertainty set, then --robust
   bool margins = false;
   unsigned dimensions = 3;
   std::vector<double> history;
@@ -46,13 +46,15 @@ double evaluate(Problem& p, const double* x) noexcept {
   bool all_met = true;
   try {
     const PidGains gains = gains_at(p, x);
+    // The margins are those of the nominal linear loop with every delay of the path (spec_margins).
+    LoopMargins margins;
+    if (p.margins) margins = spec_margins(p.nominal, gains, *p.spec);
     for (CandidateEvaluator& evaluator : p.evaluators) {
       const TuneMetrics m = evaluator.evaluate(gains);
-      LoopMargins margins;
-      if (p.margins && !m.unstable) margins = sampled_margins(evaluator.plant(), gains);
       const Score s = score(*p.spec, m, p.margins ? &margins : nullptr);
-      worst = std::max(worst, s.cost);
+      if (s.cost > worst) worst = s.cost;
       all_met = all_met && s.satisfied;
+      if (worst >= kUnstableCost) break;  // nothing can make it worse
     }
   } catch (...) {
     worst = kUnstableCost;  // e.g. a margin computation that rejects the loop
@@ -151,6 +153,11 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
   if (!(plant.K > 0.0))
     throw InvalidArgument("plant model: K must be > 0 for tuning (flip the sign of the input or output)");
   validate_spec(spec_in);
+  if (!std::isfinite(effective_u_max(spec_in, plant)))
+    throw InvalidArgument(
+        "u_max: the controller output limit is not known (neither the model's plant.u_max nor the spec's "
+        "u_max); gains tuned for an unlimited actuator saturate on a real one: give the supply limit, "
+        "e.g. --u-max 12");
   // Resolved once on the nominal plant: every robust plant is judged against the same limits.
   const TuneSpec spec = resolve_spec(spec_in, plant);
   nlopt_algorithm global = NLOPT_GN_DIRECT_L, local = NLOPT_LN_SBPLX;
@@ -173,17 +180,26 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
   p.nominal = plant;
   p.margins = needs_margins(spec);
   p.dimensions = spec.tune_filter ? 4u : 3u;
-  p.evaluators.emplace_back(plant, spec);
-  for (const PlantModel& extra : options.robust_plants) p.evaluators.emplace_back(extra, spec);
+  std::vector<EvaluationPath> paths;
+  const std::vector<PlantModel> set = uncertainty_set(plant, spec, paths);
+  for (std::size_t i = 0; i < set.size(); ++i) p.evaluators.emplace_back(set[i], spec, paths[i]);
+  // --robust plants: the unmodelled delay and lag too, judged on their step figures.
+  EvaluationPath sampled = paths.size() > 1 ? paths[2] : paths[0];
+  sampled.noise_figures = false;
+  for (const PlantModel& extra : options.robust_plants) p.evaluators.emplace_back(extra, spec, sampled);
   p.history.reserve(static_cast<std::size_t>(options.max_evaluations) + 64);
   p.visited.reserve(static_cast<std::size_t>(options.max_evaluations) + 64);
 
-  // Bounds around a reference design of bandwidth ω0 (see TuneOptions).
+  // Bounds (see TuneOptions): below, a reference design of bandwidth ω0; above, what the actuator and
+  // the sensor allow, so that the search never stops at a box edge of its own making.
   const double omega0 = std::isfinite(spec.max_settling_time) ? 5.0 / spec.max_settling_time : 1.0 / plant.tau;
   const double kp0 = plant.tau * omega0 * omega0 / plant.K;
   const double kd0 = 1.6 * omega0 * plant.tau / plant.K;
   const double ki0 = kp0 * omega0 / 4.0;
-  const GainRange automatic[3] = {{kp0 / 30.0, 30.0 * kp0}, {ki0 / 1e4, 30.0 * ki0}, {kd0 / 30.0, 30.0 * kd0}};
+  const GainUpperBounds ceiling = gain_upper_bounds(plant, spec);
+  const GainRange automatic[3] = {{kp0 / 100.0, std::max(ceiling.kp, kp0)},
+                                  {ki0 / 1e4, std::max(ceiling.ki, ki0)},
+                                  {kd0 / 100.0, std::max(ceiling.kd, kd0)}};
   const GainRange* given[3] = {&options.kp, &options.ki, &options.kd};
   const char* names[3] = {"kp", "ki", "kd"};
   TuneResult result;
@@ -290,6 +306,20 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
 
   const bool feasible = p.best_feasible_cost < TuneSpec::kInf;
   const Point chosen = feasible ? p.best_feasible_x : p.best_x;
+  // A result on a bound is reported: there the box, not the requirements, chose it. ki at its lower
+  // bound is the integral switched off, a design choice rather than a limit.
+  {
+    constexpr double kOnBound = 1e-3;  // [decades] within 0.2 % of the bound
+    const char* gain_names[4] = {"kp", "ki", "kd", "Tf"};
+    for (unsigned i = 0; i < p.dimensions; ++i) {
+      if (chosen[i] >= upper[i] - kOnBound)
+        result.bound_notes.push_back(std::string(gain_names[i]) + " is at the upper bound of its search range (" +
+                                     std::to_string(std::pow(10.0, upper[i])) + ")");
+      else if (chosen[i] <= lower[i] + kOnBound && i != 1)
+        result.bound_notes.push_back(std::string(gain_names[i]) + " is at the lower bound of its search range (" +
+                                     std::to_string(std::pow(10.0, lower[i])) + ")");
+    }
+  }
   result.gains = gains_at(p, chosen.data());
   result.cost = feasible ? p.best_feasible_cost : p.best_cost;
   result.satisfied = feasible;
@@ -299,25 +329,30 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
   result.optimizer_message = message;
   result.metrics = p.evaluators.front().evaluate(result.gains);
   try {
-    result.margins = sampled_margins(plant, result.gains);
+    result.margins = spec_margins(plant, result.gains, spec);
   } catch (const Error&) {
     result.margins = LoopMargins{};
   }
   result.nominal_score = score(spec, result.metrics, &result.margins);
   result.requirements = check_requirements(spec, result.metrics, result.margins);
+  // The uncertainty set: each plant's figures, and the worst requirement on it.
+  for (std::size_t i = 1; i < set.size(); ++i) {
+    SetMember member;
+    member.plant = p.evaluators[i].plant();
+    member.path = paths[i];
+    member.name = i == 1 ? "model + delay + lag" : std::string("K ") + (set[i].K < plant.K ? "-" : "+") + ", tau " +
+                                                    (set[i].tau < plant.tau ? "-" : "+") + " + delay + lag";
+    member.metrics = p.evaluators[i].evaluate(result.gains);
+    member.requirements = check_requirements(spec, member.metrics, result.margins);
+    member.satisfied = score(spec, member.metrics, &result.margins).satisfied;
+    result.uncertainty_set.push_back(std::move(member));
+  }
   result.robust_plants = static_cast<int>(options.robust_plants.size());
   if (result.robust_plants > 0) {
     int met = 0;
-    for (std::size_t i = 1; i < p.evaluators.size(); ++i) {
+    for (std::size_t i = set.size(); i < p.evaluators.size(); ++i) {
       const TuneMetrics m = p.evaluators[i].evaluate(result.gains);
-      LoopMargins margins;
-      if (p.margins && !m.unstable) {
-        try {
-          margins = sampled_margins(p.evaluators[i].plant(), result.gains);
-        } catch (const Error&) {
-        }
-      }
-      if (score(spec, m, &margins).satisfied) ++met;
+      if (score(spec, m, &result.margins).satisfied) ++met;
     }
     result.robust_fraction = static_cast<double>(met) / static_cast<double>(result.robust_plants);
   }

@@ -3,7 +3,9 @@
 //   model.json  {"format": "motortune.model/1",
 //                "plant": {"K", "tau", "coulomb", "static", "offset", "delay", "u_max"},
 //                "units": {"input": "V", "output": "rad", "time": "s"}, ...}
-//               u_max null or absent = no saturation; "counts_per_unit" optional (0 = none).
+//               u_max null or absent = no saturation; "counts_per_unit" optional (0 = none);
+//               optional "measurement": {"counts_per_unit", "quantum", "quantum_method", "noise_stddev",
+//               "noise_method", "refresh_period", "velocity_lag"} (measurement.hpp; identify writes it).
 //   gains.json  {"format": "motortune.gains/1",
 //                "controller": {"kp", "ki", "kd", "Tf", "Ts", "u_max", "anti_windup",
 //                               "setpoint_weight", "derivative_on"}, ...}
@@ -39,6 +41,8 @@ struct Units {
 struct ModelDocument {
   PlantModel plant;
   Units units;
+  double noise_stddev = 0.0;     ///< measurement.noise_stddev [out]; 0 when absent
+  double log_sample_time = 0.0;  ///< identification.sample_time of the log [s]; 0 when absent
   nlohmann::json document;  ///< the whole parsed file (extra keys for later stages)
 };
 

@@ -53,6 +53,11 @@ nlohmann::json margins_to_json(const LoopMargins& margins);
 /// The spec as written to gains.json; pass the resolved spec (TuneResult::spec) so automatic fields
 /// appear with their values. NaN and ∞ limits are null.
 nlohmann::json spec_to_json(const TuneSpec& spec);
+
+/// The unmodelled-dynamics set from text: "none", or comma-separated K=20%,tau=20%,delay=1,lag=0.001
+/// (K and tau as a fraction or a percentage, delay in controller samples of spec.sample_time as it is
+/// at the call, lag in seconds); names not given keep their value. Throws InvalidArgument naming the item.
+void apply_uncertainty_spec(const std::string& text, TuneSpec& spec);
 /// How the search ended, from the stop reason of its last stage (TuneResult::optimizer_message lists
 /// the stages' NLopt results in order): "converged" (ftol/xtol reached, success), "budget" (the
 /// evaluation budget ran out, or the last stage was skipped for lack of it) or "other" (a failure,
