@@ -63,9 +63,14 @@ void run(AutotuneArgs& a, Context& context) {
   const std::string gains_path = (dir / "gains.json").string();
   const std::string report_path = (dir / "report.html").string();
 
-  // One --u-max serves both stages: the supply limit recorded in the model is the controller's limit.
-  for (const TuneFlags::NumberFlag& flag : a.tune.numbers)
-    if (flag.field == &TuneSpec::u_max && flag.option->count() > 0) a.identify.u_max = flag.value;
+  // One --u-max serves both stages: the supply limit recorded in the model is the controller's limit;
+  // so do --counts-per-unit and --noise (recorded as the model's measurement, simulated by tuning).
+  for (const TuneFlags::NumberFlag& flag : a.tune.numbers) {
+    if (flag.option->count() == 0) continue;
+    if (flag.field == &TuneSpec::u_max) a.identify.u_max = flag.value;
+    if (flag.field == &TuneSpec::counts_per_unit) a.identify.measurement.counts_per_unit = flag.value;
+    if (flag.field == &TuneSpec::noise_stddev) a.identify.measurement.noise_stddev = flag.value;
+  }
   // Options first, so a usage error costs no computation.
   const IdentifyOptions identify_opts = identify_options(a.identify, a.log);
   TuneSpec spec = build_spec(a.tune, !context.parse_only);
@@ -89,11 +94,14 @@ void run(AutotuneArgs& a, Context& context) {
     throw Error("identification failed: " + identified.termination + " (nothing written)");
   std::vector<std::string> sources;
   for (const Experiment& e : experiments) sources.push_back(e.source);
-  const std::string model_text =
-      io::dump_json_checked(io::identify_result_to_json(identified, identify_units(a.identify), sources, nullptr),
-                            model_path);
+  const MeasurementModel measurement = identify_measurement(experiments, identified, a.identify.measurement);
+  const std::string model_text = io::dump_json_checked(
+      identified_model_json(identified, measurement, identify_units(a.identify), sources, nullptr), model_path);
   const io::ModelDocument model = io::parse_model_json(model_text, model_path);
-  if (!a.quiet) print_identify_summary(std::cout, identified, nullptr);
+  if (!a.quiet) {
+    print_identify_summary(std::cout, identified, nullptr);
+    print_measurement_summary(std::cout, measurement, identify_units(a.identify));
+  }
 
   std::string notes;
   apply_model_measurement(a.tune, model, spec, model_path, notes);

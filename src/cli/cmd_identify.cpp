@@ -51,13 +51,15 @@ void run(const IdentifyArgs& a, const Context& context) {
     validation = evaluate_fit(result.plant, held_out, validation_options, &validation_traces);
   }
   print_identify_summary(std::cout, result, held_out.empty() ? nullptr : &validation);
+  const MeasurementModel measurement = identify_measurement(experiments, result, a.flags.measurement);
+  print_measurement_summary(std::cout, measurement, identify_units(a.flags));
   std::string fit_csv;
   if (!a.fit_data_path.empty()) fit_csv = io::fit_traces_to_csv(result.traces);
   if (!a.model_path.empty()) {
     std::vector<std::string> sources;
     for (const Experiment& e : experiments) sources.push_back(e.source);
-    const nlohmann::json doc = io::identify_result_to_json(result, identify_units(a.flags), sources,
-                                                           held_out.empty() ? nullptr : &validation);
+    const nlohmann::json doc = identified_model_json(result, measurement, identify_units(a.flags), sources,
+                                                     held_out.empty() ? nullptr : &validation);
     io::write_file_atomic(a.model_path, io::dump_json_checked(doc, a.model_path));
     std::cout << "wrote " << a.model_path << "\n";
   }

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "motortune/error.hpp"
+#include "motortune/io/identify_json.hpp"
 
 namespace motortune::cli {
 namespace {
@@ -25,7 +26,14 @@ void add_identify_flags(CLI::App& cmd, IdentifyFlags& flags, bool with_u_max) {
                  "multiple-shooting segment length [s] (default ≈ 5 tau)");
   cmd.add_option("--huber", flags.huber, "robust (Huber) loss scale [output units]; 0 = least squares");
   cmd.add_option("--window", flags.window, "fit only START,END [s]")->delimiter(',')->expected(2);
-  if (with_u_max) cmd.add_option("--u-max", flags.u_max, "input saturation to record in the model [input units]");
+  if (with_u_max) {
+    // autotune takes these from its tuning flags of the same names (one value serves both stages).
+    cmd.add_option("--u-max", flags.u_max, "input saturation to record in the model [input units]");
+    cmd.add_option("--counts-per-unit", flags.measurement.counts_per_unit,
+                   "sensor quantization to record [counts per output unit] (default: detected from the log; 0 = none)");
+    cmd.add_option("--noise", flags.measurement.noise_stddev,
+                   "sensor noise sigma to record [output units] (default: from the fit's residual)");
+  }
   cmd.add_option("--input-unit", flags.input_unit, "unit name of the (scaled) input")->capture_default_str();
   cmd.add_option("--output-unit", flags.output_unit, "unit name of the (scaled) output")->capture_default_str();
 }
@@ -41,6 +49,11 @@ IdentifyOptions identify_options(const IdentifyFlags& flags, const LogOptions& l
   options.horizon = flags.horizon;
   options.huber_scale = flags.huber;
   options.u_max = flags.u_max;
+  const double counts = flags.measurement.counts_per_unit, noise = flags.measurement.noise_stddev;
+  if (!std::isnan(counts) && !(std::isfinite(counts) && counts >= 0.0))
+    throw InvalidArgument("--counts-per-unit must be finite and >= 0 (0 = no quantization)");
+  if (!std::isnan(noise) && !(std::isfinite(noise) && noise >= 0.0))
+    throw InvalidArgument("--noise must be finite and >= 0");
   if (!flags.window.empty()) {
     if (flags.window.size() != 2) throw InvalidArgument("--window takes START,END [s]");
     options.window_start = flags.window[0];
@@ -54,6 +67,35 @@ io::Units identify_units(const IdentifyFlags& flags) {
   units.input = flags.input_unit;
   units.output = flags.output_unit;
   return units;
+}
+
+MeasurementModel identify_measurement(const std::vector<Experiment>& experiments, const IdentifyResult& result,
+                                      const MeasurementOverrides& overrides) {
+  std::vector<const std::vector<double>*> outputs;
+  for (const Experiment& e : experiments) outputs.push_back(&e.output);
+  return estimate_measurement(outputs, result.residual_stddev, overrides);
+}
+
+nlohmann::json identified_model_json(const IdentifyResult& result, const MeasurementModel& measurement,
+                                     const io::Units& units, const std::vector<std::string>& sources,
+                                     const FitFigures* validation) {
+  IdentifyResult recorded = result;
+  // The tuner's sensor reads the position: a velocity log's lattice is recorded but not simulated.
+  if (result.output_kind == OutputKind::kPosition) recorded.plant.counts_per_unit = measurement.counts_per_unit;
+  nlohmann::json doc = io::identify_result_to_json(recorded, units, sources, validation);
+  doc["measurement"] = io::measurement_to_json(measurement);
+  return doc;
+}
+
+void print_measurement_summary(std::ostream& out, const MeasurementModel& m, const io::Units& units) {
+  out << "measurement: ";
+  if (m.quantum > 0.0)
+    out << "quantum " << format("%.6g", m.quantum) << " " << units.output << " (" << format("%.6g", m.counts_per_unit)
+        << " counts/" << units.output << ")";
+  else
+    out << "no quantization found";
+  out << ", noise " << format("%.3g", m.noise_stddev) << " " << units.output << "\n  quantum: " << m.quantum_method
+      << "\n  noise: " << m.noise_method << "\n";
 }
 
 void print_identify_summary(std::ostream& out, const IdentifyResult& r, const FitFigures* validation) {

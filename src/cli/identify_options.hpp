@@ -11,6 +11,7 @@
 #include "log_options.hpp"
 #include "motortune/identify.hpp"
 #include "motortune/io/json_files.hpp"
+#include "motortune/measurement_model.hpp"
 
 namespace motortune::cli {
 
@@ -25,6 +26,7 @@ struct IdentifyFlags {
   double u_max = std::numeric_limits<double>::infinity();
   std::string input_unit = "V";
   std::string output_unit = "rad";
+  MeasurementOverrides measurement;  ///< --counts-per-unit, --noise (NaN: estimated from the log)
 };
 
 /// Registers --friction, --no-offset, --max-delay, --delay, --horizon, --huber, --window, --input-unit,
@@ -37,6 +39,19 @@ IdentifyOptions identify_options(const IdentifyFlags& flags, const LogOptions& l
 
 /// Units named by the flags.
 io::Units identify_units(const IdentifyFlags& flags);
+
+/// The sensor of the logs (quantum, noise), with the flags' overrides.
+MeasurementModel identify_measurement(const std::vector<Experiment>& experiments, const IdentifyResult& result,
+                                      const MeasurementOverrides& overrides);
+
+/// model.json for an identification: the result with the measurement recorded (plant.counts_per_unit
+/// for a position output, and the "measurement" section).
+nlohmann::json identified_model_json(const IdentifyResult& result, const MeasurementModel& measurement,
+                                     const io::Units& units, const std::vector<std::string>& sources,
+                                     const FitFigures* validation);
+
+/// One line: the measurement as identified.
+void print_measurement_summary(std::ostream& out, const MeasurementModel& measurement, const io::Units& units);
 
 /// Parameter ± σ, delay, fit figures and warnings.
 void print_identify_summary(std::ostream& out, const IdentifyResult& result, const FitFigures* validation);

@@ -12,6 +12,16 @@ nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::js
 
 }  // namespace
 
+nlohmann::json measurement_to_json(const MeasurementModel& m) {
+  return {{"counts_per_unit", m.counts_per_unit},
+          {"quantum", m.quantum},
+          {"quantum_method", m.quantum_method},
+          {"noise_stddev", m.noise_stddev},
+          {"noise_method", m.noise_method},
+          {"refresh_period", number_or_null(m.refresh_period)},
+          {"velocity_lag", number_or_null(m.velocity_lag)}};
+}
+
 nlohmann::json fit_figures_to_json(const FitFigures& f) {
   return {{"rmse", f.rmse},
           {"nrmse_fit_percent", f.nrmse_fit_percent},

@@ -14,6 +14,7 @@
 // fit-data CSV: source index, time, measured, simulated, residual (= measured − simulated).
 #pragma once
 
+#include "motortune/measurement_model.hpp"
 #include <string>
 #include <vector>
 
@@ -33,5 +34,9 @@ nlohmann::json identify_result_to_json(const IdentifyResult& result, const Units
 
 /// CSV with header experiment,time,measured,simulated,residual (experiment: 1-based index).
 std::string fit_traces_to_csv(const std::vector<FitTrace>& traces);
+
+/// model.json's "measurement" section: counts_per_unit, quantum, quantum_method, noise_stddev,
+/// noise_method, refresh_period, velocity_lag (NaN → null).
+nlohmann::json measurement_to_json(const MeasurementModel& measurement);
 
 }  // namespace motortune::io

@@ -1,0 +1,48 @@
+// motortune — the sensor as a log shows it: model.json's "measurement" section.
+//
+// The tuner simulates what the controller's sensor adds (tune.hpp, the measurement path): white noise
+// of σ = noise_stddev, then rounding to counts of 1/counts_per_unit. Both come from the log:
+//   * the quantum from the lattice of the logged values (measurement.hpp detect_quantum; every log of
+//     one identification is taken as one sensor, so their values are pooled);
+//   * the noise from the log itself: the third differences Δ³y of a smooth motion sampled fast are
+//     the noise's (variance 20σ²; the motion adds its third derivative·Ts³, large only where the drive
+//     steps, which the median-based s = median|Δ³y|/(0.6745·√20) ignores). s holds the quantization
+//     (q²/12, white enough when the noise dithers it), so σ = √(max(0, s² − q²/12)). The fit's
+//     residual σ caps s: it holds the noise plus whatever the model misses (lag, stiction), so it is an
+//     upper bound on the noise, not an estimate of it.
+// A value given by the user (--counts-per-unit, --noise) replaces the estimate and says so.
+// Held samples (a sensor refreshing slower than the log) and a filtered velocity's lag are not
+// detected yet: refresh_period and velocity_lag stay NaN (written as null).
+#pragma once
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "motortune/measurement.hpp"
+
+namespace motortune {
+
+struct MeasurementModel {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  double counts_per_unit = 0.0;     ///< quantization [counts/out]; 0 = none found
+  double quantum = 0.0;             ///< 1/counts_per_unit [out]; 0 = none
+  std::string quantum_method;       ///< how the quantum was found (or why none), one sentence
+  double noise_stddev = 0.0;        ///< σ of the white noise before quantization [out]
+  std::string noise_method;         ///< how σ was found, one sentence
+  double refresh_period = kNaN;     ///< period of a sensor that holds its samples [s]; NaN = not detected
+  double velocity_lag = kNaN;       ///< lag of a filtered velocity signal [s]; NaN = not detected
+};
+
+/// What the user gave instead of an estimate; NaN = estimate it.
+struct MeasurementOverrides {
+  double counts_per_unit = MeasurementModel::kNaN;  ///< [counts/out] (0 = no quantization)
+  double noise_stddev = MeasurementModel::kNaN;     ///< [out]
+};
+
+/// The measurement of one sensor from its logged values (all logs pooled) and the fit's residual σ
+/// [out]. Never throws; non-finite values are skipped by the detector.
+MeasurementModel estimate_measurement(const std::vector<const std::vector<double>*>& outputs,
+                                      double residual_stddev, const MeasurementOverrides& overrides = {});
+
+}  // namespace motortune
