@@ -20,8 +20,9 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 // The requirement on the estimated quantum: ±0.5 % of the truth.
 constexpr double kQuantumRelTolerance = 5e-3;
-// The origin is only known to the print tolerance (½ print step) plus the fit's error: a 1e-3 q slack
-// is above both for every format used here (%.4f on q ≥ 1.1e-3 rad is the coarsest: 5e-5 < 0.05 q).
+// The origin is pinned by hundreds of levels at once, far inside the print half-step (at worst 5e-5 rad
+// for %.4f, 0.04 q for q = 2π/4096); 5 % of q still catches an origin off by a lattice fraction such
+// as the 0.37 q calibration offset of the potentiometer test.
 constexpr double kOriginRelTolerance = 5e-2;
 constexpr std::size_t kSamples = 4000;  // 4 s at 1 kHz
 constexpr double kDt = 1e-3;            // [s]
@@ -67,7 +68,7 @@ double lattice_distance(double origin, double truth, double q) {
 void expect_quantum(const QuantumEstimate& e, double q, double origin = 0.0) {
   ASSERT_TRUE(e.found) << e.method;
   EXPECT_NEAR(e.quantum, q, kQuantumRelTolerance * q) << e.method;
-  EXPECT_NEAR(e.counts_per_unit, 1.0 / e.quantum, 1e-12 / e.quantum);
+  EXPECT_DOUBLE_EQ(e.counts_per_unit, 1.0 / e.quantum);
   EXPECT_LE(lattice_distance(e.origin, origin, q), kOriginRelTolerance * q) << "origin " << e.origin;
   EXPECT_LE(std::fabs(e.origin), 0.5 * e.quantum * (1.0 + 1e-12));  // the lattice point nearest 0
   EXPECT_FALSE(e.method.empty());
@@ -80,7 +81,9 @@ void expect_not_found(const QuantumEstimate& e) {
   EXPECT_FALSE(e.method.empty());
 }
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 TEST(DetectQuantum, EncoderCountsInRadiansAtFullPrecisionAreFound) {
   for (const double counts : {4096.0, 1024.0, 400.0}) {
@@ -94,16 +97,18 @@ TEST(DetectQuantum, EncoderCountsInRadiansAtFullPrecisionAreFound) {
   }
 }
 
-TEST(DetectQuantum, EncoderThroughAGearIsFoundWithSixAndFourDecimals) {
-  // 2π·k/N: a 500-line encoder in quadrature (2000 counts) behind a 3:1 belt reads 2π·3/2000 at the
-  // joint… here the other way round, the motor-side angle of a 64-count encoder through a 30:1 gear.
+TEST(DetectQuantum, EncodersThroughGearsAreFoundWithSixAndFourDecimals) {
+  // 2π·k/N: a 2000-count encoder geared 3:1 up to the measured shaft (2π·3/2000), a 64-count motor
+  // encoder behind a 30:1 gearbox read at the output (2π/1920), and a plain 4096-count encoder.
   for (const double q : {2.0 * kPi * 3.0 / 2000.0, 2.0 * kPi / (64.0 * 30.0), 2.0 * kPi / 4096.0}) {
     for (const char* format : {"%.6f", "%.4f"}) {
-      SCOPED_TRACE(std::string(format) + " q = " + std::to_string(q));
-      const auto log = through_text(quantize(continuous_log(11u, 0.3 * q), q), format);
-      const QuantumEstimate e = detect_quantum(log);
-      expect_quantum(e, q);
-      EXPECT_DOUBLE_EQ(e.text_resolution, std::string(format) == "%.6f" ? 1e-6 : 1e-4);
+      for (const unsigned seed : kSeeds) {
+        SCOPED_TRACE(std::string(format) + " q = " + std::to_string(q) + " seed " + std::to_string(seed));
+        const auto log = through_text(quantize(continuous_log(seed, 0.3 * q), q), format);
+        const QuantumEstimate e = detect_quantum(log);
+        expect_quantum(e, q);
+        EXPECT_DOUBLE_EQ(e.text_resolution, std::string(format) == "%.6f" ? 1e-6 : 1e-4);
+      }
     }
   }
 }
@@ -163,6 +168,15 @@ TEST(DetectQuantum, PlainCountsHaveQuantumOne) {
   EXPECT_DOUBLE_EQ(e.text_resolution, 1.0);
 }
 
+TEST(DetectQuantum, IntegersWiderThanTheirDigitsAreASignificantDigitPrintNotCounts) {
+  // Counts up to ~4000 written with %.3g: 1234 becomes 1230, so every value of four digits ends in 0
+  // — a print with 3 significant digits (steps of 10 there), not counts of 1.
+  const auto counts = quantize(continuous_log(19u, 0.3, 2000.0), 1.0);
+  const QuantumEstimate e = detect_quantum(through_text(counts, "%.3g"));
+  expect_not_found(e);
+  EXPECT_TRUE(contains(e.method, "3 significant")) << e.method;
+}
+
 TEST(DetectQuantum, QuantumThatIsNeverAnAdjacentGapIsTheirCommonDivisor) {
   // Only indices ≡ 0 or 2 (mod 5) occur: sorted gaps are 2q and 3q, never q itself.
   const double q = 2.0 * kPi / 1024.0;
@@ -173,7 +187,7 @@ TEST(DetectQuantum, QuantumThatIsNeverAnAdjacentGapIsTheirCommonDivisor) {
   for (int i = 0; i < 2000; ++i) log.push_back(q * (5.0 * block(rng) + (pick(rng) ? 2.0 : 0.0)));
   const QuantumEstimate e = detect_quantum(through_text(log, "%.6f"));
   expect_quantum(e, q);
-  EXPECT_TRUE(contains(e.method, "smallest gap / 2")) << e.method;
+  EXPECT_TRUE(contains(e.method, "the smallest gap / 2")) << e.method;
 }
 
 TEST(DetectQuantum, LatticeFarCoarserThanThePrintStepIsFoundButNotOneJustAboveIt) {
@@ -213,7 +227,8 @@ TEST(DetectQuantum, ContinuousValuesPrintedWithThreeDecimalsAreOnlyRounded) {
   for (const unsigned seed : kSeeds) {
     const QuantumEstimate e = detect_quantum(through_text(continuous_log(seed, 1e-3), "%.3f"));
     expect_not_found(e);
-    EXPECT_TRUE(contains(e.method, "the values are only rounded to their printed decimals (1e-3)")) << e.method;
+    EXPECT_TRUE(contains(e.method, "the values are only rounded to their printed decimals (1e-3)"))
+        << e.method;
   }
 }
 
@@ -276,7 +291,7 @@ TEST(DetectQuantum, ConstantTooShortAndTwoLevelLogsAreNotFoundWithAReason) {
   for (int i = 0; i < 19; ++i) short_log.push_back(q * i);
   const QuantumEstimate too_short = detect_quantum(short_log);
   expect_not_found(too_short);
-  EXPECT_TRUE(contains(too_short.method, "only 19 finite values")) << too_short.method;
+  EXPECT_TRUE(contains(too_short.method, "too few finite values (19;")) << too_short.method;
   expect_not_found(detect_quantum({}));
 
   std::vector<double> two(100, 0.0);
@@ -287,7 +302,8 @@ TEST(DetectQuantum, ConstantTooShortAndTwoLevelLogsAreNotFoundWithAReason) {
 TEST(DetectQuantum, NonFiniteValuesAreSkippedAndCounted) {
   const double q = 2.0 * kPi / 1024.0;
   auto log = through_text(quantize(continuous_log(37u, 0.3 * q), q), "%.6f");
-  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
   log[10] = nan;
   log[500] = inf;
   log[501] = -inf;
@@ -299,7 +315,7 @@ TEST(DetectQuantum, NonFiniteValuesAreSkippedAndCounted) {
   all_nan[3] = 1.0;
   const QuantumEstimate none = detect_quantum(all_nan);
   expect_not_found(none);
-  EXPECT_TRUE(contains(none.method, "only 1 finite values")) << none.method;
+  EXPECT_TRUE(contains(none.method, "too few finite values (1;")) << none.method;
 }
 
 TEST(DetectQuantum, OneValueOffTheLatticeMeansNotFound) {
@@ -309,6 +325,16 @@ TEST(DetectQuantum, OneValueOffTheLatticeMeansNotFound) {
   ASSERT_TRUE(detect_quantum(log).found);
   log[1234] += 0.37 * q;
   expect_not_found(detect_quantum(log));
+}
+
+TEST(DetectQuantum, AStrayValueOnAFinerGridDoesNotMakeTheQuantumFiner) {
+  // Half a count off: on the lattice q/2, but one level cannot tell q/2 from q with a stray value.
+  const double q = 2.0 * kPi / 1024.0;
+  auto exact = quantize(continuous_log(53u, 0.3 * q), q);
+  exact[2000] += 0.5 * q;
+  const QuantumEstimate e = detect_quantum(through_text(exact, "%.6f"));
+  expect_not_found(e);
+  EXPECT_TRUE(contains(e.method, "2x coarser")) << e.method;
 }
 
 TEST(DetectQuantum, MillionSampleLogIsFoundAndAMillionNoisyValuesAreNot) {
@@ -342,8 +368,9 @@ TEST(NoiseBeforeQuantization, SubtractsTheUniformQuantizationVariance) {
 }
 
 TEST(NoiseBeforeQuantization, RecoversTheNoiseOfASimulatedQuantizedSignal) {
-  // Noise σ = q (well above q/√12 dithering threshold): quantization error is then nearly uniform and
-  // independent, so the subtraction returns σ to the Monte-Carlo error of 10^5 samples (~0.5 %).
+  // Noise σ = q (well above the q/√12 where dithering stops working): quantization error is then nearly
+  // uniform and independent, so the subtraction returns σ up to the Monte-Carlo error of 10^5 samples
+  // (σ of a σ estimate ≈ 1/√(2n) ≈ 0.2 %; 1 % is 4.5 of those).
   constexpr double kMonteCarlo = 1e-2;  // relative
   const double q = 0.01, sigma = 0.01;
   std::mt19937 rng(47u);

@@ -70,6 +70,19 @@ std::complex<double> loop_response(const PlantModel& plant, const PidGains& gain
 /// Margins of the loop with additional delay `extra_delay` [s] on top of the plant's.
 LoopMargins loop_margins(const PlantModel& plant, const PidGains& gains, double extra_delay = 0.0);
 
+/// The frequency grid of the margin search (the default: 1e-3 … 1e5 rad/s, 200 points per decade).
+/// Brackets are missed only if the phase changes by more than π between grid points; the delay's
+/// phase changes by ω·T·(10^{1/p} − 1) per point, so a grid ending at ω_max needs
+/// p ≫ ω_max·T/π·ln 10.
+struct MarginGrid {
+  double omega_min = 1e-3;     ///< [rad/s]
+  double omega_max = 1e5;      ///< [rad/s]
+  int points_per_decade = 200;  ///< [-]
+};
+/// The same on a given grid (the tuner's: up to the Nyquist frequency, where the sampled loop's
+/// continuous model holds). Throws InvalidArgument for an empty or too coarse grid.
+LoopMargins loop_margins(const PlantModel& plant, const PidGains& gains, double extra_delay, const MarginGrid& grid);
+
 /// Poles, zeros, stability and both sets of margins. Uses only K, τ, delay of `plant`.
 LinearAnalysis analyze_linear(const PlantModel& plant, const PidGains& gains);
 

@@ -80,7 +80,7 @@ struct TuneSpec {
   // Measurement path: what the controller's sensor adds (measurement.hpp estimates it from the log).
   double noise_stddev = 0.0;             ///< σ of the white sensor noise the candidates see [out]
   double counts_per_unit = kNaN;         ///< sensor quantization [counts/out]; NaN = the model's counts_per_unit
-  int noise_realizations = 3;            ///< seeded noise realizations per candidate, the same for every
+  int noise_realizations = 2;            ///< seeded noise realizations per candidate, the same for every
                                          ///< candidate (common random numbers: the cost stays deterministic)
   std::uint64_t noise_seed = 1;          ///< seed of the first realization (the others: +1, +2, …)
   double max_input_noise = kNaN;         ///< limit on σ of u at standstill [in]; NaN = 4 % of u_max, ∞ = none
@@ -170,13 +170,17 @@ struct TuneMetrics {
 struct EvaluationPath {
   double extra_delay = 0.0;   ///< delay added to the plant's [s]
   double actuator_lag = 0.0;  ///< first-order lag between controller and plant [s]; 0 = none
-  bool noise = true;          ///< simulate the spec's noise (noise_realizations runs); false: none
+  bool noise = true;          ///< simulate the spec's noise; false: none
+  int realizations = 0;       ///< noise realizations; 0 = the spec's noise_realizations
   bool noise_figures = true;  ///< compute and judge the standstill figures (input_noise, hold_*)
+  double horizon_fraction = 1.0;  ///< share of the spec's horizon simulated, (0, 1] [-]
 };
 
-/// The evaluation paths of tune(): [0] the model with its sensor; with spec.unmodelled also [1] the
-/// model plus extra_delay and actuator_lag, and [2..5] its K/τ corners (K(1 ± δK), τ(1 ± δτ), one
-/// noise realization, no standstill figures). Returns the plants; paths[i] goes with plants[i].
+/// The evaluation paths of tune(): [0] the model with its sensor (one noise realization); with
+/// spec.unmodelled also [1] the model plus extra_delay and actuator_lag (spec.noise_realizations),
+/// and [2..5] its K/τ corners (K(1 ± δK), τ(1 ± δτ), with the delay and lag and the quantization but
+/// no noise and no standstill figures, 40 % of the horizon: noise is judged on [0] and [1]).
+/// Returns the plants; paths[i] goes with plants[i].
 std::vector<PlantModel> uncertainty_set(const PlantModel& plant, const TuneSpec& spec,
                                         std::vector<EvaluationPath>& paths);
 
@@ -268,6 +272,15 @@ struct Baseline {
 /// and τc = max(θ, τ), converted to parallel (kp = Kc(1 + τD/τI), ki = Kc/τI, kd = Kc·τD).
 std::vector<Baseline> score_baselines(const PlantModel& plant, const TuneSpec& spec);
 
+/// Loop-shaped PIDF starting points of the search, one per crossover ωc ∈ {0.5, 1, 2, 3, 5}·ω0
+/// (ω0 = 5/max_settling_time, or 1/τ): series PID kc(1 + 1/(Ti s))(1 + Td s) with Td = τ (the
+/// plant's lag cancelled), Ti = 4/ωc, a derivative filter Tf = Td/10, and kc such that |L(jωc)| = 1
+/// for L = C·K/(s(τs + 1)), then in parallel form kp = kc(1 + Td/Ti), ki = kc/Ti, kd = kc·Td; and
+/// after each, the PD kc(1 + Td s) of the same crossover (ki = 0). Their
+/// phase margin is atan 4 − atan(ωc·Tf) − ωc·θ (θ every delay of spec_margins): the seeds span the
+/// trade-off between speed and noise that the search then resolves. Resolved spec.
+std::vector<PidGains> loop_shaped_designs(const PlantModel& plant, const TuneSpec& spec);
+
 /// Uncertainty of an identified model: standard deviations and their correlation.
 struct PlantUncertainty {
   std::vector<std::string> names;   ///< parameter names: "K", "tau", "coulomb", "static", "offset", "delay"
@@ -320,7 +333,9 @@ struct TuneOptions {
   std::string algorithm = "mlsl-lds";
   /// Local polish: "sbplx" (LN_SBPLX), "neldermead" (LN_NELDERMEAD), "bobyqa" (LN_BOBYQA), or "none".
   std::string local_algorithm = "sbplx";
-  int max_evaluations = 1500;      ///< budget of cost evaluations, both stages together [-]
+  int max_evaluations = 800;       ///< budget of cost evaluations, both stages together [-]; with the
+                                   ///< loop-shaped seeds and the early exit, 800 came within 3 % of 1500's
+                                   ///< cost on the hardware-like lab log, in 60 % of the time
   double global_fraction = 0.6;    ///< share of the budget for the global stage [-]
   std::uint64_t seed = 1;          ///< nlopt_srand seed: the same seed gives the same gains
   /// Automatic lower bounds come from a reference frequency ω0 = 5/max_settling_time (or 1/τ when the
@@ -371,7 +386,37 @@ struct TuneResult {
 };
 
 /// Tunes kp, ki, kd (and Tf when spec.tune_filter) on `plant`. Throws InvalidArgument for an invalid
-/// plant, spec or options (unknown algorithm, budget < 10, bounds min > max); infeasibility is a status.
+/// plant, spec or options (unknown algorithm, budget < 10, bounds min > max, no finite u_max: neither
+/// the plant's nor the spec's); infeasibility is a status.
+/// Not thread-safe across concurrent calls: the search seeds NLopt's global generator (nlopt_srand).
 TuneResult tune(const PlantModel& plant, const TuneSpec& spec, const TuneOptions& options = {});
+
+/// Which requirement group makes a spec infeasible, found by re-tuning with one group relaxed at a
+/// time: first the standstill noise limits (then `needed` is the predicted σ of u the step requirements
+/// need), then the unmodelled-dynamics set, else the step requirements on the model itself.
+struct InfeasibilityDiagnosis {
+  enum class Binding { kNone, kNoise, kUnmodelled, kStep };
+  Binding binding = Binding::kNone;
+  double needed_input_noise = 0.0;  ///< σ of u at standstill the relaxed design needs [in] (kNoise)
+  std::string message;              ///< one sentence naming the trade-off and what to relax
+};
+/// For an infeasible `result` of tune(plant, spec, options): up to two re-tunes with half the budget.
+/// kNone (empty message) when the result is satisfied.
+InfeasibilityDiagnosis diagnose_infeasible(const PlantModel& plant, const TuneSpec& spec, const TuneOptions& options,
+                                           const TuneResult& result);
+
+/// One point of the trade-off front: the spec re-tuned with the standstill noise limit set to
+/// max_input_noise and no settling or rise-time limit, so that the achieved settling time shows
+/// what each noise level buys.
+struct TradeoffPoint {
+  double max_input_noise = 0.0;  ///< the limit of this point [in]
+  TuneResult result;             ///< its tuning (gains, metrics, margins, satisfied)
+  bool chosen = false;           ///< the tuned result itself (the spec's own limit)
+};
+/// `points` ≥ 2 limits spaced geometrically from ¼ to 4 × the spec's limit (resolved), the spec's own
+/// limit replaced by `chosen` (the tune() result for `spec`), each other point tuned with half the
+/// budget. Throws InvalidArgument when points < 2 or the spec has no finite noise limit.
+std::vector<TradeoffPoint> tradeoff_front(const PlantModel& plant, const TuneSpec& spec, const TuneOptions& options,
+                                          int points, const TuneResult& chosen);
 
 }  // namespace motortune

@@ -46,6 +46,8 @@ struct Progress {
   }
 };
 
+bool follow_needed(const TuneFlags& flags, const TuneResult& result) { return !result.satisfied || flags.tradeoff > 0; }
+
 void run(AutotuneArgs& a, Context& context) {
   Progress progress;
   progress.enabled = !a.quiet && ::isatty(STDERR_FILENO) == 1;
@@ -112,8 +114,10 @@ void run(AutotuneArgs& a, Context& context) {
   a.tune.options.progress_user = &progress;
   const TuneResult tuned = tune(model.plant, spec, a.tune.options);
   if (progress.enabled) std::cerr << "\n";
+  if (follow_needed(a.tune, tuned)) progress.stage("re-tuning: the binding trade-off / the trade-off front");
+  const TuneFollowUp follow = follow_up(model.plant, spec, a.tune, tuned);
   const std::string gains_text =
-      io::dump_json_checked(io::tune_result_to_json(tuned, tuned.spec, a.tune.options, correlated), gains_path);
+      io::dump_json_checked(tuned_gains_json(tuned, a.tune, correlated, follow), gains_path);
   if (!a.quiet) {
     std::cout << "\n";
     print_tune_summary(std::cout, model_path, model, tuned);
@@ -137,7 +141,7 @@ void run(AutotuneArgs& a, Context& context) {
   io::write_file_atomic(gains_path, gains_text);
   io::write_file_atomic(report_path, html);
   std::cout << "\nwrote " << model_path << ", " << gains_path << " and " << report_path << "\n";
-  if (const int code = report_infeasible(tuned, model.units); code != kExitOk) context.exit_code = code;
+  if (const int code = report_infeasible(tuned, model.units, follow.diagnosis); code != kExitOk) context.exit_code = code;
 }
 
 }  // namespace

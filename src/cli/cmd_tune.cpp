@@ -48,11 +48,11 @@ void run(TuneArgs& a, Context& context) {
   if (!a.export_format.empty() && !export_to_stdout) io::check_output_path(a.export_path);
 
   const TuneResult result = tune(model.plant, spec, a.flags.options);
+  const TuneFollowUp follow = follow_up(model.plant, spec, a.flags, result);
   const std::string gains_text =
-      a.output_path.empty() ? std::string()
-                            : io::dump_json_checked(io::tune_result_to_json(result, result.spec, a.flags.options,
-                                                                            correlated),
-                                                    a.output_path);
+      a.output_path.empty()
+          ? std::string()
+          : io::dump_json_checked(tuned_gains_json(result, a.flags, correlated, follow), a.output_path);
   const std::string export_text = a.export_format.empty() ? std::string() : io::export_gains(result.gains, format);
   if (!a.output_path.empty()) io::write_file_atomic(a.output_path, gains_text);
   if (!a.export_format.empty()) {
@@ -67,7 +67,7 @@ void run(TuneArgs& a, Context& context) {
     if (!a.output_path.empty()) summary << "\nwrote " << a.output_path << "\n";
     if (!a.export_format.empty() && !export_to_stdout) summary << "wrote " << a.export_path << "\n";
   }
-  if (const int code = report_infeasible(result, model.units); code != kExitOk) context.exit_code = code;
+  if (const int code = report_infeasible(result, model.units, follow.diagnosis); code != kExitOk) context.exit_code = code;
 }
 
 }  // namespace

@@ -99,6 +99,9 @@ void add_tune_flags(CLI::App& cmd_ref, TuneFlags& flags, bool log_flags_too) {
       ->capture_default_str();
   cmd->add_option("--max-evaluations", flags.options.max_evaluations, "cost-evaluation budget")->capture_default_str();
   cmd->add_option("--seed", flags.options.seed, "seed of NLopt and of --robust sampling")->capture_default_str();
+  cmd->add_option("--tradeoff", flags.tradeoff,
+                  "also re-tune N points over the standstill noise limit (1/4 to 4 x) and write the settling-time vs "
+                  "noise vs Ms front to gains.json (\"tradeoff\") and the report");
   cmd->add_option("--robust", flags.robust,
                   "tune the worst case over N plants drawn from the model's stddev and correlation");
 }
@@ -171,6 +174,8 @@ void apply_model_measurement(const TuneFlags& flags, const io::ModelDocument& mo
 
 void validate_robust_flag(const TuneFlags& flags) {
   if (flags.robust < 0) throw InvalidArgument("--robust must be >= 0");
+  if (flags.tradeoff < 0 || flags.tradeoff == 1 || flags.tradeoff > 50)
+    throw InvalidArgument("--tradeoff must be 0 (none) or 2..50 points");
 }
 
 bool prepare_robust(TuneFlags& flags, const io::ModelDocument& model, const std::string& model_path,
@@ -255,10 +260,32 @@ std::string describe_misses(const TuneResult& result, const io::Units& units) {
   return text;
 }
 
-int report_infeasible(const TuneResult& result, const io::Units& units) {
+TuneFollowUp follow_up(const PlantModel& plant, const TuneSpec& spec, const TuneFlags& flags, const TuneResult& result) {
+  TuneFollowUp f;
+  f.diagnosis = diagnose_infeasible(plant, spec, flags.options, result);
+  if (flags.tradeoff > 0) f.tradeoff = tradeoff_front(plant, spec, flags.options, flags.tradeoff, result);
+  return f;
+}
+
+nlohmann::json tuned_gains_json(const TuneResult& result, const TuneFlags& flags, bool correlated,
+                                const TuneFollowUp& follow) {
+  nlohmann::json doc = io::tune_result_to_json(result, result.spec, flags.options, correlated);
+  if (follow.diagnosis.binding != InfeasibilityDiagnosis::Binding::kNone) {
+    const char* names[] = {"none", "noise", "unmodelled", "step"};
+    doc["diagnosis"] = {{"binding", names[static_cast<int>(follow.diagnosis.binding)]},
+                        {"message", follow.diagnosis.message}};
+    if (follow.diagnosis.binding == InfeasibilityDiagnosis::Binding::kNoise)
+      doc["diagnosis"]["needed_input_noise"] = follow.diagnosis.needed_input_noise;
+  }
+  if (!follow.tradeoff.empty()) doc["tradeoff"] = io::tradeoff_to_json(follow.tradeoff);
+  return doc;
+}
+
+int report_infeasible(const TuneResult& result, const io::Units& units, const InfeasibilityDiagnosis& diagnosis) {
   if (result.satisfied) return kExitOk;
   std::cerr << "motortune: the spec cannot be met:" << describe_misses(result, units)
             << " best compromise written with \"satisfied\": false\n";
+  if (!diagnosis.message.empty()) std::cerr << "motortune: " << diagnosis.message << "\n";
   return kExitInfeasible;
 }
 

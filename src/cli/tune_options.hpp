@@ -29,6 +29,7 @@ struct TuneFlags {
   std::vector<NumberFlag> numbers;
   TuneOptions options;
   int robust = 0;
+  int tradeoff = 0;  ///< --tradeoff N: points of the noise/settling front written to gains.json
   CLI::Option* tf_option = nullptr;
   CLI::Option* anti_windup_option = nullptr;
   CLI::Option* disturbance_option = nullptr;
@@ -68,8 +69,20 @@ void print_tune_summary(std::ostream& out, const std::string& model_path, const 
 /// One line per missed requirement for stderr ("settling_time misses by 0.03 s; …").
 std::string describe_misses(const TuneResult& result, const io::Units& units);
 
-/// When the spec is not met: says which requirements miss and by how much on stderr, and returns the
-/// exit code for it (kExitInfeasible); kExitOk otherwise.
-int report_infeasible(const TuneResult& result, const io::Units& units);
+/// What tune and autotune add to a search: the diagnosis of an infeasible spec and, with --tradeoff N,
+/// the front (both computed before anything is written).
+struct TuneFollowUp {
+  InfeasibilityDiagnosis diagnosis;
+  std::vector<TradeoffPoint> tradeoff;
+};
+TuneFollowUp follow_up(const PlantModel& plant, const TuneSpec& spec, const TuneFlags& flags, const TuneResult& result);
+
+/// gains.json: the result, plus "diagnosis" (infeasible) and "tradeoff" (--tradeoff).
+nlohmann::json tuned_gains_json(const TuneResult& result, const TuneFlags& flags, bool correlated,
+                                const TuneFollowUp& follow);
+
+/// When the spec is not met: says which requirements miss and by how much on stderr, and the binding
+/// trade-off, and returns the exit code for it (kExitInfeasible); kExitOk otherwise.
+int report_infeasible(const TuneResult& result, const io::Units& units, const InfeasibilityDiagnosis& diagnosis);
 
 }  // namespace motortune::cli

@@ -281,7 +281,14 @@ std::complex<double> loop_response(const PlantModel& plant, const PidGains& gain
 }
 
 LoopMargins loop_margins(const PlantModel& plant, const PidGains& gains, double extra_delay) {
+  return loop_margins(plant, gains, extra_delay, MarginGrid{kOmegaMin, kOmegaMax, kPointsPerDecade});
+}
+
+LoopMargins loop_margins(const PlantModel& plant, const PidGains& gains, double extra_delay, const MarginGrid& grid) {
   validate_analysis_inputs(plant, gains, extra_delay);
+  if (!(grid.omega_min > 0.0 && grid.omega_max > grid.omega_min && std::isfinite(grid.omega_max) &&
+        grid.points_per_decade >= 10))
+    throw InvalidArgument("margin grid: need 0 < omega_min < omega_max < inf and >= 10 points per decade");
   LoopMargins margins;
   const LoopPhase phase = loop_phase(plant, gains, extra_delay);
   const auto log_magnitude = [&](double w) {
@@ -291,11 +298,12 @@ LoopMargins loop_margins(const PlantModel& plant, const PidGains& gains, double 
     return 1.0 / std::abs(1.0 + loop_response(plant, gains, w, extra_delay));
   };
 
-  const int points = kPointsPerDecade * static_cast<int>(std::lround(std::log10(kOmegaMax / kOmegaMin))) + 1;
+  const double decades = std::log10(grid.omega_max / grid.omega_min);
+  const int points = static_cast<int>(std::ceil(grid.points_per_decade * decades - 1e-9)) + 1;
   std::vector<double> omega(static_cast<std::size_t>(points));
   for (int i = 0; i < points; ++i)
     omega[static_cast<std::size_t>(i)] =
-        kOmegaMin * std::pow(10.0, static_cast<double>(i) / kPointsPerDecade);
+        grid.omega_min * std::pow(10.0, decades * static_cast<double>(i) / static_cast<double>(points - 1));
 
   double best_gm_distance = std::numeric_limits<double>::infinity();  // |log|L|| at the phase crossover
   double worst_pm = std::numeric_limits<double>::infinity();

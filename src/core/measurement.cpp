@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,12 +18,15 @@ namespace {
 constexpr std::size_t kMinSamples = 20;
 // A value is written with d decimals when y·10^d is an integer up to the binary rounding of reading
 // it back and scaling it (≤ 1.5 ulp; 8 for margin). Relative, so that 1.23e-4 is not "0 with 0
-// decimals" — and far below the ½ of a real digit: a continuous value passes by chance with odds
-// ~1e-15·|y·10^d|, i.e. ≤ 2e-3 at the cap below.
+// decimals" — and far below the ½ of a real digit: a continuous value passes by chance with
+// probability 16 ulp·|y·10^d|, ≤ 4e-3 at the cap below.
 constexpr double kDigitUlps = 8.0;
 // Beyond this |y·10^d| the relative test above stops telling integers from non-integers.
 constexpr double kMaxScaled = 1e12;
 constexpr int kMaxDecimals = 17;
+// Integer values are a significant-digit print, not counts, when at least this many of them are wider
+// than the digits the log holds (and so all end in zeros: a count does with odds 1 : 10 each).
+constexpr std::size_t kMinWideValues = 3;
 // Binary rounding of a value and of origin + n·q evaluated in double: a few ulp; 64 is generous.
 constexpr double kFloorUlps = 64.0;
 // The print rule: a lattice must be at least this many print steps apart to count as a sensor's.
@@ -40,14 +45,23 @@ constexpr double kMinEvidenceDecades = 8.0;
 constexpr std::size_t kMinIndexJitter = 10;
 // … and at least at this fraction of the samples that move.
 constexpr double kMinJitterFraction = 0.25;
-// While walking the levels, a level this far (in q) from the predicted lattice point ends a candidate
-// at once: cheap rejection of continuous data (final acceptance is the strict check of step 4).
+// A gap this far (in q) from a multiple of the current q ends a candidate at once: cheap rejection of
+// continuous data (acceptance is the strict check of step 4).
 constexpr double kMaxWalkFraction = 0.45;
-// Index span at most 2^31: no sensor has more codes, and sums of indices stay exact in double.
+// Index span at most 2^31: no sensor has that many codes.
 constexpr double kMaxIndexSpan = 2147483648.0;
 
-constexpr std::array<double, kMaxDecimals + 1> kPow10 = {
-    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17};
+// 10^0 … 10^22 are exact doubles.
+constexpr std::array<double, 23> kPow10 = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                           1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                           1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+constexpr int kMaxPow10 = 22;
+
+// 10^k for |k| ≤ 22, correctly rounded (a negative power is an exact division).
+double pow10(int k) {
+  const auto i = static_cast<std::size_t>(std::min(std::abs(k), kMaxPow10));
+  return k >= 0 ? kPow10[i] : 1.0 / kPow10[i];
+}
 
 std::string number(double x) {
   char buffer[64];
@@ -57,66 +71,62 @@ std::string number(double x) {
 
 std::string power_of_ten(int decimals) { return decimals == 0 ? "1" : "1e-" + std::to_string(decimals); }
 
-// The fewest decimals (0…17) that write y exactly, or −1 when none does (full binary precision).
-int decimals_of(double y) {
-  for (int d = 0; d <= kMaxDecimals; ++d) {
-    const double scaled = y * kPow10[static_cast<std::size_t>(d)];
-    if (std::fabs(scaled) > kMaxScaled) return -1;
+// The coarsest decimal place d (−17 … 17, negative: tens, hundreds …) that writes y ≠ 0 exactly:
+// y·10^d is an integer up to binary rounding. std::nullopt when none does (full binary precision).
+// Negative places count the trailing zeros a %.2g print leaves in 350, which are no digits.
+std::optional<int> decimals_of(double y) {
+  for (int d = -kMaxDecimals; d <= kMaxDecimals; ++d) {
+    const double scaled = d >= 0 ? y * kPow10[static_cast<std::size_t>(d)]
+                                 : y / kPow10[static_cast<std::size_t>(-d)];
+    if (std::fabs(scaled) > kMaxScaled) return std::nullopt;
     const double rounding = kDigitUlps * std::numeric_limits<double>::epsilon() * std::fabs(scaled);
-    if (std::fabs(scaled - std::nearbyint(scaled)) <= rounding) return d;
+    if (scaled != 0.0 && std::fabs(scaled - std::nearbyint(scaled)) <= rounding) return d;
   }
-  return -1;
+  return std::nullopt;
 }
 
-// Decimal exponent e with 10^e ≤ |y| < 10^(e+1), for a value with finite decimals (|y| ≤ 1e12, and
-// |y| ≥ 1e-17 when y ≠ 0). Comparisons with exact powers, not log10, which is off by one at 10^e.
+// Decimal exponent e with 10^e ≤ |y| < 10^(e+1) (|y| within 1e-22 … 1e23). Comparisons with exact
+// powers, not floor(log10), which can be off by one next to a power of ten.
 int exponent_of(double y) {
   const double a = std::fabs(y);
   if (a >= 1.0) {
     int e = 0;
-    while (e < kMaxDecimals && a >= kPow10[static_cast<std::size_t>(e + 1)]) ++e;
+    while (e < kMaxPow10 && a >= kPow10[static_cast<std::size_t>(e + 1)]) ++e;
     return e;
   }
   int k = 1;
-  while (k < kMaxDecimals && a * kPow10[static_cast<std::size_t>(k)] < 1.0) ++k;
+  while (k < kMaxPow10 && a * kPow10[static_cast<std::size_t>(k)] < 1.0) ++k;
   return -k;
 }
 
-enum class Format { kFullPrecision, kCounts, kDecimals, kSignificant };
+enum class Format { kFullPrecision, kCounts, kPrinted };
 
 struct PrintGrid {
   Format format = Format::kFullPrecision;
-  int decimals = -1;             // max d_i (kDecimals, kCounts, kSignificant)
-  int digits = 0;                // max significant digits (kSignificant)
+  int decimals = 0;              // max(0, d_i): the decimals of text_resolution
+  int digits = 0;                // max s_i, the significant digits of the widest-written value
+  bool significant = false;      // the significant-digit bound is the larger one at the largest value
   double text_resolution = 0.0;  // 10^−decimals, 0 for full precision
   double step = 0.0;             // ρ: print step at the largest value; 0 when values are exact
   double floor = 0.0;            // binary-rounding tolerance [out]
 
+  // Half the print step at y under either format — fixed decimals or significant digits — whichever
+  // is larger: the values satisfy both descriptions, the true one bounds the rounding, and the larger
+  // bound is safe for both the fit (it never rejects the true lattice) and the evidence (it
+  // understates the odds against chance).
   double tolerance(double y) const {
-    switch (format) {
-      case Format::kDecimals:
-        return 0.5 * text_resolution + floor;
-      case Format::kSignificant: {
-        if (y == 0.0) return floor;  // zero prints exactly in any format
-        const int place = exponent_of(y) - digits + 1;
-        const double half_step =
-            place >= 0 ? 0.5 * kPow10[static_cast<std::size_t>(std::min(place, kMaxDecimals))]
-                       : 0.5 / kPow10[static_cast<std::size_t>(std::min(-place, kMaxDecimals))];
-        return half_step + floor;
-      }
-      case Format::kCounts:
-      case Format::kFullPrecision:
-        break;
-    }
-    return floor;
+    if (format != Format::kPrinted) return floor;
+    // A written 0 may be a small value rounded by fixed decimals (%.4f of −3e-5 is -0.0000); %g
+    // would have written it with its own exponent.
+    if (y == 0.0) return 0.5 * text_resolution + floor;
+    return 0.5 * std::max(text_resolution, pow10(exponent_of(y) - digits + 1)) + floor;
   }
 
   std::string description() const {
     switch (format) {
-      case Format::kDecimals:
-        return "printed decimals (" + power_of_ten(decimals) + ")";
-      case Format::kSignificant:
-        return "printed digits (" + std::to_string(digits) + " significant)";
+      case Format::kPrinted:
+        return significant ? "printed digits (" + std::to_string(digits) + " significant)"
+                           : "printed decimals (" + power_of_ten(decimals) + ")";
       case Format::kCounts:
         return "integer values (read as exact counts)";
       case Format::kFullPrecision:
@@ -132,46 +142,37 @@ PrintGrid estimate_print_grid(const std::vector<double>& distinct) {
   const double scale = std::max(std::fabs(distinct.front()), std::fabs(distinct.back()));
   grid.floor = kFloorUlps * std::numeric_limits<double>::epsilon() * scale;
 
-  std::vector<int> decimals(distinct.size());
-  int max_decimals = 0;
+  // Per nonzero value: its decimal place d_i, exponent e_i and significant digits s_i = d_i + e_i + 1.
+  std::vector<int> digits(distinct.size(), 0), exponent(distinct.size(), 0);
+  int max_decimals = 0, max_digits = 0, max_exponent = std::numeric_limits<int>::min();
   for (std::size_t i = 0; i < distinct.size(); ++i) {
-    decimals[i] = decimals_of(distinct[i]);
-    if (decimals[i] < 0) return grid;  // one value at full precision: the log is not rounded text
-    max_decimals = std::max(max_decimals, decimals[i]);
+    if (distinct[i] == 0.0) continue;  // zero is written exactly by every format
+    const std::optional<int> d = decimals_of(distinct[i]);
+    if (!d) return grid;  // one value at full precision: the log is not rounded text
+    exponent[i] = exponent_of(distinct[i]);
+    digits[i] = *d + exponent[i] + 1;
+    max_decimals = std::max(max_decimals, *d);
+    max_digits = std::max(max_digits, digits[i]);
+    max_exponent = std::max(max_exponent, exponent[i]);
   }
   grid.decimals = max_decimals;
-  grid.text_resolution = max_decimals == 0 ? 1.0 : 1.0 / kPow10[static_cast<std::size_t>(max_decimals)];
-  if (max_decimals == 0) {
-    grid.format = Format::kCounts;
-    return grid;
-  }
+  grid.digits = max_digits;
+  grid.text_resolution = pow10(-max_decimals);
+  grid.format = Format::kCounts;
+  if (max_exponent == std::numeric_limits<int>::min()) return grid;  // only zeros: not with ≥ 2 values
 
-  // Fixed decimals fill the last decimal in ~90 % of the values whatever their magnitude; significant
-  // digits fill the last digit in ~90 % instead, and the decimals vary with the magnitude.
-  int max_digits = 0, max_exponent = std::numeric_limits<int>::min();
-  std::vector<int> digits(distinct.size(), 0);
-  for (std::size_t i = 0; i < distinct.size(); ++i) {
-    if (distinct[i] == 0.0) continue;
-    const int e = exponent_of(distinct[i]);
-    digits[i] = decimals[i] + e + 1;
-    max_digits = std::max(max_digits, digits[i]);
-    max_exponent = std::max(max_exponent, e);
+  // Integers are counts unless values wider than the digits the log holds all end in zeros (%.3g
+  // writes 12345 as 12300): counts have no reason to, a significant-digit print has no choice.
+  if (max_decimals == 0) {
+    std::size_t wide = 0;
+    for (std::size_t i = 0; i < distinct.size(); ++i)
+      if (distinct[i] != 0.0 && exponent[i] >= max_digits) ++wide;
+    if (wide < kMinWideValues) return grid;
   }
-  std::size_t fill_decimals = 0, fill_digits = 0;
-  for (std::size_t i = 0; i < distinct.size(); ++i) {
-    if (decimals[i] == max_decimals) ++fill_decimals;
-    if (distinct[i] != 0.0 && digits[i] == max_digits) ++fill_digits;
-  }
-  if (fill_digits > fill_decimals && max_exponent != std::numeric_limits<int>::min()) {
-    grid.format = Format::kSignificant;
-    grid.digits = max_digits;
-    const int place = max_exponent - max_digits + 1;
-    grid.step = place >= 0 ? kPow10[static_cast<std::size_t>(std::min(place, kMaxDecimals))]
-                           : 1.0 / kPow10[static_cast<std::size_t>(std::min(-place, kMaxDecimals))];
-  } else {
-    grid.format = Format::kDecimals;
-    grid.step = grid.text_resolution;
-  }
+  grid.format = Format::kPrinted;
+  const double significant_step = pow10(max_exponent - max_digits + 1);
+  grid.significant = significant_step > grid.text_resolution;
+  grid.step = std::max(significant_step, grid.text_resolution);
   return grid;
 }
 
@@ -180,16 +181,22 @@ struct Lattice {
   double c = 0.0;  // y of index 0, y relative to the smallest value
 };
 
+// A gap between neighbouring merged levels, with what the fit needs of it stored together: the gaps
+// are visited smallest first, and gathering them from the level arrays in that order is a cache miss
+// per gap at 10^6 levels.
+struct Gap {
+  double size = 0.0;    // level[j + 1] − level[j]
+  double weight = 0.0;  // 1/(tol_j + tol_{j+1})², scaled to ≤ 1
+  std::size_t j = 0;
+};
+
 // Two-pass weighted least squares of y against integer indices, weights 1/tol²: a %.9g log knows its
 // small values to 1e-11 and its large ones to 1e-7, and an unweighted line would miss the former by
 // the latter's error.
-Lattice fit_line(const std::vector<double>& y, const std::vector<double>& tol,
+Lattice fit_line(const std::vector<double>& y, const std::vector<double>& weight,
                  const std::vector<std::int64_t>& index) {
-  const double tol_min = *std::min_element(tol.begin(), tol.end());
-  std::vector<double> weight(y.size());
   double sum_w = 0.0, sum_n = 0.0, sum_y = 0.0;
   for (std::size_t i = 0; i < y.size(); ++i) {
-    weight[i] = (tol_min / tol[i]) * (tol_min / tol[i]);  // ≤ 1: no overflow whatever tol is
     sum_w += weight[i];
     sum_n += weight[i] * static_cast<double>(index[i]);
     sum_y += weight[i] * y[i];
@@ -215,21 +222,18 @@ Lattice fit_line(const std::vector<double>& y, const std::vector<double>& tol,
 // smallest gap first, q re-estimated after each from the gaps so far (weighted regression of g on m):
 // a big gap is only reached once q is good enough to count it — walking the levels in value order
 // instead can meet a 40·q jump while q is still only known from one gap to a print step.
-bool fit_candidate(const std::vector<double>& y, const std::vector<double>& tol,
-                   const std::vector<std::size_t>& gaps_ascending, double q0, Lattice& out) {
-  const double tol_min = *std::min_element(tol.begin(), tol.end());
+bool fit_candidate(const std::vector<double>& y, const std::vector<double>& weight,
+                   const std::vector<Gap>& gaps_ascending, double q0, Lattice& out) {
   std::vector<std::int64_t> multiple(y.size() - 1, 0);
   double q = q0, sum_mg = 0.0, sum_mm = 0.0;
-  for (const std::size_t j : gaps_ascending) {
-    const double gap = y[j + 1] - y[j];
-    const double x = gap / q;
+  for (const Gap& gap : gaps_ascending) {
+    const double x = gap.size / q;
     if (!(x < kMaxIndexSpan)) return false;
     const double m = std::nearbyint(x);
     if (m < 1.0 || std::fabs(x - m) > kMaxWalkFraction) return false;
-    multiple[j] = static_cast<std::int64_t>(m);
-    const double w = (tol_min / (tol[j] + tol[j + 1])) * (tol_min / (tol[j] + tol[j + 1]));
-    sum_mg += w * m * gap;
-    sum_mm += w * m * m;
+    multiple[gap.j] = static_cast<std::int64_t>(m);
+    sum_mg += gap.weight * m * gap.size;
+    sum_mm += gap.weight * m * m;
     q = sum_mg / sum_mm;
   }
   std::vector<std::int64_t> index(y.size(), 0);
@@ -238,7 +242,7 @@ bool fit_candidate(const std::vector<double>& y, const std::vector<double>& tol,
 
   Lattice lattice;
   for (int iteration = 0; iteration < 4; ++iteration) {
-    lattice = fit_line(y, tol, index);
+    lattice = fit_line(y, weight, index);
     if (!(lattice.q > 0.0)) return false;
     bool changed = false;
     for (std::size_t i = 0; i < y.size(); ++i) {
@@ -255,7 +259,6 @@ bool fit_candidate(const std::vector<double>& y, const std::vector<double>& tol,
   out = lattice;
   return true;
 }
-
 
 // Step 4, exactly: is there a lattice (c, q) with |y_i − c − n_i·q| ≤ tol_i for every value? For a
 // slope q the admissible c form an interval, empty by gap(q) = max(y − tol − n q) − min(y + tol − n q);
@@ -324,22 +327,21 @@ QuantumEstimate detect_quantum(const std::vector<double>& values) {
     return estimate;
   };
   if (finite.size() < kMinSamples)
-    return finish("only " + std::to_string(finite.size()) + " finite values: at least " +
-                  std::to_string(kMinSamples) + " are needed to tell a lattice from chance");
+    return finish("too few finite values (" + std::to_string(finite.size()) + "; at least " +
+                  std::to_string(kMinSamples) + " are needed to tell a lattice from chance)");
 
   std::vector<double> distinct = finite;
   std::sort(distinct.begin(), distinct.end());
   distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
   estimate.levels = distinct.size();
+  const PrintGrid grid = estimate_print_grid(distinct);
+  estimate.text_resolution = grid.text_resolution;
   if (distinct.size() == 1)
     return finish("all " + std::to_string(finite.size()) + " values are " + number(distinct[0]) +
                   ": a constant log shows no quantum");
   const double base = distinct.front();
   const double range = distinct.back() - base;
   if (!std::isfinite(range)) return finish("the values span more than a double can hold");
-
-  const PrintGrid grid = estimate_print_grid(distinct);
-  estimate.text_resolution = grid.text_resolution;
   if (distinct.size() == 2)
     return finish("only 2 distinct values: any spacing that divides their difference would fit");
 
@@ -349,8 +351,8 @@ QuantumEstimate detect_quantum(const std::vector<double>& values) {
     distinct_tol[i] = grid.tolerance(distinct[i]);
   }
   // Merged levels: values apart by binary rounding only are one lattice point.
-  std::vector<double> level_y;       // relative to base
-  std::vector<double> level_tol;     // tolerance of the level's first value
+  std::vector<double> level_y;    // relative to base
+  std::vector<double> level_tol;  // tolerance of the level's first value
   for (std::size_t i = 0; i < distinct.size(); ++i) {
     if (!level_y.empty() && distinct_y[i] - level_y.back() <= 2.0 * grid.floor) continue;
     level_y.push_back(distinct_y[i]);
@@ -360,12 +362,19 @@ QuantumEstimate detect_quantum(const std::vector<double>& values) {
     return finish("only " + std::to_string(level_y.size()) +
                   " values distinct beyond binary rounding: any spacing dividing their difference would fit");
 
-  std::vector<std::size_t> gaps_ascending(level_y.size() - 1);
-  for (std::size_t j = 0; j < gaps_ascending.size(); ++j) gaps_ascending[j] = j;
-  std::sort(gaps_ascending.begin(), gaps_ascending.end(), [&](std::size_t a, std::size_t b) {
-    return level_y[a + 1] - level_y[a] < level_y[b + 1] - level_y[b];
-  });
-  const double smallest_gap = level_y[gaps_ascending.front() + 1] - level_y[gaps_ascending.front()];
+  // Least-squares weights 1/tol², scaled by the smallest tol so that none overflows.
+  const double tol_min = *std::min_element(level_tol.begin(), level_tol.end());
+  std::vector<double> level_weight(level_y.size());
+  for (std::size_t i = 0; i < level_y.size(); ++i)
+    level_weight[i] = (tol_min / level_tol[i]) * (tol_min / level_tol[i]);
+  std::vector<Gap> gaps_ascending(level_y.size() - 1);
+  for (std::size_t j = 0; j < gaps_ascending.size(); ++j) {
+    const double scaled = 2.0 * tol_min / (level_tol[j] + level_tol[j + 1]);
+    gaps_ascending[j] = Gap{level_y[j + 1] - level_y[j], scaled * scaled, j};
+  }
+  std::sort(gaps_ascending.begin(), gaps_ascending.end(),
+            [](const Gap& a, const Gap& b) { return a.size < b.size; });
+  const double smallest_gap = gaps_ascending.front().size;
   const double min_quantum = kQuantumOverPrint * grid.step;
   if (smallest_gap < min_quantum) {
     if (smallest_gap <= 1.5 * grid.step)
@@ -378,16 +387,18 @@ QuantumEstimate detect_quantum(const std::vector<double>& values) {
 
   // Step 2–4: coarsest divisor of the smallest gap whose lattice holds every value.
   Lattice lattice;
-  int divisor = 0;
+  int divisor = 0, tried = 0;
   for (int k = 1; k <= kMaxDivisor; ++k) {
     const double q0 = smallest_gap / static_cast<double>(k);
     if (q0 < min_quantum || range / q0 > kMaxIndexSpan) break;
+    tried = k;
     Lattice candidate;
-    if (!fit_candidate(level_y, level_tol, gaps_ascending, q0, candidate)) continue;
+    if (!fit_candidate(level_y, level_weight, gaps_ascending, q0, candidate)) continue;
     bool near_all = true;
     for (std::size_t i = 0; i < distinct_y.size() && near_all; ++i) {
       const double n = std::nearbyint((distinct_y[i] - candidate.c) / candidate.q);
-      near_all = std::fabs(distinct_y[i] - (candidate.c + n * candidate.q)) <= kFilterSlack * distinct_tol[i];
+      near_all =
+          std::fabs(distinct_y[i] - (candidate.c + n * candidate.q)) <= kFilterSlack * distinct_tol[i];
     }
     if (!near_all || !lattice_holds_all(distinct_y, distinct_tol, candidate)) continue;
     lattice = candidate;
@@ -395,16 +406,21 @@ QuantumEstimate detect_quantum(const std::vector<double>& values) {
     break;
   }
   if (divisor == 0)
-    return finish("no lattice of spacing >= " + number(kQuantumOverPrint) + "x the print step fits all " +
-                  std::to_string(distinct.size()) + " distinct values (" + grid.description() +
-                  ", smallest gap " + number(smallest_gap) + "): the values are continuous");
+    return finish("no lattice fits all " + std::to_string(distinct.size()) +
+                  " distinct values within their print tolerance (" + grid.description() +
+                  "; spacings tried: the smallest gap " + number(smallest_gap) + " / 1 to " +
+                  std::to_string(tried) + "): the values are continuous");
   const double q = lattice.q;
-  const std::string lattice_text = "q = " + number(q);
+  char q_text[64];
+  std::snprintf(q_text, sizeof q_text, "%.9g", q);
+  const std::string lattice_text = std::string("q = ") + q_text;
 
   // Step 5: odds against a chance lattice, from all levels but the two that define it.
+  std::vector<double> level_decades(level_y.size());
   double evidence = 0.0, best = 0.0, second = 0.0;
-  for (const double tol : level_tol) {
-    const double decades = std::max(0.0, std::log10(q / (2.0 * tol)));
+  for (std::size_t i = 0; i < level_y.size(); ++i) {
+    const double decades = std::max(0.0, std::log10(q / (2.0 * level_tol[i])));
+    level_decades[i] = decades;
     evidence += decades;
     if (decades > best) {
       second = best;
@@ -419,6 +435,35 @@ QuantumEstimate detect_quantum(const std::vector<double>& values) {
                   " levels at this print tolerance do not rule out chance (odds 10^" + number(evidence) +
                   " : 1 against it, 10^" + number(kMinEvidenceDecades) + " needed)");
 
+  // Step 5b: q, not a multiple p·q with a few values that a finer grid happens to absorb. Only the
+  // levels off the best sublattice of spacing p·q tell the two apart, so they alone must carry the
+  // evidence — for every prime p up to the largest divisor tried (a prime suffices: a sublattice of
+  // spacing p·r·q lies inside that of p·q).
+  std::vector<std::int64_t> level_index(level_y.size());
+  for (std::size_t i = 0; i < level_y.size(); ++i)
+    level_index[i] = static_cast<std::int64_t>(std::nearbyint((level_y[i] - lattice.c) / q));
+  for (int p = 2; p <= kMaxDivisor; ++p) {
+    bool prime = true;
+    for (int f = 2; f * f <= p && prime; ++f) prime = p % f != 0;
+    if (!prime) continue;
+    std::vector<double> residue_decades(static_cast<std::size_t>(p), 0.0);
+    for (std::size_t i = 0; i < level_y.size(); ++i) {
+      const auto r = static_cast<std::size_t>(((level_index[i] % p) + p) % p);
+      residue_decades[r] += level_decades[i];
+    }
+    double total = 0.0, largest = 0.0;
+    for (const double d : residue_decades) {
+      total += d;
+      largest = std::max(largest, d);
+    }
+    const double off_sublattice = total - largest;
+    if (!(off_sublattice >= kMinEvidenceDecades))
+      return finish("the values fit a lattice " + lattice_text + ", but nearly all lie on one " +
+                    std::to_string(p) + "x coarser: the few off it cannot tell q from " + std::to_string(p) +
+                    "q with stray values (odds 10^" + number(off_sublattice) + " : 1, 10^" +
+                    number(kMinEvidenceDecades) + " needed)");
+  }
+
   // Step 6: a sensor's index steps jitter; an exact ramp's are constant between kinks.
   std::size_t moving = 0, jitter = 0;
   std::int64_t previous_step = 0;
@@ -431,7 +476,8 @@ QuantumEstimate detect_quantum(const std::vector<double>& values) {
     if (t > 1 && step != previous_step) ++jitter;
     previous_step = step;
   }
-  if (jitter < kMinIndexJitter || static_cast<double>(jitter) < kMinJitterFraction * static_cast<double>(moving))
+  if (jitter < kMinIndexJitter ||
+      static_cast<double>(jitter) < kMinJitterFraction * static_cast<double>(moving))
     return finish("the values step along a lattice " + lattice_text + " like an exact ramp (the index step "
                   "changes at only " + std::to_string(jitter) + " of " + std::to_string(moving) +
                   " moving samples): no sign of a sensor quantum");
@@ -439,12 +485,13 @@ QuantumEstimate detect_quantum(const std::vector<double>& values) {
   estimate.found = true;
   estimate.quantum = q;
   estimate.counts_per_unit = 1.0 / q;
-  estimate.origin = std::remainder(base + lattice.c, q);  // exact: the lattice point nearest 0
+  // The lattice point nearest 0 (IEEE remainder; + 0.0 turns a −0 into 0).
+  estimate.origin = std::remainder(base + lattice.c, q) + 0.0;
   double max_tol = 0.0;
   for (const double tol : level_tol) max_tol = std::max(max_tol, tol);
-  return finish("all " + std::to_string(finite.size()) + " finite values lie within +-" +
-                number(max_tol) + " of origin + n*" + lattice_text + " (" +
-                std::to_string(level_y.size()) + " levels; smallest gap / " + std::to_string(divisor) +
+  return finish("all " + std::to_string(finite.size()) + " finite values lie within +-" + number(max_tol) +
+                " of origin + n*q, " + lattice_text + ", origin = " + number(estimate.origin) + " (" +
+                std::to_string(level_y.size()) + " levels; the smallest gap / " + std::to_string(divisor) +
                 ", refined by least squares; " + grid.description() + ")");
 }
 

@@ -348,6 +348,26 @@ json spec_to_json(const TuneSpec& s) {
   return j;
 }
 
+json tradeoff_to_json(const std::vector<TradeoffPoint>& front) {
+  json out = json::array();
+  for (const TradeoffPoint& p : front) {
+    const TuneResult& r = p.result;
+    out.push_back({{"max_input_noise", p.max_input_noise},
+                   {"satisfied", r.satisfied},
+                   {"kp", r.gains.kp},
+                   {"ki", r.gains.ki},
+                   {"kd", r.gains.kd},
+                   {"Tf", r.gains.Tf},
+                   {"settling_time", number_or_null(r.metrics.settling_time)},
+                   {"overshoot", number_or_null(r.metrics.overshoot_percent)},
+                   {"input_noise", number_or_null(r.metrics.input_noise)},
+                   {"hold_input_stddev", number_or_null(r.metrics.hold_input_stddev)},
+                   {"ms", number_or_null(r.margins.ms)},
+                   {"chosen", p.chosen}});
+  }
+  return out;
+}
+
 void apply_uncertainty_spec(const std::string& text, TuneSpec& s) {
   if (text == "none") {
     s.unmodelled = false;

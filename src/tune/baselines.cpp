@@ -95,6 +95,29 @@ std::vector<Baseline> score_baselines(const PlantModel& plant, const TuneSpec& s
   return out;
 }
 
+std::vector<PidGains> loop_shaped_designs(const PlantModel& plant, const TuneSpec& spec_in) {
+  const TuneSpec spec = resolve_spec(spec_in, plant);
+  const double omega0 = std::isfinite(spec.max_settling_time) ? 5.0 / spec.max_settling_time : 1.0 / plant.tau;
+  constexpr double kFilterRatio = 10.0;  // Tf = Td/N, N = 10: the textbook derivative filter
+  std::vector<PidGains> out;
+  for (const double factor : {0.5, 1.0, 2.0, 3.0, 5.0}) {
+    const double wc = factor * omega0;
+    const double td = plant.tau;
+    const double ti = 4.0 / wc;
+    const double tf = std::max(td / kFilterRatio, spec.sample_time);
+    // |L(jωc)| = kc·K/ωc·|1 + 1/(jωc·Ti)|/|1 + jωc·Tf| = 1.
+    const double integral = std::hypot(1.0, 1.0 / (wc * ti));
+    const double filter = std::hypot(1.0, wc * tf);
+    const double kc = wc * filter / (plant.K * integral);
+    out.push_back(make_controller(spec, plant, kc * (1.0 + td / ti), kc / ti, kc * td, tf));
+    // The PD of the same crossover (|L(jωc)| = 1 without the integral): against friction a PD with a
+    // high kp is often the better start, and an integral zero at ωc/4 costs overshoot.
+    const double kc_pd = wc * filter / plant.K;
+    out.push_back(make_controller(spec, plant, kc_pd, 0.0, kc_pd * td, tf));
+  }
+  return out;
+}
+
 std::vector<PlantModel> sample_plants(const PlantModel& nominal, const PlantUncertainty& u, int count,
                                       std::uint64_t seed) {
   const std::size_t n_all = u.names.size();

@@ -21,6 +21,11 @@ constexpr double kFinalFraction = 0.05;        // as metrics.hpp: y_final over t
 // ripple a motor driver passes to the windings well below the Coulomb level of small DC motors.
 constexpr double kDefaultInputNoiseFraction = 0.04;
 constexpr int kMaxRealizations = 64;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kMaxPhaseStep = 0.3;  // [rad] largest phase change of the delay between margin-grid points
+// The corners run 4 settling limits (0.4 of the default 10): long enough for the step figures and a
+// settled final value; the long hold that shows hunting and noise is simulated on the nominal paths.
+constexpr double kCornerHorizonFraction = 0.4;
 
 void require(bool ok, const std::string& message) {
   if (!ok) throw InvalidArgument(message);
@@ -173,6 +178,7 @@ std::vector<PlantModel> uncertainty_set(const PlantModel& plant, const TuneSpec&
   std::vector<PlantModel> plants{plant};
   paths.assign(1, EvaluationPath{});
   if (!spec.unmodelled) return plants;
+  paths[0].realizations = 1;  // the model itself: [1] is the same plant on a harder path
   EvaluationPath hardware;
   hardware.extra_delay = spec.extra_delay;
   hardware.actuator_lag = spec.actuator_lag;
@@ -181,6 +187,9 @@ std::vector<PlantModel> uncertainty_set(const PlantModel& plant, const TuneSpec&
   // The corners: a step response is monotone in neither K nor τ alone, so all four.
   EvaluationPath corner = hardware;
   corner.noise_figures = false;
+  corner.realizations = 1;
+  corner.noise = true;
+  corner.horizon_fraction = kCornerHorizonFraction;
   for (const double k : {1.0 - spec.gain_uncertainty, 1.0 + spec.gain_uncertainty})
     for (const double t : {1.0 - spec.tau_uncertainty, 1.0 + spec.tau_uncertainty}) {
       PlantModel p = plant;
@@ -267,12 +276,17 @@ CandidateEvaluator::CandidateEvaluator(const PlantModel& plant, const TuneSpec& 
   validate_spec(spec);
   require(std::isfinite(path.extra_delay) && path.extra_delay >= 0.0, "extra delay must be finite and >= 0");
   require(std::isfinite(path.actuator_lag) && path.actuator_lag >= 0.0, "actuator lag must be finite and >= 0");
+  require(path.realizations >= 0 && path.realizations <= kMaxRealizations, "realizations must be in 0..64");
+  require(path.horizon_fraction > 0.0 && path.horizon_fraction <= 1.0, "horizon fraction must be in (0, 1]");
   spec_ = resolve_spec(spec, plant);
+  if (path.horizon_fraction < 1.0) {
+    spec_.horizon *= path.horizon_fraction;
+    require(spec_.horizon >= 10.0 * spec_.sample_time, "horizon must cover at least 10 samples");
+  }
   plant_.delay += path.extra_delay;
   plant_.counts_per_unit = spec_.counts_per_unit;
   if (!path.noise) spec_.noise_stddev = 0.0;
-  realizations_ = spec_.noise_stddev > 0.0 ? spec_.noise_realizations : 1;
-  if (!path.noise_figures) realizations_ = 1;
+  realizations_ = spec_.noise_stddev > 0.0 ? (path.realizations > 0 ? path.realizations : spec_.noise_realizations) : 1;
   samples_ = sample_count(spec_.horizon, spec_.sample_time);
   if (std::isfinite(spec_.disturbance_time))
     disturbance_samples_ = sample_count(spec_.disturbance_time + spec_.horizon, spec_.sample_time);
@@ -363,14 +377,17 @@ double CandidateEvaluator::noise_gain(const PidGains& gains) {
   PidController controller(g);
   const double alpha = path_.actuator_lag > 0.0 ? 1.0 - std::exp(-g.Ts / path_.actuator_lag) : 1.0;
   double lagged = 0.0, energy = 0.0;
-  const std::size_t n = plant.run(samples_, [&](std::size_t k, double y) {
+  // Half the horizon (5 settling limits by default): a loop that meets its settling limit has long
+  // forgotten the impulse by then, and one that does not is rejected by its step figures anyway.
+  const std::size_t length = std::max<std::size_t>(samples_ / 2, 10);
+  const std::size_t n = plant.run(length, [&](std::size_t k, double y) {
     const double u = controller.update(0.0, k == 1 ? y + 1.0 : y);
     energy += u * u;
     if (!(energy < 1e300)) return TuneMetrics::kNaN;
     lagged += alpha * (u - lagged);
     return lagged;
   });
-  if (n < samples_ || !std::isfinite(energy)) return TuneSpec::kInf;
+  if (n < length || !std::isfinite(energy)) return TuneSpec::kInf;
   return std::sqrt(energy);
 }
 
@@ -609,7 +626,19 @@ LoopMargins sampled_margins(const PlantModel& plant, const PidGains& gains) {
 
 LoopMargins spec_margins(const PlantModel& plant, const PidGains& gains, const TuneSpec& spec) {
   const double unmodelled = spec.unmodelled ? spec.extra_delay + spec.actuator_lag : 0.0;
-  return loop_margins(plant, gains, 0.5 * gains.Ts + (std::isfinite(unmodelled) ? unmodelled : 0.0));
+  const double extra = 0.5 * gains.Ts + (std::isfinite(unmodelled) ? unmodelled : 0.0);
+  // Up to the Nyquist frequency π/Ts: the sampled loop's continuous model (hold = Ts/2 of delay) holds
+  // only well below it, so a margin found beyond it would be an artefact. There the delay's phase moves
+  // by at most ω_N·T·(10^{1/p} − 1) per grid point; p is chosen to keep that under 0.3 rad.
+  MarginGrid grid;
+  const double nyquist = kPi / gains.Ts;
+  if (nyquist < grid.omega_max) {
+    grid.omega_max = nyquist;
+    const double total_delay = plant.delay + extra;
+    const double needed = nyquist * total_delay * std::log(10.0) / kMaxPhaseStep;
+    grid.points_per_decade = static_cast<int>(std::clamp(std::ceil(needed), 40.0, 200.0));
+  }
+  return loop_margins(plant, gains, extra, grid);
 }
 
 Score score(const TuneSpec& spec, const TuneMetrics& m, const LoopMargins* margins) {

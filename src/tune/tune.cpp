@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <string>
 
@@ -21,6 +22,7 @@ struct Problem {
   const TuneSpec* spec = nullptr;
   PlantModel nominal;
   std::vector<CandidateEvaluator> evaluators;  // nominal plant first, the uncertainty set, then --robust
+  std::vector<std::size_t> order;              // evaluation order: the short corner runs first
   bool margins = false;
   unsigned dimensions = 3;
   std::vector<double> history;
@@ -49,12 +51,19 @@ double evaluate(Problem& p, const double* x) noexcept {
     // The margins are those of the nominal linear loop with every delay of the path (spec_margins).
     LoopMargins margins;
     if (p.margins) margins = spec_margins(p.nominal, gains, *p.spec);
-    for (CandidateEvaluator& evaluator : p.evaluators) {
-      const TuneMetrics m = evaluator.evaluate(gains);
+    // Cheapest plants first (p.order). Once the worst so far exceeds the best feasible cost, the
+    // candidate can improve neither best: the rest is skipped and that partial worst — a lower bound
+    // of its cost, above both bests — is what the optimizer sees. Deterministic like the full cost.
+    for (const std::size_t i : p.order) {
+      const TuneMetrics m = p.evaluators[i].evaluate(gains);
       const Score s = score(*p.spec, m, p.margins ? &margins : nullptr);
       if (s.cost > worst) worst = s.cost;
       all_met = all_met && s.satisfied;
       if (worst >= kUnstableCost) break;  // nothing can make it worse
+      if (worst > p.best_feasible_cost) {
+        all_met = false;
+        break;
+      }
     }
   } catch (...) {
     worst = kUnstableCost;  // e.g. a margin computation that rejects the loop
@@ -187,6 +196,10 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
   EvaluationPath sampled = paths.size() > 1 ? paths[2] : paths[0];
   sampled.noise_figures = false;
   for (const PlantModel& extra : options.robust_plants) p.evaluators.emplace_back(extra, spec, sampled);
+  for (std::size_t i = 0; i < p.evaluators.size(); ++i) p.order.push_back(i);
+  std::stable_sort(p.order.begin(), p.order.end(), [&](std::size_t a, std::size_t b) {
+    return p.evaluators[a].samples() < p.evaluators[b].samples();
+  });
   p.history.reserve(static_cast<std::size_t>(options.max_evaluations) + 64);
   p.visited.reserve(static_cast<std::size_t>(options.max_evaluations) + 64);
 
@@ -235,6 +248,16 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
         x[3] = std::clamp(spec.Tf > 0.0 ? std::log10(spec.Tf) : lower[3], lower[3], upper[3]);
       evaluate(p, x.data());
     }
+  }
+
+  // Loop-shaped seeds: feasible or nearly so in most specs, so that a small budget starts near the
+  // frontier between speed and noise instead of searching the whole box for it.
+  for (const PidGains& g : loop_shaped_designs(plant, spec)) {
+    Point x = start;
+    const double values[3] = {g.kp, g.ki, g.kd};
+    for (int i = 0; i < 3; ++i) x[i] = values[i] > 0.0 ? std::clamp(std::log10(values[i]), lower[i], upper[i]) : lower[i];
+    if (p.dimensions == 4) x[3] = std::clamp(std::log10(g.Tf), lower[3], upper[3]);
+    evaluate(p, x.data());
   }
 
   std::string message;
@@ -357,6 +380,97 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
     result.robust_fraction = static_cast<double>(met) / static_cast<double>(result.robust_plants);
   }
   return result;
+}
+
+
+namespace {
+
+TuneOptions half_budget(const TuneOptions& options) {
+  TuneOptions o = options;
+  o.max_evaluations = std::max(10, options.max_evaluations / 2);
+  o.baselines = false;
+  o.progress = nullptr;
+  return o;
+}
+
+std::string volts(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.3g", x);
+  return buffer;
+}
+
+}  // namespace
+
+InfeasibilityDiagnosis diagnose_infeasible(const PlantModel& plant, const TuneSpec& spec_in, const TuneOptions& options,
+                                           const TuneResult& result) {
+  InfeasibilityDiagnosis d;
+  if (result.satisfied) return d;
+  const TuneSpec spec = resolve_spec(spec_in, plant);
+  const TuneOptions relaxed_options = half_budget(options);
+  if (std::isfinite(spec.max_input_noise) || spec.max_rail_fraction < 1.0) {
+    TuneSpec quiet = spec;
+    quiet.max_input_noise = TuneSpec::kInf;
+    quiet.max_rail_fraction = 1.0;
+    const TuneResult r = tune(plant, quiet, relaxed_options);
+    if (r.satisfied) {
+      d.binding = InfeasibilityDiagnosis::Binding::kNoise;
+      d.needed_input_noise = std::max(r.metrics.input_noise, r.metrics.hold_input_stddev);
+      d.message = "the step requirements need " + volts(d.needed_input_noise) +
+                  " of controller-output noise at standstill (predicted sigma), above the limit " +
+                  volts(spec.max_input_noise) + ": relax one (--max-input-noise, or the settling/rise-time limits)";
+      return d;
+    }
+  }
+  if (spec.unmodelled) {
+    TuneSpec model_only = spec;
+    model_only.unmodelled = false;
+    const TuneResult r = tune(plant, model_only, relaxed_options);
+    if (r.satisfied) {
+      d.binding = InfeasibilityDiagnosis::Binding::kUnmodelled;
+      d.message = "the spec is met on the identified model alone, but not over what the model lacks (K +-" +
+                  volts(100.0 * spec.gain_uncertainty) + " %, tau +-" + volts(100.0 * spec.tau_uncertainty) +
+                  " %, " + volts(1e3 * spec.extra_delay) + " ms more delay, " + volts(1e3 * spec.actuator_lag) +
+                  " ms lag): relax the step limits, or narrow --uncertainty if the model is known better";
+      return d;
+    }
+  }
+  d.binding = InfeasibilityDiagnosis::Binding::kStep;
+  d.message = "the step requirements cannot be met on the identified model itself (with its friction, delay and "
+              "the output limit " + volts(spec.u_max) + "): relax them";
+  return d;
+}
+
+std::vector<TradeoffPoint> tradeoff_front(const PlantModel& plant, const TuneSpec& spec_in, const TuneOptions& options,
+                                          int points, const TuneResult& chosen) {
+  if (points < 2) throw InvalidArgument("tradeoff: at least 2 points");
+  const TuneSpec spec = resolve_spec(spec_in, plant);
+  if (!std::isfinite(spec.max_input_noise))
+    throw InvalidArgument("tradeoff: the spec has no finite max_input_noise to sweep");
+  const TuneOptions point_options = half_budget(options);
+  std::vector<TradeoffPoint> front;
+  constexpr double kSpan = 4.0;  // ¼ … 4 × the limit: two octaves either side
+  for (int i = 0; i < points; ++i) {
+    const double f = static_cast<double>(i) / static_cast<double>(points - 1);
+    const double limit = spec.max_input_noise * std::pow(kSpan, 2.0 * f - 1.0);
+    if (std::fabs(std::log(limit / spec.max_input_noise)) < 0.01) continue;  // the chosen point itself
+    TradeoffPoint p;
+    p.max_input_noise = limit;
+    TuneSpec s = spec;
+    s.max_input_noise = limit;
+    s.max_settling_time = TuneSpec::kInf;  // the horizon stays the resolved one
+    s.max_rise_time = TuneSpec::kInf;
+    p.result = tune(plant, s, point_options);
+    front.push_back(std::move(p));
+  }
+  // The spec's own point, in order of its limit.
+  TradeoffPoint own;
+  own.max_input_noise = spec.max_input_noise;
+  own.result = chosen;
+  own.chosen = true;
+  const auto at = std::find_if(front.begin(), front.end(),
+                               [&](const TradeoffPoint& p) { return p.max_input_noise > own.max_input_noise; });
+  front.insert(at, std::move(own));
+  return front;
 }
 
 }  // namespace motortune

@@ -54,6 +54,10 @@ nlohmann::json margins_to_json(const LoopMargins& margins);
 /// appear with their values. NaN and ∞ limits are null.
 nlohmann::json spec_to_json(const TuneSpec& spec);
 
+/// gains.json's "tradeoff": one object per point {max_input_noise, satisfied, kp, ki, kd, Tf,
+/// settling_time, overshoot, input_noise (predicted σ of u at standstill), hold_input_stddev, ms, chosen}.
+nlohmann::json tradeoff_to_json(const std::vector<TradeoffPoint>& front);
+
 /// The unmodelled-dynamics set from text: "none", or comma-separated K=20%,tau=20%,delay=1,lag=0.001
 /// (K and tau as a fraction or a percentage, delay in controller samples of spec.sample_time as it is
 /// at the call, lag in seconds); names not given keep their value. Throws InvalidArgument naming the item.

@@ -1,23 +1,40 @@
 // motortune — the self-contained HTML report of an identification and a tuning.
 //
 // One HTML file, nothing fetched from the network: CSS inline, every plot an inline <svg> drawn by
-// svg_plot.hpp, each in its own <figure class="plot">. Sections:
+// svg_plot.hpp, each in its own <figure class="plot">. Sections, numbered in the order they appear (one
+// whose keys are absent is left out; the navigation bar lists the sections present), each robust to the
+// keys an older document lacks:
 //   1. data        per experiment: source, samples, median sample time, time/input/output ranges;
-//   2. model       parameters ± σ, correlation matrix (|ρ| > 0.99 flagged), warnings, fit % and RMSE;
-//                  measured vs simulated output and residuals (exact model on the identification's
-//                  shooting segments, identify.hpp evaluate_fit), and the validation logs if given;
-//   3. controller  gains in parallel and standard form (Ti = kp/ki, Td = kd/kp), export snippets;
-//                  closed-loop step with the spec envelope (overshoot bound, ±band around the final
-//                  value, steady-state band around r, rise/settling limits), control input with ±u_max,
-//                  the load-disturbance response when the spec has one;
-//   4. baselines   overlay of every applicable baseline's step with the tuned one, table of metrics,
+//   2. model       parameters ± σ (u_max marked given: identify takes it from --u-max), correlation matrix
+//                  (|ρ| > 0.99 flagged), warnings, fit % and RMSE; the sensor (model.json "measurement":
+//                  quantum and counts per unit, noise σ, each with its method sentence, refresh period and
+//                  velocity lag or "not detected"); measured vs simulated output and residuals (exact
+//                  model on the identification's shooting segments, identify.hpp evaluate_fit), and the
+//                  validation logs if given;
+//   3. controller  the tuner's notes (gains on a search bound) first, gains in parallel and standard form
+//                  (Ti = kp/ki, Td = kd/kp), requirements, export snippets; closed-loop step with the spec
+//                  envelope (overshoot bound, ±band around the final value, steady-state band around r,
+//                  rise/settling limits), control input with ±u_max, the load-disturbance response when
+//                  the spec has one;
+//   4. actuator    what the actuator will see: the gains re-simulated through the identified sensor (noise
+//                  σ from model.json "measurement", else the spec's; quantization from plant.counts_per_unit;
+//                  seed 1): u over the busiest 0.5 s of the standstill hold (second half of the step run,
+//                  the tuner's hold) and of a ramp at min(2 out/s, 20 % of K·u_max); one table of σ_u (the
+//                  ramp's about its linear trend), total variation per second and % of samples at ±u_max
+//                  beside gains.json's metrics.standstill and the limits, and the predicted σ_u against
+//                  spec.max_input_noise;
+//   5. trade-off   with gains.json "tradeoff": settling time against the predicted standstill σ_u, one
+//                  marker per point, the chosen one highlighted, and the table of every point;
+//   6. baselines   overlay of every applicable baseline's step with the tuned one, table of metrics,
 //                  spec misses marked;
-//   5. robustness  Bode magnitude and phase of L(jω)·e^{−jωTs/2} with the margins marked; with a robust
-//                  tuning, the step responses of the sampled plants;
-//   6. convergence best cost vs evaluation.
+//   7. robustness  Bode magnitude and phase of L(jω)·e^{−jωTs/2} with the margins marked; the
+//                  uncertainty set (gains.json "uncertainty_set": K, τ, delay, lag, step figures, missed
+//                  requirements in red); with a robust tuning, the step responses of the sampled plants;
+//   8. convergence best cost vs evaluation.
 // Every figure printed in a table is read from the model and gains documents (the JSON files), so the
-// report and the files agree by construction; the plots are re-simulations of those documents with
-// the library's simulator (the same step, horizon and controller).
+// report and the files agree by construction — except the actuator table's columns headed
+// "re-simulated", which the report computes itself; the plots are re-simulations of those documents
+// with the library's simulator (the same step, horizon and controller).
 #pragma once
 
 #include <string>
