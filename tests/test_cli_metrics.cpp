@@ -96,7 +96,8 @@ TEST(CliMetrics, JsonOfASimulateStyleLogMatchesTheLibrary) {
 
   const std::set<std::string> expected_keys = {
       "rise_time", "settling_time", "overshoot_percent", "peak", "peak_time", "steady_state_error", "iae", "ise",
-      "itae", "max_abs_input", "saturated_fraction", "step_time", "initial_value", "final_value", "notes"};
+      "itae", "max_abs_input", "saturated_fraction", "hold_input_stddev", "hold_input_total_variation",
+      "step_time", "initial_value", "final_value", "notes"};
   std::set<std::string> keys;
   for (const auto& item : j.items()) keys.insert(item.key());
   EXPECT_EQ(keys, expected_keys);
@@ -113,6 +114,8 @@ TEST(CliMetrics, JsonOfASimulateStyleLogMatchesTheLibrary) {
   expect_number(j, "iae", m.iae);
   expect_number(j, "ise", m.ise);
   expect_number(j, "itae", m.itae);
+  expect_number(j, "hold_input_stddev", m.hold_input_stddev);
+  expect_number(j, "hold_input_total_variation", m.hold_input_total_variation);
   expect_number(j, "max_abs_input", 12.0);
   expect_number(j, "saturated_fraction", 100.0 / static_cast<double>(log.time.size()));  // 100 samples at 12
   expect_number(j, "step_time", 0.0);

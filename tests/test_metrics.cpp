@@ -296,3 +296,27 @@ TEST(StepMetrics, OutputStuckAtItsPeakHasExactlyZeroOvershoot) {
 
 }  // namespace
 }  // namespace motortune
+
+namespace motortune {
+namespace {
+
+// A square wave ±a in the hold has σ = a exactly and changes by 2a every sample: Σ|Δu|/duration
+// = 2a·(m − 1)/((m − 1)·h) = 2a/h.
+TEST(StepMetrics, HoldInputFiguresOfASquareWaveAreClosedForm) {
+  constexpr std::size_t kSamples = 1000;
+  constexpr double kStep = 0.001, kAmplitude = 0.25, kMean = 0.4;
+  std::vector<double> t(kSamples), r(kSamples, 1.0), y(kSamples, 1.0), u(kSamples, 3.0);
+  for (std::size_t i = 0; i < kSamples; ++i) {
+    t[i] = static_cast<double>(i) * kStep;
+    if (i >= kSamples / 2) u[i] = kMean + (i % 2 == 0 ? kAmplitude : -kAmplitude);
+  }
+  const StepMetrics m = step_metrics(t, r, y, u);
+  constexpr double kRounding = 1e-12;  // sums of 500 terms
+  EXPECT_NEAR(m.hold_input_stddev, kAmplitude, kRounding);
+  EXPECT_NEAR(m.hold_input_total_variation, 2.0 * kAmplitude / kStep, 1e-9);
+  const StepMetrics no_input = step_metrics(t, r, y);
+  EXPECT_TRUE(std::isnan(no_input.hold_input_stddev));
+}
+
+}  // namespace
+}  // namespace motortune

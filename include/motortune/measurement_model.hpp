@@ -6,10 +6,13 @@
 //     one identification is taken as one sensor, so their values are pooled);
 //   * the noise from the log itself: the third differences Δ³y of a smooth motion sampled fast are
 //     the noise's (variance 20σ²; the motion adds its third derivative·Ts³, large only where the drive
-//     steps, which the median-based s = median|Δ³y|/(0.6745·√20) ignores). s holds the quantization
-//     (q²/12, white enough when the noise dithers it), so σ = √(max(0, s² − q²/12)). The fit's
-//     residual σ caps s: it holds the noise plus whatever the model misses (lag, stiction), so it is an
-//     upper bound on the noise, not an estimate of it.
+//     steps, which the median-based σ = median|Δ³y|/(0.6745·√20) ignores). The quantization error is
+//     correlated from sample to sample wherever the motion is slow against one count per sample, and
+//     the median of a lattice-valued |Δ³y| barely sees it: nothing is subtracted for it (measured on
+//     simulated logs: σ 1.017 mrad for a true 1 mrad under q = 1.53 mrad, 2.03 for a true 2 mrad under
+//     q = 6.1 mrad, where subtracting q²/12 gave 0.92 and 1.0). The fit's residual σ, less q²/12,
+//     caps it: that holds the noise plus whatever the model misses (lag, stiction), so it bounds the
+//     noise from above but does not estimate it.
 // A value given by the user (--counts-per-unit, --noise) replaces the estimate and says so.
 // Held samples (a sensor refreshing slower than the log) and a filtered velocity's lag are not
 // detected yet: refresh_period and velocity_lag stay NaN (written as null).

@@ -15,7 +15,10 @@
 //   steady_state_error r_final − y_final (r_final the last reference sample);
 //   iae, ise, itae    ∫|e|, ∫e², ∫(t − t_s)|e| dt over [t_s, t_end], e = r − y, trapezoidal rule;
 //   max_abs_input     max |u| (NaN when u is not given);
-//   saturated_fraction fraction of samples with |u| ≥ u_max (NaN when u or u_max is not given).
+//   saturated_fraction fraction of samples with |u| ≥ u_max (NaN when u or u_max is not given);
+//   hold_input_stddev σ of u over the second half of the samples (the hold after the step: what the
+//                     actuator sees at standstill, as tune.hpp's hold figures; NaN without u);
+//   hold_input_total_variation Σ|u_i − u_{i−1}| over that half divided by its duration [in/s].
 // A response that never rises (|Δ| ≤ 1e-9·max(1, |step|)) or never enters/settles in the band gives
 // NaN for the affected figures and a reason in `notes`, never an invented number.
 //   |step| is the larger of |r_final − y_init| and |r_final − r_0|. "Settled for good" needs the output
@@ -55,6 +58,8 @@ struct StepMetrics {
   double itae = kNaN;                 ///< ∫(t − t_s)|e| dt [out·s²]
   double max_abs_input = kNaN;        ///< max |u| [in]
   double saturated_fraction = kNaN;   ///< fraction of samples at the input limit [-]
+  double hold_input_stddev = kNaN;    ///< σ of u over the second half of the samples [in]
+  double hold_input_total_variation = kNaN;  ///< Σ|Δu| per second over the second half [in/s]
   std::vector<std::string> notes;     ///< why a figure is NaN (e.g. "never settles within 2 %")
 };
 

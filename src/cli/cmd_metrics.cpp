@@ -131,6 +131,8 @@ void run(const MetricsArgs& a, const Context& context) {
                           {"itae", m.itae},
                           {"max_abs_input", m.max_abs_input},
                           {"saturated_fraction", m.saturated_fraction},
+                          {"hold_input_stddev", m.hold_input_stddev},
+                          {"hold_input_total_variation", m.hold_input_total_variation},
                           {"step_time", m.step_time},
                           {"initial_value", m.initial_value},
                           {"final_value", m.final_value},
@@ -158,6 +160,10 @@ void run(const MetricsArgs& a, const Context& context) {
   if (std::isfinite(a.u_max))
     print_row("saturated (|u| >= " + fmt(a.u_max) + ")",
               std::isnan(m.saturated_fraction) ? "n/a" : fmt(100.0 * m.saturated_fraction, "%.2f") + " % of samples");
+  if (with_input)
+    print_row("input noise (second half)", "sigma " + with_unit(m.hold_input_stddev, a.input_unit) +
+                                               ", total variation " +
+                                               with_unit(m.hold_input_total_variation, a.input_unit + "/s"));
   for (const std::string& note : m.notes) std::cout << "note: " << note << "\n";
 }
 

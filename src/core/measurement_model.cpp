@@ -64,15 +64,18 @@ MeasurementModel estimate_measurement(const std::vector<const std::vector<double
     // a wrong friction law), which is no sensor noise. The residual only caps the estimate.
     const double differences = third_difference_noise(outputs);
     const bool have_residual = std::isfinite(residual_stddev) && residual_stddev >= 0.0;
-    double total = differences;
-    std::string source = format("the log's third differences (median-based sigma %.4g)", differences);
-    if (!std::isfinite(total) || (have_residual && residual_stddev < total)) {
-      total = have_residual ? residual_stddev : 0.0;
-      source = have_residual ? format("the fit's residual sigma %.4g", residual_stddev) : "nothing (no data)";
+    const double cap = have_residual ? noise_before_quantization(residual_stddev, m.quantum) : 0.0;
+    if (std::isfinite(differences) && (!have_residual || differences <= cap)) {
+      m.noise_stddev = differences;
+      m.noise_method = format("the log's third differences (median-based sigma %.4g)", differences);
+    } else if (have_residual) {
+      m.noise_stddev = std::isfinite(cap) ? cap : 0.0;
+      m.noise_method = format("the fit's residual sigma %.4g", residual_stddev) +
+                       (m.quantum > 0.0 ? std::string(" less the quantization's q/sqrt(12)") : std::string()) +
+                       " (below the log's third differences)";
+    } else {
+      m.noise_method = "unknown (no data)";
     }
-    const double noise = noise_before_quantization(total, m.quantum);
-    m.noise_stddev = std::isfinite(noise) ? noise : 0.0;
-    m.noise_method = source + (m.quantum > 0.0 ? ", less the quantization's q/sqrt(12)" : "");
   }
   return m;
 }

@@ -133,6 +133,19 @@ StepMetrics step_metrics(std::span<const double> time, std::span<const double> r
     m.max_abs_input = max_abs;
     if (std::isfinite(options.u_max))
       m.saturated_fraction = static_cast<double>(saturated) / static_cast<double>(n);
+    // The hold: two passes (mean, then spread), so a large mean voltage costs no precision.
+    const std::size_t hold = n / 2;
+    double sum = 0.0, variation = 0.0;
+    for (std::size_t i = hold; i < n; ++i) sum += input[i];
+    const double mean = sum / static_cast<double>(n - hold);
+    double square = 0.0;
+    for (std::size_t i = hold; i < n; ++i) {
+      square += (input[i] - mean) * (input[i] - mean);
+      if (i > hold) variation += std::fabs(input[i] - input[i - 1]);
+    }
+    m.hold_input_stddev = std::sqrt(square / static_cast<double>(n - hold));
+    const double duration = time[n - 1] - time[hold];
+    m.hold_input_total_variation = duration > 0.0 ? variation / duration : StepMetrics::kNaN;
   }
 
   const double delta = m.final_value - m.initial_value;

@@ -253,6 +253,7 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
   // Loop-shaped seeds: feasible or nearly so in most specs, so that a small budget starts near the
   // frontier between speed and noise instead of searching the whole box for it.
   for (const PidGains& g : loop_shaped_designs(plant, spec)) {
+    if (p.evaluations >= options.max_evaluations / 2) break;  // a tiny budget: the search needs the rest
     Point x = start;
     const double values[3] = {g.kp, g.ki, g.kd};
     for (int i = 0; i < 3; ++i) x[i] = values[i] > 0.0 ? std::clamp(std::log10(values[i]), lower[i], upper[i]) : lower[i];
