@@ -1,5 +1,6 @@
-// Tuning benchmarks. Targets (issue 4): one cost evaluation of a 1,000-sample step + hold on the
-// friction plant ≤ 10 µs; a whole default tune ≤ 200 ms on one core.
+// Tuning benchmarks. Targets: one cost evaluation of a 1,000-sample step + hold on the friction plant
+// ≤ 10 µs (issue 4, the model alone: no sensor, no uncertainty set); a whole default tune — with the
+// measurement path and the uncertainty set (issue 11) — ≤ 200 ms on one core.
 #include <benchmark/benchmark.h>
 
 #include "motortune/simulation.hpp"
@@ -33,7 +34,11 @@ TuneSpec lab_spec() {
 void evaluation(benchmark::State& state, const PlantModel& plant, double kp, double ki, double kd) {
   TuneSpec spec = lab_spec();
   spec.horizon = 0.999;
-  CandidateEvaluator evaluator(plant, spec);
+  spec.unmodelled = false;
+  EvaluationPath model_only;
+  model_only.noise = false;
+  model_only.noise_figures = false;
+  CandidateEvaluator evaluator(plant, spec, model_only);
   const TuneSpec& resolved = evaluator.spec();
   const PidGains gains = make_controller(resolved, plant, kp, ki, kd, 0.0);
   for (auto _ : state) {
@@ -102,21 +107,50 @@ BENCHMARK(BM_BareClosedLoop1000Run_LabPid)->Unit(benchmark::kMicrosecond);
 
 void whole_tune(benchmark::State& state, const TuneSpec& spec) {
   int evaluations = 0;
+  bool satisfied = false;
   for (auto _ : state) {
     const TuneResult r = tune(lab_plant(), spec);
     evaluations = r.evaluations;
+    satisfied = r.satisfied;
     benchmark::DoNotOptimize(r.gains.kp);
   }
   state.counters["evaluations"] = evaluations;
+  state.counters["satisfied"] = satisfied ? 1.0 : 0.0;
 }
 
-// `motortune tune model.json` with every default (settling limit 5τ = 0.425 s, horizon 4.25 s).
-void BM_WholeDefaultTune(benchmark::State& state) { whole_tune(state, TuneSpec{}); }
+// The sensor of the hardware-like lab log: 1 mrad of noise before a 4096-count ADC.
+TuneSpec with_sensor(TuneSpec s) {
+  s.noise_stddev = 1e-3;
+  s.counts_per_unit = 4096.0 / (2.0 * 3.14159265358979);
+  return s;
+}
+
+// `motortune tune model.json --u-max 12 --max-overshoot 3 --max-settling-time 0.3` on the model of the
+// hardware-like log: the acceptance spec of issue 11, every other setting default (horizon 3 s, 2
+// noise realizations, the uncertainty set of 6 plants).
+void BM_WholeDefaultTune(benchmark::State& state) {
+  TuneSpec s;
+  s.max_overshoot = 3.0;
+  s.max_settling_time = 0.3;
+  whole_tune(state, with_sensor(s));
+}
 BENCHMARK(BM_WholeDefaultTune)->Unit(benchmark::kMillisecond);
 
-// The issue's lab spec (settling ≤ 0.2 s, horizon 2 s).
-void BM_WholeTuneLabSpec(benchmark::State& state) { whole_tune(state, lab_spec()); }
+// Every default (settling limit 5τ = 0.425 s, horizon 4.25 s), with the sensor.
+void BM_WholeTuneAllDefaults(benchmark::State& state) { whole_tune(state, with_sensor(TuneSpec{})); }
+BENCHMARK(BM_WholeTuneAllDefaults)->Unit(benchmark::kMillisecond);
+
+// The lab spec (settling ≤ 0.2 s, horizon 2 s), with the sensor.
+void BM_WholeTuneLabSpec(benchmark::State& state) { whole_tune(state, with_sensor(lab_spec())); }
 BENCHMARK(BM_WholeTuneLabSpec)->Unit(benchmark::kMillisecond);
+
+// The model alone (no sensor, no uncertainty set): what issue 4's 53 ms figure measured.
+void BM_WholeTuneModelOnly(benchmark::State& state) {
+  TuneSpec s = lab_spec();
+  s.unmodelled = false;
+  whole_tune(state, s);
+}
+BENCHMARK(BM_WholeTuneModelOnly)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -17,9 +17,15 @@ status=0
 if [ "$status" -ne 0 ] && [ "$status" -ne 3 ]; then exit "$status"; fi
 echo
 echo "== the tuned gains on the plant that made the log (datasets/lab_plant.model.json) =="
+# With the log's own sensor: 2 mrad of noise (datasets/README.md) before the model's 1024-line encoder.
 "$mt" simulate --model datasets/lab_plant.model.json --gains "$out/gains.json" --step 1 --duration 3 \
-  -o "$out/tuned_on_true_plant.csv"
+  --noise 0.002 --seed 11 -o "$out/tuned_on_true_plant.csv"
 "$mt" metrics "$out/tuned_on_true_plant.csv" --u-max 12
+predicted=$(grep -o '"input_noise_predicted": [^,}]*' "$out/gains.json" | head -n 1 | sed 's/.*: //')
+limit=$(grep -o '"max_input_noise": [^,}]*' "$out/gains.json" | head -n 1 | sed 's/.*: //')
+echo
+echo "voltage noise at standstill: predicted by tune ${predicted:-?} V (limit ${limit:-?} V); re-simulated" \
+  "on the true plant with the log's noise: the 'input noise (second half)' sigma above"
 echo
 echo "Report: $(pwd)/$out/report.html   (model.json and gains.json beside it)"
 exit "$status"

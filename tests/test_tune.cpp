@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -457,6 +458,234 @@ TEST(TuneJson, UncertaintyIsReadFromTheModelDocument) {
   EXPECT_FALSE(io::read_plant_uncertainty(nlohmann::json::parse("{}"), "model.json", u, correlated));
   const auto bad = nlohmann::json::parse(R"({"stddev": {"K": -1}})");
   EXPECT_THROW(io::read_plant_uncertainty(bad, "model.json", u, correlated), DataError);
+}
+
+}  // namespace
+}  // namespace motortune
+
+// --- the measurement path and what the model lacks (issue #11) ---
+
+namespace motortune {
+namespace {
+
+// The lab plant's sensor of the hardware-like check: 1 mrad of noise before a 4096-count ADC.
+constexpr double kLabNoise = 1e-3;                              // [rad]
+constexpr double kLabCounts = 4096.0 / (2.0 * 3.14159265358979);  // [counts/rad]
+
+TuneSpec noisy_lab_spec() {
+  TuneSpec s;
+  s.max_overshoot = 3.0;
+  s.max_settling_time = 0.3;
+  s.noise_stddev = kLabNoise;
+  s.counts_per_unit = kLabCounts;
+  return s;
+}
+
+// σ of u over the second half of a closed-loop step run, root mean square over `seeds` realizations.
+double monte_carlo_hold_noise(const PlantModel& plant, const PidGains& g, const TuneSpec& spec, int seeds) {
+  double sum_variance = 0.0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    SimulationOptions o;
+    o.duration = effective_horizon(spec);
+    o.measurement.noise_stddev = spec.noise_stddev;
+    o.measurement.counts_per_unit = spec.counts_per_unit;
+    o.measurement.seed = static_cast<std::uint64_t>(1000 + seed);  // not the tuner's seeds
+    const Trajectory t = simulate_closed_loop(plant, g, make_step(spec.step), o);
+    const std::size_t half = t.size() / 2;
+    double mean = 0.0;
+    for (std::size_t k = half; k < t.size(); ++k) mean += t.input[k];
+    mean /= static_cast<double>(t.size() - half);
+    double variance = 0.0;
+    for (std::size_t k = half; k < t.size(); ++k) variance += (t.input[k] - mean) * (t.input[k] - mean);
+    sum_variance += variance / static_cast<double>(t.size() - half);
+  }
+  return std::sqrt(sum_variance / seeds);
+}
+
+// The linear sampled-loop prediction σ_e·‖noise → u‖₂ against a Monte Carlo of the nonlinear
+// simulation (friction, saturation, quantization after the noise): the issue asks for 10 %.
+TEST(MeasurementPath, LinearNoiseGainMatchesAMonteCarloOfTheNonlinearSimulation) {
+  constexpr double kAgreement = 0.10;  // the issue's acceptance figure
+  constexpr int kSeeds = 30;           // σ of an RMS over 30 × 1500 samples: well under 1 %
+  struct Case {
+    const char* name;
+    PlantModel plant;
+    double kp, ki, kd, Tf;
+  };
+  PlantModel linear = lab_plant();
+  linear.coulomb = linear.static_friction = 0.0;
+  const std::vector<Case> cases = {
+      {"lab plant with Coulomb friction, a tuned PIDF", lab_plant(), 25.0, 6.0, 0.9, 0.005},
+      {"frictionless plant, a fast PIDF", linear, 40.0, 10.0, 1.3, 0.002},
+      {"lab plant, a slow PD", lab_plant(), 8.0, 0.0, 0.4, 0.01},
+  };
+  TuneSpec spec = noisy_lab_spec();
+  spec.unmodelled = false;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    EvaluationPath path;
+    path.realizations = 1;
+    CandidateEvaluator evaluator(c.plant, spec, path);
+    const PidGains g = make_controller(evaluator.spec(), c.plant, c.kp, c.ki, c.kd, c.Tf);
+    const TuneMetrics m = evaluator.evaluate(g);
+    ASSERT_TRUE(m.noise_figures);
+    ASSERT_TRUE(std::isfinite(m.input_noise));
+    const double simulated = monte_carlo_hold_noise(c.plant, g, evaluator.spec(), kSeeds);
+    EXPECT_GT(simulated, 0.01);  // the noise reaches u: the comparison is not 0 against 0
+    EXPECT_NEAR(m.input_noise / simulated, 1.0, kAgreement)
+        << "predicted " << m.input_noise << " V, simulated " << simulated << " V";
+    RecordProperty(c.name, std::to_string(m.input_noise / simulated));
+  }
+}
+
+// The default tune on the lab plant with its sensor: the gains meet the step spec and keep the
+// standstill voltage noise under 4 % of u_max, re-simulated with seeds the tuner never saw.
+TEST(MeasurementPath, DefaultTuneKeepsTheStandstillNoiseUnderTheLimit) {
+  const TuneResult r = tune(lab_plant(), noisy_lab_spec());
+  ASSERT_TRUE(r.satisfied) << r.optimizer_message;
+  EXPECT_DOUBLE_EQ(r.spec.max_input_noise, 0.04 * 12.0);
+  EXPECT_GT(r.gains.Tf, 0.0);  // the filter is tuned by default
+  EXPECT_LE(r.metrics.input_noise, r.spec.max_input_noise);
+  constexpr double kMonteCarloSlack = 1.10;  // the realizations the tuner saw vs 30 fresh ones
+  EXPECT_LE(monte_carlo_hold_noise(lab_plant(), r.gains, r.spec, 30), kMonteCarloSlack * r.spec.max_input_noise);
+  // The uncertainty set was judged and met: the model + delay + lag and the four K/τ corners.
+  ASSERT_EQ(r.uncertainty_set.size(), 5u);
+  for (const SetMember& member : r.uncertainty_set) EXPECT_TRUE(member.satisfied) << member.name;
+  // No gain rests on a bound of the search box.
+  EXPECT_TRUE(r.bound_notes.empty()) << r.bound_notes.front();
+}
+
+TEST(MeasurementPath, NoiseRaisesTheTunedNoiseGainNotJustTheReport) {
+  // The issue's finding: raising the noise 46× gave bit-identical gains. Now the limit binds.
+  TuneSpec quiet = noisy_lab_spec();
+  quiet.noise_stddev = 2e-4;
+  TuneSpec loud = noisy_lab_spec();
+  loud.noise_stddev = 5e-3;
+  TuneOptions options;
+  options.max_evaluations = 400;
+  const TuneResult a = tune(lab_plant(), quiet, options);
+  const TuneResult b = tune(lab_plant(), loud, options);
+  EXPECT_GT(a.gains.kp, 1.5 * b.gains.kp) << "quiet kp " << a.gains.kp << ", loud kp " << b.gains.kp;
+  EXPECT_LE(b.metrics.input_noise, b.spec.max_input_noise * (1.0 + 1e-9));
+}
+
+TEST(Tune, RefusesAnUnlimitedActuator) {
+  PlantModel plant = lab_plant();
+  plant.u_max = std::numeric_limits<double>::infinity();
+  try {
+    tune(plant, lab_spec());
+    FAIL() << "no exception";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("u_max"), std::string::npos) << e.what();
+  }
+  TuneSpec given = lab_spec();
+  given.u_max = 12.0;  // the spec's limit is enough
+  TuneOptions options;
+  options.max_evaluations = 40;
+  EXPECT_NO_THROW(tune(plant, given, options));
+}
+
+TEST(Tune, UncertaintySetIsTheModelPlusDelayAndLagAndItsFourCorners) {
+  const TuneSpec spec = resolve_spec(noisy_lab_spec(), lab_plant());
+  std::vector<EvaluationPath> paths;
+  const std::vector<PlantModel> set = uncertainty_set(lab_plant(), spec, paths);
+  ASSERT_EQ(set.size(), 6u);
+  ASSERT_EQ(paths.size(), 6u);
+  EXPECT_EQ(paths[0].extra_delay, 0.0);
+  EXPECT_EQ(paths[1].extra_delay, spec.sample_time);  // one sample by default
+  EXPECT_EQ(paths[1].actuator_lag, spec.sample_time);
+  EXPECT_TRUE(paths[1].noise_figures);
+  int corners = 0;
+  for (std::size_t i = 2; i < set.size(); ++i) {
+    EXPECT_NEAR(std::fabs(set[i].K / 4.9 - 1.0), 0.2, 1e-12);
+    EXPECT_NEAR(std::fabs(set[i].tau / 0.085 - 1.0), 0.2, 1e-12);
+    EXPECT_FALSE(paths[i].noise_figures);
+    ++corners;
+  }
+  EXPECT_EQ(corners, 4);
+  TuneSpec none = spec;
+  none.unmodelled = false;
+  EXPECT_EQ(uncertainty_set(lab_plant(), none, paths).size(), 1u);
+}
+
+TEST(Tune, UpperBoundsComeFromTheNoiseLimitAndABoundResultIsNoted) {
+  const TuneSpec spec = resolve_spec(noisy_lab_spec(), lab_plant());
+  const double sigma = std::sqrt(kLabNoise * kLabNoise + 1.0 / (12.0 * kLabCounts * kLabCounts));
+  const GainUpperBounds bounds = gain_upper_bounds(lab_plant(), spec);
+  EXPECT_NEAR(bounds.kp, 2.0 * 0.48 / sigma, 1e-9 * bounds.kp);  // P alone passes kp·σ_e
+  EXPECT_NEAR(bounds.kd, bounds.kp * (2.0 * 0.085 + 0.001), 1e-9 * bounds.kd);
+  TuneOptions options;
+  options.max_evaluations = 200;
+  options.kp = {0.5, 2.0};  // far below what the spec needs: the search ends on the bound
+  const TuneResult r = tune(lab_plant(), noisy_lab_spec(), options);
+  ASSERT_FALSE(r.bound_notes.empty()) << "kp " << r.gains.kp << ", ki " << r.gains.ki << ", kd " << r.gains.kd;
+  EXPECT_NE(r.bound_notes.front().find("kp is at the upper bound"), std::string::npos) << r.bound_notes.front();
+}
+
+TEST(Tune, InfeasibleNoiseLimitIsDiagnosedAsTheBindingTradeoff) {
+  TuneSpec spec = noisy_lab_spec();
+  spec.max_input_noise = 0.02;  // a 0.3 s settling needs about 0.2 V on this sensor
+  TuneOptions options;
+  options.max_evaluations = 400;
+  const TuneResult r = tune(lab_plant(), spec, options);
+  ASSERT_FALSE(r.satisfied);
+  const InfeasibilityDiagnosis d = diagnose_infeasible(lab_plant(), spec, options, r);
+  EXPECT_EQ(d.binding, InfeasibilityDiagnosis::Binding::kNoise) << d.message;
+  EXPECT_GT(d.needed_input_noise, 0.02);
+  EXPECT_NE(d.message.find("above the limit 0.02"), std::string::npos) << d.message;
+  // A satisfied result has nothing to diagnose.
+  TuneResult met = r;
+  met.satisfied = true;
+  EXPECT_EQ(diagnose_infeasible(lab_plant(), spec, options, met).binding, InfeasibilityDiagnosis::Binding::kNone);
+}
+
+TEST(Tune, TradeoffFrontSweepsTheNoiseLimitAroundTheChosenPoint) {
+  TuneOptions options;
+  options.max_evaluations = 200;
+  const TuneSpec spec = noisy_lab_spec();
+  const TuneResult chosen = tune(lab_plant(), spec, options);
+  const std::vector<TradeoffPoint> front = tradeoff_front(lab_plant(), spec, options, 3, chosen);
+  ASSERT_EQ(front.size(), 3u);  // ¼×, 4× and the chosen one (the middle point is the chosen limit)
+  int chosen_count = 0;
+  for (std::size_t i = 0; i < front.size(); ++i) {
+    if (i > 0) {
+      EXPECT_GT(front[i].max_input_noise, front[i - 1].max_input_noise);
+    }
+    chosen_count += front[i].chosen ? 1 : 0;
+    if (front[i].result.satisfied) {
+      EXPECT_LE(front[i].result.metrics.input_noise, front[i].max_input_noise * (1.0 + 1e-9));
+    }
+  }
+  EXPECT_EQ(chosen_count, 1);
+  EXPECT_TRUE(front[1].chosen);
+  EXPECT_DOUBLE_EQ(front[0].max_input_noise, 0.48 / 4.0);
+  EXPECT_THROW(tradeoff_front(lab_plant(), spec, options, 1, chosen), InvalidArgument);
+}
+
+TEST(TuneJson, UncertaintyTextTakesPercentsSamplesSecondsAndNone) {
+  TuneSpec s;
+  s.sample_time = 0.002;
+  io::apply_uncertainty_spec("K=10%,tau=0.3,delay=2,lag=0.004", s);
+  EXPECT_TRUE(s.unmodelled);
+  EXPECT_DOUBLE_EQ(s.gain_uncertainty, 0.1);
+  EXPECT_DOUBLE_EQ(s.tau_uncertainty, 0.3);
+  EXPECT_DOUBLE_EQ(s.extra_delay, 0.004);  // 2 samples of 2 ms
+  EXPECT_DOUBLE_EQ(s.actuator_lag, 0.004);
+  io::apply_uncertainty_spec("none", s);
+  EXPECT_FALSE(s.unmodelled);
+  for (const char* bad : {"K=", "K=abc", "mass=1", "K=95%", "delay=1%", "K=-5%", "lag=1%"})
+    EXPECT_THROW(io::apply_uncertainty_spec(bad, s), InvalidArgument) << bad;
+  // The spec file takes the same text, or an object in seconds, and writes it back.
+  const TuneSpec f = io::parse_tune_spec_json(
+      R"({"uncertainty": {"K": 0.15, "delay": 0.003}, "noise_stddev": 0.001, "max_input_noise": 0.3})", "spec.json");
+  EXPECT_DOUBLE_EQ(f.gain_uncertainty, 0.15);
+  EXPECT_DOUBLE_EQ(f.extra_delay, 0.003);
+  EXPECT_DOUBLE_EQ(f.noise_stddev, 0.001);
+  EXPECT_DOUBLE_EQ(f.max_input_noise, 0.3);
+  const nlohmann::json back = io::spec_to_json(f);
+  EXPECT_DOUBLE_EQ(back["uncertainty"]["K"].get<double>(), 0.15);
+  EXPECT_THROW(io::parse_tune_spec_json(R"({"uncertainty": {"mass": 1}})", "spec.json"), DataError);
+  EXPECT_TRUE(io::spec_to_json(io::parse_tune_spec_json(R"({"uncertainty": null})", "s.json"))["uncertainty"].is_null());
 }
 
 }  // namespace

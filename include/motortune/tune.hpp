@@ -392,15 +392,16 @@ struct TuneResult {
 TuneResult tune(const PlantModel& plant, const TuneSpec& spec, const TuneOptions& options = {});
 
 /// Which requirement group makes a spec infeasible, found by re-tuning with one group relaxed at a
-/// time: first the standstill noise limits (then `needed` is the predicted σ of u the step requirements
-/// need), then the unmodelled-dynamics set, else the step requirements on the model itself.
+/// time: first the standstill noise limits, raised to min(¼·u_max, max(4× the limit, 4 % of u_max))
+/// (then `needed` is the σ of u the step requirements need), then the unmodelled-dynamics set, else
+/// the step requirements.
 struct InfeasibilityDiagnosis {
   enum class Binding { kNone, kNoise, kUnmodelled, kStep };
   Binding binding = Binding::kNone;
   double needed_input_noise = 0.0;  ///< σ of u at standstill the relaxed design needs [in] (kNoise)
   std::string message;              ///< one sentence naming the trade-off and what to relax
 };
-/// For an infeasible `result` of tune(plant, spec, options): up to two re-tunes with half the budget.
+/// For an infeasible `result` of tune(plant, spec, options): up to two re-tunes with the same budget.
 /// kNone (empty message) when the result is satisfied.
 InfeasibilityDiagnosis diagnose_infeasible(const PlantModel& plant, const TuneSpec& spec, const TuneOptions& options,
                                            const TuneResult& result);

@@ -333,7 +333,7 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
   // A result on a bound is reported: there the box, not the requirements, chose it. ki at its lower
   // bound is the integral switched off, a design choice rather than a limit.
   {
-    constexpr double kOnBound = 1e-3;  // [decades] within 0.2 % of the bound
+    constexpr double kOnBound = 0.01;  // [decades] within 2.3 % of the bound: where a budgeted polish stops
     const char* gain_names[4] = {"kp", "ki", "kd", "Tf"};
     for (unsigned i = 0; i < p.dimensions; ++i) {
       if (chosen[i] >= upper[i] - kOnBound)
@@ -386,9 +386,9 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
 
 namespace {
 
-TuneOptions half_budget(const TuneOptions& options) {
+TuneOptions follow_up_options(const TuneOptions& options, bool half) {
   TuneOptions o = options;
-  o.max_evaluations = std::max(10, options.max_evaluations / 2);
+  if (half) o.max_evaluations = std::max(10, options.max_evaluations / 2);
   o.baselines = false;
   o.progress = nullptr;
   return o;
@@ -407,18 +407,20 @@ InfeasibilityDiagnosis diagnose_infeasible(const PlantModel& plant, const TuneSp
   InfeasibilityDiagnosis d;
   if (result.satisfied) return d;
   const TuneSpec spec = resolve_spec(spec_in, plant);
-  const TuneOptions relaxed_options = half_budget(options);
+  const TuneOptions relaxed_options = follow_up_options(options, false);
   if (std::isfinite(spec.max_input_noise) || spec.max_rail_fraction < 1.0) {
+    // Relaxed, not dropped: a finite limit keeps the search box sized by the noise (gain_upper_bounds),
+    // and a box 4× wider is as far as one budget searches reliably.
     TuneSpec quiet = spec;
-    quiet.max_input_noise = TuneSpec::kInf;
+    quiet.max_input_noise = std::min(0.25 * spec.u_max, std::max(4.0 * spec.max_input_noise, 0.04 * spec.u_max));
     quiet.max_rail_fraction = 1.0;
     const TuneResult r = tune(plant, quiet, relaxed_options);
     if (r.satisfied) {
       d.binding = InfeasibilityDiagnosis::Binding::kNoise;
       d.needed_input_noise = std::max(r.metrics.input_noise, r.metrics.hold_input_stddev);
-      d.message = "the step requirements need " + volts(d.needed_input_noise) +
-                  " of controller-output noise at standstill (predicted sigma), above the limit " +
-                  volts(spec.max_input_noise) + ": relax one (--max-input-noise, or the settling/rise-time limits)";
+      d.message = "the step requirements need a controller-output noise sigma of " + volts(d.needed_input_noise) +
+                  " (input units) at standstill, above the limit " + volts(spec.max_input_noise) +
+                  ": relax one (--max-input-noise, or the settling/rise-time limits)";
       return d;
     }
   }
@@ -447,7 +449,7 @@ std::vector<TradeoffPoint> tradeoff_front(const PlantModel& plant, const TuneSpe
   const TuneSpec spec = resolve_spec(spec_in, plant);
   if (!std::isfinite(spec.max_input_noise))
     throw InvalidArgument("tradeoff: the spec has no finite max_input_noise to sweep");
-  const TuneOptions point_options = half_budget(options);
+  const TuneOptions point_options = follow_up_options(options, true);
   std::vector<TradeoffPoint> front;
   constexpr double kSpan = 4.0;  // ¼ … 4 × the limit: two octaves either side
   for (int i = 0; i < points; ++i) {
