@@ -10,6 +10,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "motortune/io/json_files.hpp"
+#include "motortune/metrics.hpp"
+#include "motortune/simulation.hpp"
 #include "support/cli_run.hpp"
 #include "support/png.hpp"
 
@@ -105,6 +108,40 @@ TEST_F(Autotune, WritesModelGainsAndReport) {
   const json gains = json::parse(slurp(dir_ / "gains.json"));
   EXPECT_EQ(gains["format"], "motortune.gains/1");
   EXPECT_TRUE(gains["satisfied"].get<bool>());
+}
+
+// The quickstart's gains on the plant that made the log, with the log's own sensor (2 mrad of noise
+// before the 1024-line encoder, datasets/README.md) and seeds the tuner never saw: the standstill
+// voltage noise stays under the tuner's limit (4 % of 12 V), and the measurement was identified.
+TEST_F(Autotune, QuickstartGainsMeetTheVoltageNoiseLimitOnTheTruePlantWithTheLogsNoise) {
+  ASSERT_EQ(run_.exit_code, 0) << run_.err;
+  const json model = json::parse(slurp(dir_ / "model.json"));
+  const io::ModelDocument truth = io::read_model_file((kDatasets / "lab_plant.model.json").string());
+  ASSERT_TRUE(model.contains("measurement"));
+  constexpr double kQuantumTolerance = 0.005;  // the detector's ±0.5 %
+  EXPECT_NEAR(model["measurement"]["counts_per_unit"].get<double>() / truth.plant.counts_per_unit, 1.0,
+              kQuantumTolerance);
+  constexpr double kLogNoise = 0.002;  // [rad], datasets/README.md
+  EXPECT_NEAR(model["measurement"]["noise_stddev"].get<double>() / kLogNoise, 1.0, 0.2);
+  const json gains_json = json::parse(slurp(dir_ / "gains.json"));
+  const double limit = gains_json["spec"]["max_input_noise"].get<double>();
+  EXPECT_DOUBLE_EQ(limit, 0.48);
+  const io::GainsDocument gains = io::read_gains_file((dir_ / "gains.json").string());
+  double worst = 0.0;
+  for (std::uint64_t seed = 101; seed <= 105; ++seed) {
+    SimulationOptions options;
+    options.duration = 3.0;
+    options.measurement.noise_stddev = kLogNoise;
+    options.measurement.seed = seed;
+    const Trajectory t = simulate_closed_loop(truth.plant, gains.controller, make_step(1.0), options);
+    const StepMetrics m = step_metrics(t.time, t.reference, t.position, t.input);
+    EXPECT_LE(m.overshoot_percent, 3.0 + 2.0);  // the allowance on a plant that is not the model
+    EXPECT_LE(m.settling_time, 0.3);
+    worst = std::max(worst, m.hold_input_stddev);
+  }
+  EXPECT_LE(worst, limit) << "re-simulated standstill sigma of u " << worst << " V";
+  const double predicted = gains_json["metrics"]["standstill"]["input_noise_predicted"].get<double>();
+  EXPECT_LE(predicted, limit);
 }
 
 TEST_F(Autotune, ReportIsWellFormedWithOneInlineSvgPerPlotAndLoadsNothing) {

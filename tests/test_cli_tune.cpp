@@ -128,3 +128,70 @@ TEST_F(TuneCli, ExportsCHeaderToStdoutAndRos2YamlToAFile) {
 
 }  // namespace
 }  // namespace motortune
+
+namespace motortune {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::run_cli;
+
+struct TuneCliMeasurement : ::testing::Test {
+  fs::path dir = testing::scratch_dir("cli_tune_measurement");
+  std::string path(const char* name) const { return (dir / name).string(); }
+  // The lab plant as identify would write it from a 2 ms log, with its sensor.
+  void write_model() const {
+    testing::write_text(path("model.json"), R"({"format": "motortune.model/1",
+      "plant": {"K": 4.9, "tau": 0.085, "coulomb": 0.3, "u_max": 12, "counts_per_unit": 651.9},
+      "measurement": {"noise_stddev": 0.001, "counts_per_unit": 651.9},
+      "identification": {"sample_time": 0.002}})");
+  }
+};
+
+TEST_F(TuneCliMeasurement, TheModelsNoiseIsSimulatedAndAnOtherSampleTimeIsNoted) {
+  write_model();
+  const auto r = run_cli("tune '" + path("model.json") + "' --max-overshoot 3 --max-settling-time 0.3 -o '" +
+                         path("g.json") + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  EXPECT_NE(r.err.find("differs from the log's sample time 0.002 s"), std::string::npos) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(testing::slurp(path("g.json")));
+  EXPECT_DOUBLE_EQ(j["spec"]["noise_stddev"].get<double>(), 0.001);
+  EXPECT_DOUBLE_EQ(j["spec"]["counts_per_unit"].get<double>(), 651.9);
+  EXPECT_LE(j["metrics"]["standstill"]["input_noise_predicted"].get<double>(), 0.48);
+  EXPECT_EQ(j["uncertainty_set"].size(), 5u);
+  EXPECT_TRUE(j["notes"].is_array());
+  // --noise overrides the model's (and is recorded); the tuner then needs a quieter controller.
+  const auto loud = run_cli("tune '" + path("model.json") + "' --max-overshoot 3 --max-settling-time 0.5 --noise 0.004 "
+                            "-q -o '" + path("loud.json") + "'");
+  ASSERT_NE(loud.exit_code, 1) << loud.err;
+  const nlohmann::json l = nlohmann::json::parse(testing::slurp(path("loud.json")));
+  EXPECT_DOUBLE_EQ(l["spec"]["noise_stddev"].get<double>(), 0.004);
+  EXPECT_LT(l["controller"]["kp"].get<double>(), j["controller"]["kp"].get<double>());
+}
+
+TEST_F(TuneCliMeasurement, AnInfeasibleNoiseLimitExitsThreeNamingTheTradeoff) {
+  write_model();
+  const auto r = run_cli("tune '" + path("model.json") + "' --max-overshoot 3 --max-settling-time 0.3 "
+                         "--max-input-noise 0.02 --max-evaluations 400 -q -o '" + path("g.json") + "'");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("the step requirements need a controller-output noise sigma of"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("above the limit 0.02"), std::string::npos) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(testing::slurp(path("g.json")));
+  EXPECT_EQ(j["diagnosis"]["binding"], "noise");
+  EXPECT_GT(j["diagnosis"]["needed_input_noise"].get<double>(), 0.02);
+}
+
+TEST_F(TuneCliMeasurement, TradeoffWritesTheFrontWithTheChosenPoint) {
+  write_model();
+  const auto r = run_cli("tune '" + path("model.json") + "' --max-overshoot 3 --max-settling-time 0.3 --tradeoff 3 "
+                         "--max-evaluations 300 -q -o '" + path("g.json") + "'");
+  ASSERT_NE(r.exit_code, 1) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(testing::slurp(path("g.json")));
+  ASSERT_EQ(j["tradeoff"].size(), 3u);
+  int chosen = 0;
+  for (const auto& p : j["tradeoff"]) chosen += p["chosen"].get<bool>() ? 1 : 0;
+  EXPECT_EQ(chosen, 1);
+  EXPECT_EQ(run_cli("tune '" + path("model.json") + "' --tradeoff 1 -q").exit_code, 2);
+}
+
+}  // namespace
+}  // namespace motortune

@@ -13,6 +13,9 @@
 
 #include <gtest/gtest.h>
 
+#include "motortune/measurement_model.hpp"
+#include "motortune/simulation.hpp"
+
 namespace motortune {
 namespace {
 
@@ -382,6 +385,76 @@ TEST(NoiseBeforeQuantization, RecoversTheNoiseOfASimulatedQuantizedSignal) {
     sum_sq += e * e;
   }
   EXPECT_NEAR(noise_before_quantization(std::sqrt(sum_sq / n), q), sigma, kMonteCarlo * sigma);
+}
+
+}  // namespace
+}  // namespace motortune
+
+// --- the measurement section of an identification (measurement_model.hpp) ---
+
+namespace motortune {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+
+// An open-loop staircase of the lab plant through a sensor of σ noise, then q-quantization.
+std::vector<double> staircase_log(double sigma, double counts_per_unit, std::uint64_t seed) {
+  PlantModel plant;
+  plant.coulomb = plant.static_friction = 0.3;
+  plant.u_max = 12.0;
+  SimulationOptions options;
+  options.duration = 6.0;
+  options.measurement.noise_stddev = sigma;
+  options.measurement.counts_per_unit = counts_per_unit;
+  options.measurement.seed = seed;
+  const Trajectory t = simulate_open_loop(
+      plant, make_staircase({1.0, -1.0, 2.0, -2.0, 4.0, -4.0, 0.2, 0.0}, 0.6), 0.001, options);
+  return t.output;
+}
+
+TEST(EstimateMeasurement, FindsTheQuantumAndTheNoiseOfAQuantizedNoisyLog) {
+  struct Case {
+    double sigma, counts;
+  };
+  // The hardware-like ADC (1 mrad before 4096 counts/rev) and the bundled encoder (2 mrad before 1024).
+  for (const Case c : {Case{1e-3, 4096.0 / kTwoPi}, Case{2e-3, 1024.0 / kTwoPi}}) {
+    const std::vector<double> y = staircase_log(c.sigma, c.counts, 7);
+    const MeasurementModel m = estimate_measurement({&y}, 1.0);  // a residual far above: no cap
+    constexpr double kQuantum = 0.005;  // the detector's ±0.5 %
+    EXPECT_NEAR(m.counts_per_unit / c.counts, 1.0, kQuantum) << m.quantum_method;
+    EXPECT_NEAR(m.quantum * m.counts_per_unit, 1.0, 1e-12);
+    // The median-based third difference: ±10 % (measured on these logs: +1.7 % for both sensors).
+    constexpr double kNoise = 0.10;
+    EXPECT_NEAR(m.noise_stddev / c.sigma, 1.0, kNoise) << m.noise_method;
+    EXPECT_NE(m.noise_method.find("third differences"), std::string::npos);
+    EXPECT_TRUE(std::isnan(m.refresh_period));
+  }
+}
+
+TEST(EstimateMeasurement, AnUnquantizedLogHasNoQuantumAndItsNoise) {
+  const std::vector<double> y = staircase_log(1e-3, 0.0, 3);
+  const MeasurementModel m = estimate_measurement({&y}, 1.0);
+  EXPECT_EQ(m.counts_per_unit, 0.0) << m.quantum_method;
+  EXPECT_EQ(m.quantum, 0.0);
+  EXPECT_NEAR(m.noise_stddev / 1e-3, 1.0, 0.10);
+}
+
+TEST(EstimateMeasurement, TheResidualCapsTheNoiseAndOverridesWin) {
+  const std::vector<double> y = staircase_log(2e-3, 0.0, 5);
+  // A fit whose residual is below the differences' estimate: the residual wins (and says so).
+  const MeasurementModel capped = estimate_measurement({&y}, 1e-3);
+  EXPECT_DOUBLE_EQ(capped.noise_stddev, 1e-3);
+  EXPECT_NE(capped.noise_method.find("residual"), std::string::npos);
+  MeasurementOverrides given;
+  given.counts_per_unit = 500.0;
+  given.noise_stddev = 3e-4;
+  const MeasurementModel m = estimate_measurement({&y}, 1e-3, given);
+  EXPECT_EQ(m.counts_per_unit, 500.0);
+  EXPECT_DOUBLE_EQ(m.quantum, 1.0 / 500.0);
+  EXPECT_EQ(m.noise_stddev, 3e-4);
+  EXPECT_NE(m.quantum_method.find("given"), std::string::npos);
+  given.counts_per_unit = 0.0;  // "no quantization", said by the user
+  EXPECT_EQ(estimate_measurement({&y}, 1e-3, given).quantum, 0.0);
 }
 
 }  // namespace
