@@ -459,3 +459,32 @@ TEST(EstimateMeasurement, TheResidualCapsTheNoiseAndOverridesWin) {
 
 }  // namespace
 }  // namespace motortune
+
+namespace motortune {
+namespace {
+
+// A position logged every 5 ms from a sensor read every 20 ms (a motor controller's encoder), as in
+// the shared FRC log: runs of 4 identical values ended by jumps of many quanta.
+TEST(DetectRefreshPeriod, FindsHeldSamplesAndNotAQuantizedSlowMotion) {
+  constexpr double kRow = 0.005, kRefresh = 0.02, kQuantum = 1.0 / 2048.0;
+  std::vector<double> t, held, slow;
+  for (int k = 0; k < 800; ++k) {
+    t.push_back(k * kRow);
+    const double fresh_time = std::floor(k * kRow / kRefresh + 1e-9) * kRefresh;
+    held.push_back(std::round(5.0 * fresh_time / kQuantum) * kQuantum);  // 5 rad/s, held
+    slow.push_back(std::round(0.02 * k * kRow / kQuantum) * kQuantum);   // 0.02 rad/s: a count every 10 rows
+  }
+  const double found = detect_refresh_period({&held}, {&t}, kQuantum);
+  EXPECT_NEAR(found, kRefresh, 1e-12);
+  EXPECT_TRUE(std::isnan(detect_refresh_period({&slow}, {&t}, kQuantum)));  // 1-count steps are no refresh
+  EXPECT_TRUE(std::isnan(detect_refresh_period({&held}, {}, kQuantum)));    // no time stamps: not decided
+  // In the measurement: recorded, and the noise comes from the fresh samples only (a staircase in
+  // time has third differences of 5 rad/s × 20 ms, not of a sensor).
+  const MeasurementModel m = estimate_measurement({&held}, 1.0, {}, {&t});
+  EXPECT_NEAR(m.refresh_period, kRefresh, 1e-12);
+  EXPECT_LT(m.noise_stddev, 10.0 * kQuantum) << m.noise_method;
+  EXPECT_NE(m.noise_method.find("fresh samples"), std::string::npos) << m.noise_method;
+}
+
+}  // namespace
+}  // namespace motortune

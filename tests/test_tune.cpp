@@ -690,3 +690,32 @@ TEST(TuneJson, UncertaintyTextTakesPercentsSamplesSecondsAndNone) {
 
 }  // namespace
 }  // namespace motortune
+
+namespace motortune {
+namespace {
+
+// A sensor that holds its value for 4 samples: the controller sees each value 4 times, and the
+// margins count half the refresh period as delay, so the tuned loop is slower than with a fresh one.
+TEST(MeasurementPath, AHeldSensorIsSimulatedAndCostsBandwidth) {
+  TuneSpec fresh = noisy_lab_spec();
+  TuneSpec held = fresh;
+  held.measurement_refresh = 0.004;
+  const PidGains g = make_controller(resolve_spec(fresh, lab_plant()), lab_plant(), 25.0, 6.0, 0.9, 0.005);
+  const LoopMargins a = spec_margins(lab_plant(), g, resolve_spec(fresh, lab_plant()));
+  const LoopMargins b = spec_margins(lab_plant(), g, resolve_spec(held, lab_plant()));
+  EXPECT_LT(b.phase_margin, a.phase_margin - 5.0);  // 2 ms more delay at ≈ 80 rad/s: ≈ 9°
+  EvaluationPath path;
+  path.realizations = 1;
+  CandidateEvaluator with_hold(lab_plant(), held, path);
+  CandidateEvaluator without(lab_plant(), fresh, path);
+  const TuneMetrics mh = with_hold.evaluate(g), mf = without.evaluate(g);
+  EXPECT_NE(mh.iae, mf.iae);  // the hold is simulated
+  TuneOptions options;
+  options.max_evaluations = 400;
+  const TuneResult rf = tune(lab_plant(), fresh, options), rh = tune(lab_plant(), held, options);
+  ASSERT_TRUE(rh.satisfied) << rh.optimizer_message;
+  EXPECT_LT(rh.margins.crossover, rf.margins.crossover);
+}
+
+}  // namespace
+}  // namespace motortune

@@ -14,8 +14,14 @@
 //     caps it: that holds the noise plus whatever the model misses (lag, stiction), so it bounds the
 //     noise from above but does not estimate it.
 // A value given by the user (--counts-per-unit, --noise) replaces the estimate and says so.
-// Held samples (a sensor refreshing slower than the log) and a filtered velocity's lag are not
-// detected yet: refresh_period and velocity_lag stay NaN (written as null).
+//   * held samples: a sensor that refreshes slower than the log repeats its last value (a motor
+//     controller's encoder read every 20 ms, logged every 5 ms). Seen as runs of identical values ended
+//     by changes far larger than a quantum: among the changes of at least 4 quanta (any change when no
+//     quantum is found), at least 20 in all, when at least half follow a run of 2 or more samples the
+//     sensor holds, with refresh_period = the median run length × the median sampling interval. The
+//     noise is then taken from the fresh samples only (the first of each run): a staircase in time has
+//     third differences of the motion, not of the sensor.
+// A filtered velocity's lag is not detected yet: velocity_lag stays NaN (written as null).
 #pragma once
 
 #include <limits>
@@ -44,8 +50,15 @@ struct MeasurementOverrides {
 };
 
 /// The measurement of one sensor from its logged values (all logs pooled) and the fit's residual σ
-/// [out]. Never throws; non-finite values are skipped by the detector.
+/// [out]. `times` (the logs' time stamps [s], one vector per output, or empty: no refresh detection)
+/// give the refresh period of held samples. Never throws; non-finite values are skipped.
 MeasurementModel estimate_measurement(const std::vector<const std::vector<double>*>& outputs,
-                                      double residual_stddev, const MeasurementOverrides& overrides = {});
+                                      double residual_stddev, const MeasurementOverrides& overrides = {},
+                                      const std::vector<const std::vector<double>*>& times = {});
+
+/// Held samples (see the header): the refresh period [s], or NaN when the sensor does not hold.
+/// `quantum` [out] (0 = none) sets what counts as a change of the motion.
+double detect_refresh_period(const std::vector<const std::vector<double>*>& outputs,
+                             const std::vector<const std::vector<double>*>& times, double quantum);
 
 }  // namespace motortune

@@ -83,6 +83,11 @@ struct TuneSpec {
   int noise_realizations = 2;            ///< seeded noise realizations per candidate, the same for every
                                          ///< candidate (common random numbers: the cost stays deterministic)
   std::uint64_t noise_seed = 1;          ///< seed of the first realization (the others: +1, +2, …)
+  double measurement_refresh = 0.0;      ///< a sensor that refreshes every this many seconds and holds its
+                                         ///< value in between (model.json measurement.refresh_period) [s];
+                                         ///< 0 = a fresh value every sample. Simulated as a sample-and-hold
+                                         ///< of round(refresh/Ts) controller samples, and counted as
+                                         ///< refresh/2 of delay in the margins
   double max_input_noise = kNaN;         ///< limit on σ of u at standstill [in]; NaN = 4 % of u_max, ∞ = none
   double max_rail_fraction = 0.01;       ///< limit on the fraction of hold samples with |u| ≥ u_max [-]
   // What the model lacks: the step requirements must hold on every plant of this set.
@@ -206,6 +211,7 @@ class CandidateEvaluator {
   bool run_step(const PidGains& gains, TuneMetrics& m, int realization);
   bool run_disturbance(const PidGains& gains, TuneMetrics& m);
   double noise_gain(const PidGains& gains);  // ‖noise → u‖₂ of the linear sampled loop [in/out]
+  std::size_t refresh_samples() const;       // controller samples per sensor refresh (1: every sample)
 
   PlantModel plant_;
   TuneSpec spec_;
@@ -250,8 +256,9 @@ std::vector<Requirement> check_requirements(const TuneSpec& spec, const TuneMetr
 bool needs_margins(const TuneSpec& spec);
 /// Margins of the linearized sampled loop: loop_margins with the extra hold delay Ts/2.
 LoopMargins sampled_margins(const PlantModel& plant, const PidGains& gains);
-/// The margins the spec judges: loop_margins with Ts/2 and, with spec.unmodelled, the extra delay and
-/// the actuator lag (counted as a delay) on top of the plant's delay (resolved spec).
+/// The margins the spec judges: loop_margins with Ts/2, half a held sensor's refresh period, and, with
+/// spec.unmodelled, the extra delay and the actuator lag (counted as a delay) on top of the plant's
+/// delay (resolved spec).
 LoopMargins spec_margins(const PlantModel& plant, const PidGains& gains, const TuneSpec& spec);
 
 /// A reference design scored like a candidate.

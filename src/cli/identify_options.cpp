@@ -71,9 +71,12 @@ io::Units identify_units(const IdentifyFlags& flags) {
 
 MeasurementModel identify_measurement(const std::vector<Experiment>& experiments, const IdentifyResult& result,
                                       const MeasurementOverrides& overrides) {
-  std::vector<const std::vector<double>*> outputs;
-  for (const Experiment& e : experiments) outputs.push_back(&e.output);
-  return estimate_measurement(outputs, result.residual_stddev, overrides);
+  std::vector<const std::vector<double>*> outputs, times;
+  for (const Experiment& e : experiments) {
+    outputs.push_back(&e.output);
+    times.push_back(&e.time);
+  }
+  return estimate_measurement(outputs, result.residual_stddev, overrides, times);
 }
 
 nlohmann::json identified_model_json(const IdentifyResult& result, const MeasurementModel& measurement,

@@ -161,6 +161,11 @@ bool flag_given(const TuneFlags& flags, double TuneSpec::*field) {
 void apply_model_measurement(const TuneFlags& flags, const io::ModelDocument& model, TuneSpec& spec,
                              const std::string& model_path, std::string& notes) {
   if (!flag_given(flags, &TuneSpec::noise_stddev) && spec.noise_stddev == 0.0) spec.noise_stddev = model.noise_stddev;
+  if (spec.measurement_refresh == 0.0) spec.measurement_refresh = model.refresh_period;
+  if (spec.measurement_refresh > spec.sample_time * 1.5)
+    notes += "note: " + model_path + " records a sensor that refreshes every " + number(spec.measurement_refresh) +
+             " s (held samples): the tuning simulates the controller seeing each value for " +
+             number(std::round(spec.measurement_refresh / spec.sample_time)) + " samples\n";
   if (!std::isfinite(effective_u_max(spec, model.plant)))
     throw InvalidArgument("u_max: " + model_path +
                           " has no plant.u_max and no --u-max was given: the controller output limit is needed "

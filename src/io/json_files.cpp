@@ -47,7 +47,8 @@ json parse_json_text(std::string_view text, const std::string& source) {
     const std::size_t column = detail.find("column ");
     const std::size_t colon = column == std::string::npos ? std::string::npos : detail.find(": ", column);
     if (colon != std::string::npos) detail = detail.substr(colon + 2);
-    throw DataError(source + ":" + text_position(text, e.byte) + ": invalid JSON: " + detail);
+    // nlohmann's detail quotes the token it last read, which may be megabytes long.
+    throw DataError(source + ":" + text_position(text, e.byte) + ": invalid JSON: " + quote_for_message(detail, 160));
   } catch (const json::out_of_range& e) {
     // A number beyond the double range: "[json.exception.out_of_range.406] number overflow parsing '1e999'".
     // nlohmann gives no position; the first occurrence of the literal is where it is.
@@ -58,7 +59,7 @@ json parse_json_text(std::string_view text, const std::string& source) {
     const std::string literal = what.substr(open + 1, close - open - 1);
     const std::size_t at = text.find(literal);
     const std::string position = at == std::string_view::npos ? "" : ":" + text_position(text, at + 1);
-    throw DataError(source + position + ": number '" + literal + "' is not a finite double (out of range)");
+    throw DataError(source + position + ": number '" + quote_for_message(literal) + "' is not a finite double (out of range)");
   } catch (const json::exception& e) {
     throw DataError(source + ": invalid JSON: " + e.what());
   }
@@ -100,7 +101,7 @@ class Section {
   double number(const json& value, const std::string& key) const {
     if (!value.is_number()) {
       std::string found = type_name(value);
-      if (value.is_string()) found += " \"" + value.get<std::string>() + "\"";
+      if (value.is_string()) found += " \"" + quote_for_message(value.get_ref<const std::string&>()) + "\"";
       fail(key, std::string("must be a number, found ") + found);
     }
     const double x = value.get<double>();
@@ -214,6 +215,10 @@ ModelDocument parse_model_json(std::string_view text, const std::string& source)
     if (const json* noise = measurement.find("noise_stddev"); noise != nullptr && !noise->is_null()) {
       out.noise_stddev = measurement.number(*noise, "noise_stddev");
       if (out.noise_stddev < 0.0) measurement.fail("noise_stddev", "must be >= 0");
+    }
+    if (const json* refresh = measurement.find("refresh_period"); refresh != nullptr && !refresh->is_null()) {
+      out.refresh_period = measurement.number(*refresh, "refresh_period");
+      if (out.refresh_period < 0.0) measurement.fail("refresh_period", "must be >= 0 (or null: not held)");
     }
   }
   if (const auto id = out.document.find("identification"); id != out.document.end() && id->is_object()) {

@@ -165,6 +165,9 @@ TuneSpec parse_tune_spec_json(std::string_view text, const std::string& source, 
       const double x = r.number(v, it.key());
       if (!(x >= 1.0 && x <= 64.0 && x == std::floor(x))) r.fail(it.key(), "must be a whole number in 1..64");
       s.noise_realizations = static_cast<int>(x);
+    } else if (key == "measurement_refresh") {
+      s.measurement_refresh = v.is_null() ? 0.0 : r.number(v, it.key());
+      if (s.measurement_refresh < 0.0) r.fail(it.key(), "must be >= 0 (0 or null: a fresh value every sample)");
     } else if (key == "max_input_noise") {
       s.max_input_noise = r.limit(v, it.key(), true);
     } else if (key == "max_rail_fraction") {
@@ -201,7 +204,7 @@ TuneSpec parse_tune_spec_json(std::string_view text, const std::string& source, 
              "max_steady_state_error, settling_band, horizon, sample_time, u_max, tf, anti_windup, "
              "disturbance, max_disturbance_peak, max_recovery_time, min_phase_margin, max_sensitivity, "
              "hunting_threshold, weight_iae, weight_itae, weight_effort, penalty_weight, noise_stddev, "
-             "counts_per_unit, noise_realizations, max_input_noise, max_rail_fraction, uncertainty)");
+             "counts_per_unit, noise_realizations, measurement_refresh, max_input_noise, max_rail_fraction, uncertainty)");
     }
   }
   return s;
@@ -337,6 +340,7 @@ json spec_to_json(const TuneSpec& s) {
   j["noise_stddev"] = s.noise_stddev;
   j["counts_per_unit"] = std::isnan(s.counts_per_unit) ? json(nullptr) : json(s.counts_per_unit);
   j["noise_realizations"] = s.noise_realizations;
+  j["measurement_refresh"] = s.measurement_refresh;
   j["max_input_noise"] = number_or_null(s.max_input_noise);
   j["max_rail_fraction"] = s.max_rail_fraction;
   if (s.unmodelled)

@@ -267,6 +267,8 @@ void validate_spec(const TuneSpec& s) {
           "extra_delay must be finite and >= 0");
   require(std::isnan(s.actuator_lag) || (std::isfinite(s.actuator_lag) && s.actuator_lag >= 0.0),
           "actuator_lag must be finite and >= 0");
+  require(std::isfinite(s.measurement_refresh) && s.measurement_refresh >= 0.0,
+          "measurement_refresh must be finite and >= 0 (0 = a fresh value every sample)");
 }
 
 CandidateEvaluator::CandidateEvaluator(const PlantModel& plant, const TuneSpec& spec, const EvaluationPath& path)
@@ -361,6 +363,12 @@ TuneMetrics CandidateEvaluator::evaluate(const PidGains& gains) {
   return m;
 }
 
+std::size_t CandidateEvaluator::refresh_samples() const {
+  if (!(spec_.measurement_refresh > 0.0)) return 1;
+  const double n = std::round(spec_.measurement_refresh / spec_.sample_time);
+  return n >= 2.0 && n < 1e6 ? static_cast<std::size_t>(n) : 1;
+}
+
 double CandidateEvaluator::noise_gain(const PidGains& gains) {
   // Impulse response from the measurement to u of the linear loop (no friction, offset, limit or
   // quantization) through the same path; its energy is ‖·‖₂². The impulse comes at k = 1: at k = 0 the
@@ -380,8 +388,17 @@ double CandidateEvaluator::noise_gain(const PidGains& gains) {
   // Half the horizon (5 settling limits by default): a loop that meets its settling limit has long
   // forgotten the impulse by then, and one that does not is rejected by its step figures anyway.
   const std::size_t length = std::max<std::size_t>(samples_ / 2, 10);
+  const std::size_t refresh = refresh_samples();
+  double seen = 0.0;
   const std::size_t n = plant.run(length, [&](std::size_t k, double y) {
-    const double u = controller.update(0.0, k == 1 ? y + 1.0 : y);
+    // The impulse lands on a refresh instant, as a sensor's error would.
+    const std::size_t impulse = refresh > 1 ? refresh : 1;
+    double measured = k == impulse ? y + 1.0 : y;
+    if (refresh > 1) {
+      if (k % refresh == 0) seen = measured;
+      measured = seen;
+    }
+    const double u = controller.update(0.0, measured);
     energy += u * u;
     if (!(energy < 1e300)) return TuneMetrics::kNaN;
     lagged += alpha * (u - lagged);
@@ -401,6 +418,8 @@ bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m, int rea
   const double counts = plant_.counts_per_unit;
   const double* const noise =
       noise_.empty() ? nullptr : noise_.data() + static_cast<std::size_t>(realization) * samples_;
+  const std::size_t refresh = refresh_samples();
+  double seen = 0.0;  // the sensor's last delivered value
   PidController controller(gains);
   const double alpha = path_.actuator_lag > 0.0 ? 1.0 - std::exp(-gains.Ts / path_.actuator_lag) : 1.0;
   double lagged = 0.0;
@@ -426,6 +445,10 @@ bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m, int rea
     y_of[k] = position;
     double y = noise != nullptr ? position + noise[k] : position;
     if (counts > 0.0) y = round_to_integer(y * counts) / counts;
+    if (refresh > 1) {
+      if (k % refresh == 0) seen = y;
+      y = seen;
+    }
     const double u = controller.update(r, y);
     if (!std::isfinite(u)) return TuneMetrics::kNaN;
     effort += u * u * Ts;
@@ -626,7 +649,8 @@ LoopMargins sampled_margins(const PlantModel& plant, const PidGains& gains) {
 
 LoopMargins spec_margins(const PlantModel& plant, const PidGains& gains, const TuneSpec& spec) {
   const double unmodelled = spec.unmodelled ? spec.extra_delay + spec.actuator_lag : 0.0;
-  const double extra = 0.5 * gains.Ts + (std::isfinite(unmodelled) ? unmodelled : 0.0);
+  const double held = spec.measurement_refresh > gains.Ts ? 0.5 * spec.measurement_refresh : 0.0;
+  const double extra = 0.5 * gains.Ts + (std::isfinite(unmodelled) ? unmodelled : 0.0) + held;
   // Up to the Nyquist frequency π/Ts: the sampled loop's continuous model (hold = Ts/2 of delay) holds
   // only well below it, so a margin found beyond it would be an artefact. There the delay's phase moves
   // by at most ω_N·T·(10^{1/p} − 1) per grid point; p is chosen to keep that under 0.3 rad.

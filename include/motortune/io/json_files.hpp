@@ -42,6 +42,7 @@ struct ModelDocument {
   PlantModel plant;
   Units units;
   double noise_stddev = 0.0;     ///< measurement.noise_stddev [out]; 0 when absent
+  double refresh_period = 0.0;   ///< measurement.refresh_period [s]; 0 when absent or null (not held)
   double log_sample_time = 0.0;  ///< identification.sample_time of the log [s]; 0 when absent
   nlohmann::json document;  ///< the whole parsed file (extra keys for later stages)
 };
