@@ -353,6 +353,9 @@ struct TuneOptions {
   /// Extra plants for robust tuning: the cost is the worst over the nominal plant and these.
   std::vector<PlantModel> robust_plants;
   bool baselines = true;           ///< score the baselines (and seed the polish with them)
+  /// Extra starting points, evaluated (clamped into the bounds) before the global stage, so the result
+  /// is never worse than the best of them inside the bounds (tradeoff_front chains its points so).
+  std::vector<PidGains> seeds;
   /// Optional progress report, called every `progress_every` evaluations with the evaluations so far
   /// and the best cost (a plain function pointer: the caller's state travels in progress_user). It
   /// must not throw; the library itself never prints.
@@ -423,7 +426,9 @@ struct TradeoffPoint {
 };
 /// `points` ≥ 2 limits spaced geometrically from ¼ to 4 × the spec's limit (resolved), the spec's own
 /// limit replaced by `chosen` (the tune() result for `spec`), each other point tuned with half the
-/// budget. Throws InvalidArgument when points < 2 or the spec has no finite noise limit.
+/// budget, seeded with `chosen` and the previous point; then each point takes the best satisfied
+/// design of any point (or `chosen`) that meets its own limit, so the front is monotone. Throws
+/// InvalidArgument when points < 2 or the spec has no finite noise limit.
 std::vector<TradeoffPoint> tradeoff_front(const PlantModel& plant, const TuneSpec& spec, const TuneOptions& options,
                                           int points, const TuneResult& chosen);
 

@@ -13,6 +13,8 @@
 namespace motortune::cli {
 namespace {
 
+constexpr int kAutotuneTradeoffPoints = 10;  // the "about 10 re-tuned points"
+
 std::string number(double x, int digits = 4) {
   if (std::isnan(x)) return "-";
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
@@ -99,9 +101,12 @@ void add_tune_flags(CLI::App& cmd_ref, TuneFlags& flags, bool log_flags_too) {
       ->capture_default_str();
   cmd->add_option("--max-evaluations", flags.options.max_evaluations, "cost-evaluation budget")->capture_default_str();
   cmd->add_option("--seed", flags.options.seed, "seed of NLopt and of --robust sampling")->capture_default_str();
+  // autotune draws the front for its report by default; tune only when asked.
+  flags.tradeoff = log_flags_too ? kAutotuneTradeoffPoints : 0;
   cmd->add_option("--tradeoff", flags.tradeoff,
                   "also re-tune N points over the standstill noise limit (1/4 to 4 x) and write the settling-time vs "
-                  "noise vs Ms front to gains.json (\"tradeoff\") and the report");
+                  "noise vs Ms front to gains.json (\"tradeoff\") and the report; 0 = none")
+      ->capture_default_str();
   cmd->add_option("--robust", flags.robust,
                   "tune the worst case over N plants drawn from the model's stddev and correlation");
 }
@@ -268,7 +273,9 @@ std::string describe_misses(const TuneResult& result, const io::Units& units) {
 TuneFollowUp follow_up(const PlantModel& plant, const TuneSpec& spec, const TuneFlags& flags, const TuneResult& result) {
   TuneFollowUp f;
   f.diagnosis = diagnose_infeasible(plant, spec, flags.options, result);
-  if (flags.tradeoff > 0) f.tradeoff = tradeoff_front(plant, spec, flags.options, flags.tradeoff, result);
+  // A spec without a finite noise limit has no front to sweep.
+  if (flags.tradeoff > 0 && std::isfinite(result.spec.max_input_noise))
+    f.tradeoff = tradeoff_front(plant, spec, flags.options, flags.tradeoff, result);
   return f;
 }
 

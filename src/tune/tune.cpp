@@ -252,12 +252,14 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
 
   // Loop-shaped seeds: feasible or nearly so in most specs, so that a small budget starts near the
   // frontier between speed and noise instead of searching the whole box for it.
-  for (const PidGains& g : loop_shaped_designs(plant, spec)) {
+  std::vector<PidGains> seeds = options.seeds;
+  for (const PidGains& g : loop_shaped_designs(plant, spec)) seeds.push_back(g);
+  for (const PidGains& g : seeds) {
     if (p.evaluations >= options.max_evaluations / 2) break;  // a tiny budget: the search needs the rest
     Point x = start;
     const double values[3] = {g.kp, g.ki, g.kd};
     for (int i = 0; i < 3; ++i) x[i] = values[i] > 0.0 ? std::clamp(std::log10(values[i]), lower[i], upper[i]) : lower[i];
-    if (p.dimensions == 4) x[3] = std::clamp(std::log10(g.Tf), lower[3], upper[3]);
+    if (p.dimensions == 4) x[3] = g.Tf > 0.0 ? std::clamp(std::log10(g.Tf), lower[3], upper[3]) : lower[3];
     evaluate(p, x.data());
   }
 
@@ -449,7 +451,7 @@ std::vector<TradeoffPoint> tradeoff_front(const PlantModel& plant, const TuneSpe
   const TuneSpec spec = resolve_spec(spec_in, plant);
   if (!std::isfinite(spec.max_input_noise))
     throw InvalidArgument("tradeoff: the spec has no finite max_input_noise to sweep");
-  const TuneOptions point_options = follow_up_options(options, true);
+  TuneOptions point_options = follow_up_options(options, true);
   std::vector<TradeoffPoint> front;
   constexpr double kSpan = 4.0;  // ¼ … 4 × the limit: two octaves either side
   for (int i = 0; i < points; ++i) {
@@ -462,8 +464,25 @@ std::vector<TradeoffPoint> tradeoff_front(const PlantModel& plant, const TuneSpe
     s.max_input_noise = limit;
     s.max_settling_time = TuneSpec::kInf;  // the horizon stays the resolved one
     s.max_rise_time = TuneSpec::kInf;
+    // Seeded with the chosen gains and the previous (quieter) point's: a looser limit then never
+    // gives a worse design than a tighter one did, and the front is monotone up to the search.
+    point_options.seeds = {chosen.gains};
+    if (!front.empty()) point_options.seeds.push_back(front.back().result.gains);
     p.result = tune(plant, s, point_options);
     front.push_back(std::move(p));
+  }
+  // A design found for one point that meets another's tighter limit (and every other requirement: the
+  // specs differ only in that limit) serves that point too, where it is better: then the front is
+  // monotone — a looser limit never shows a slower design — whatever each budgeted search found.
+  auto noise_of = [](const TuneResult& r) { return std::max(r.metrics.input_noise, r.metrics.hold_input_stddev); };
+  std::vector<TuneResult> found;
+  for (const TradeoffPoint& p : front) found.push_back(p.result);
+  found.push_back(chosen);
+  for (TradeoffPoint& p : front) {
+    for (const TuneResult& other : found) {
+      if (!other.satisfied || !(noise_of(other) <= p.max_input_noise)) continue;
+      if (!p.result.satisfied || other.nominal_score.objective < p.result.nominal_score.objective) p.result = other;
+    }
   }
   // The spec's own point, in order of its limit.
   TradeoffPoint own;
