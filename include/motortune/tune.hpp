@@ -221,6 +221,7 @@ class CandidateEvaluator {
   std::size_t disturbance_samples_ = 0;
   std::vector<double> noise_;      // n_k of each realization, realization-major (drawn at construction)
   std::vector<double> output_;     // θ(t_k) of the step run (preallocated; the figures are read off it)
+  std::vector<double> input_;      // u_k of the step run (preallocated)
   std::vector<double> time_;       // t_k = k·Ts of the step run [s]
   std::vector<double> half_step_;  // 0.5·(t_k − t_{k−1}), 0 at k = 0: the trapezoid weights [s]
 };

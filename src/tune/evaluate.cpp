@@ -293,6 +293,7 @@ CandidateEvaluator::CandidateEvaluator(const PlantModel& plant, const TuneSpec& 
   if (std::isfinite(spec_.disturbance_time))
     disturbance_samples_ = sample_count(spec_.disturbance_time + spec_.horizon, spec_.sample_time);
   output_.resize(samples_);
+  input_.resize(samples_);
   // The noise of every realization, drawn once: each candidate sees the same sequences (common random
   // numbers), and the runs take SampledPlant's fast path with the sensor applied in the controller.
   if (spec_.noise_stddev > 0.0) {
@@ -433,13 +434,9 @@ bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m, int rea
   const double threshold = effective_hunting_threshold(spec_);
   double* const y_of = output_.data();
 
-  // The simulation keeps only what needs u (effort, input extremes); everything else is read off y_of
-  // afterwards, so the loop around the plant's dependency chain stays short.
-  double effort = 0.0, max_u = 0.0;
-  std::size_t saturated = 0;
-  // The hold (second half): what the actuator sees at standstill.
-  double hold_sum = 0.0, hold_square = 0.0, hold_variation = 0.0, u_previous = 0.0;
-  std::size_t hold_rails = 0;
+  // The simulation only stores θ_k and u_k; every figure is read off them afterwards, so the loop
+  // around the plant's dependency chain stays short.
+  double* const u_of = input_.data();
   const std::size_t simulated = plant.run(n, [&](std::size_t k, double, double position) {
     if (!(std::fabs(position) <= bound)) return TuneMetrics::kNaN;  // diverged (also catches NaN): stop
     y_of[k] = position;
@@ -451,28 +448,36 @@ bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m, int rea
     }
     const double u = controller.update(r, y);
     if (!std::isfinite(u)) return TuneMetrics::kNaN;
-    effort += u * u * Ts;
-    max_u = std::max(max_u, std::fabs(u));
-    const bool rail = std::fabs(u) >= u_limit;
-    if (rail) ++saturated;
-    if (k >= hold_start) {
-      hold_sum += u;
-      hold_square += u * u;
-      if (k > hold_start) hold_variation += std::fabs(u - u_previous);
-      if (rail) ++hold_rails;
-    }
-    u_previous = u;
+    u_of[k] = u;
     if (alpha == 1.0) return u;
     lagged += alpha * (u - lagged);
     return lagged;
   });
   if (simulated < n) return false;
+  double effort = 0.0, max_u = 0.0;
+  std::size_t saturated = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double u = u_of[k];
+    effort += u * u * Ts;
+    max_u = std::max(max_u, std::fabs(u));
+    if (std::fabs(u) >= u_limit) ++saturated;
+  }
   {
+    // The hold (second half): what the actuator sees at standstill. Two passes: a large mean voltage
+    // costs no precision.
     const double count = static_cast<double>(n - hold_start);
-    const double mean_u = hold_sum / count;
-    m.hold_input_stddev = std::sqrt(std::max(0.0, hold_square / count - mean_u * mean_u));
-    m.hold_total_variation = hold_variation / (std::max(count - 1.0, 1.0) * Ts);
-    m.hold_rail_fraction = static_cast<double>(hold_rails) / count;
+    double sum = 0.0, square = 0.0, variation = 0.0;
+    std::size_t rails = 0;
+    for (std::size_t k = hold_start; k < n; ++k) sum += u_of[k];
+    const double mean_u = sum / count;
+    for (std::size_t k = hold_start; k < n; ++k) {
+      square += (u_of[k] - mean_u) * (u_of[k] - mean_u);
+      if (k > hold_start) variation += std::fabs(u_of[k] - u_of[k - 1]);
+      if (std::fabs(u_of[k]) >= u_limit) ++rails;
+    }
+    m.hold_input_stddev = std::sqrt(square / count);
+    m.hold_total_variation = variation / (std::max(count - 1.0, 1.0) * Ts);
+    m.hold_rail_fraction = static_cast<double>(rails) / count;
   }
 
   double final_sum = 0.0;
