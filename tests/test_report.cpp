@@ -17,6 +17,7 @@
 #include "motortune/error.hpp"
 #include "motortune/io/json_files.hpp"
 #include "motortune/simulation.hpp"
+#include "support/html.hpp"
 
 namespace motortune {
 namespace {
@@ -64,38 +65,6 @@ std::size_t count(const std::string& text, const std::string& what) {
   return n;
 }
 
-// Every element is closed in order (void elements aside); "" or the first problem.
-std::string well_formed(const std::string& html) {
-  static const std::vector<std::string> kVoid = {"meta", "br", "hr", "img", "input", "link", "wbr"};
-  std::vector<std::string> open;
-  std::size_t at = 0;
-  while ((at = html.find('<', at)) != std::string::npos) {
-    if (html.compare(at, 2, "<!") == 0) {
-      at = html.find('>', at);
-      continue;
-    }
-    const std::size_t end = html.find('>', at);
-    if (end == std::string::npos) return "unclosed tag at " + std::to_string(at);
-    const bool closing = html[at + 1] == '/';
-    std::size_t name_end = at + (closing ? 2 : 1);
-    while (name_end < end && (std::isalnum(static_cast<unsigned char>(html[name_end])) || html[name_end] == '-')) ++name_end;
-    const std::string name = html.substr(at + (closing ? 2 : 1), name_end - at - (closing ? 2 : 1));
-    if (name.empty()) return "stray '<' at " + std::to_string(at);
-    if (closing) {
-      if (open.empty() || open.back() != name) return "</" + name + "> out of order at " + std::to_string(at);
-      open.pop_back();
-    } else if (html[end - 1] != '/' && std::find(kVoid.begin(), kVoid.end(), name) == kVoid.end()) {
-      open.push_back(name);
-      if (name == "style" || name == "pre") {  // raw text up to the closing tag
-        at = html.find("</" + name + ">", end);
-        if (at == std::string::npos) return "unclosed <" + name + ">";
-        continue;
-      }
-    }
-    at = end + 1;
-  }
-  return open.empty() ? "" : "unclosed <" + open.back() + ">";
-}
 
 // What identify writes now: the sensor record, and the plant's counts from the detected quantum.
 constexpr double kQuantum = 0.006135923151542575;  // 2π/1024 rad
@@ -259,13 +228,13 @@ TEST(Report, TradeoffFrontIsShownOnlyWhenGiven) {
   EXPECT_EQ(count(front, "◀ chosen"), 1u);
   EXPECT_EQ(count(front, "<span class=\"miss\">no</span>"), 1u);
   EXPECT_NE(front.find("--max-input-noise L"), std::string::npos);
-  EXPECT_EQ(well_formed(html), "");
+  EXPECT_EQ(testing::well_formed(html), "");
 }
 
 TEST(Report, OldDocumentsWithoutTheNewKeysStillRender) {
   // lab_plant.model.json has no "measurement"; the design's gains.json no spec, metrics, notes, set or front.
   const std::string html = report::render_report(minimal_inputs());
-  EXPECT_EQ(well_formed(html), "");
+  EXPECT_EQ(testing::well_formed(html), "");
   EXPECT_NE(section(html, "model").find("no <code>measurement</code> record"), std::string::npos);
   const std::string actuator = section(html, "actuator");
   EXPECT_EQ(count(actuator, "<figure class=\"plot\">"), 2u);  // the re-simulations need only the model and gains
@@ -279,7 +248,7 @@ TEST(Report, OldDocumentsWithoutTheNewKeysStillRender) {
   older.gains.document["spec"] = {{"format", "motortune.spec/1"}, {"step", 1.0}, {"max_overshoot", 5.0}};
   older.gains.document["metrics"] = {{"overshoot", 1.0}, {"settling_time", 0.2}, {"steady_state_error", 0.001}};
   const std::string old_tune = report::render_report(older);
-  EXPECT_EQ(well_formed(old_tune), "");
+  EXPECT_EQ(testing::well_formed(old_tune), "");
   EXPECT_NE(section(old_tune, "actuator").find("has no standstill figures"), std::string::npos);
 }
 
