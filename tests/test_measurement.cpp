@@ -423,9 +423,12 @@ TEST(EstimateMeasurement, FindsTheQuantumAndTheNoiseOfAQuantizedNoisyLog) {
     constexpr double kQuantum = 0.005;  // the detector's ±0.5 %
     EXPECT_NEAR(m.counts_per_unit / c.counts, 1.0, kQuantum) << m.quantum_method;
     EXPECT_NEAR(m.quantum * m.counts_per_unit, 1.0, 1e-12);
-    // The median-based third difference: ±10 % (measured on these logs: +1.7 % for both sensors).
-    constexpr double kNoise = 0.10;
-    EXPECT_NEAR(m.noise_stddev / c.sigma, 1.0, kNoise) << m.noise_method;
+    // The trimmed-mean third difference estimates the whole measurement error where the noise
+    // dithers the quantization: between σ and √(σ² + q²/12), 10 % either side for the sampling.
+    constexpr double kSampling = 0.10;
+    const double q = 1.0 / c.counts;
+    EXPECT_GE(m.noise_stddev, (1.0 - kSampling) * c.sigma) << m.noise_method;
+    EXPECT_LE(m.noise_stddev, (1.0 + kSampling) * std::sqrt(c.sigma * c.sigma + q * q / 12.0)) << m.noise_method;
     EXPECT_NE(m.noise_method.find("third differences"), std::string::npos);
     EXPECT_TRUE(std::isnan(m.refresh_period));
   }

@@ -6,13 +6,13 @@
 //     one identification is taken as one sensor, so their values are pooled);
 //   * the noise from the log itself: the third differences Δ³y of a smooth motion sampled fast are
 //     the noise's (variance 20σ²; the motion adds its third derivative·Ts³, large only where the drive
-//     steps, which the median-based σ = median|Δ³y|/(0.6745·√20) ignores). The quantization error is
-//     correlated from sample to sample wherever the motion is slow against one count per sample, and
-//     the median of a lattice-valued |Δ³y| barely sees it: nothing is subtracted for it (measured on
-//     simulated logs: σ 1.017 mrad for a true 1 mrad under q = 1.53 mrad, 2.03 for a true 2 mrad under
-//     q = 6.1 mrad, where subtracting q²/12 gave 0.92 and 1.0). The fit's residual σ, less q²/12,
-//     caps it: that holds the noise plus whatever the model misses (lag, stiction), so it bounds the
-//     noise from above but does not estimate it.
+//     steps, which a mean of |Δ³y| trimmed of its largest 5 % ignores; σ = that mean/(0.7169·√20)).
+//     Where the noise dithers the quantization this is the whole measurement error, √(σ² + q²/12),
+//     and the tuner adds q²/12 again: an estimate that errs towards quieter gains. Measured on
+//     simulated staircase logs (truth → estimate, mrad): 1.0 under q = 1.53 → 1.06; 2.0 under 1.53 →
+//     2.02; 0.5 under 1.53 → 0.63; 1.0 unquantized → 0.98; 1.0 under q = 6.1 (not dithered) → 1.67.
+//     The fit's residual σ, less q²/12, caps it: that holds the noise plus whatever the model misses
+//     (lag, stiction), so it bounds the noise from above but does not estimate it.
 // A value given by the user (--counts-per-unit, --noise) replaces the estimate and says so.
 //   * held samples: a sensor that refreshes slower than the log repeats its last value (a motor
 //     controller's encoder read every 20 ms, logged every 5 ms). Seen as runs of identical values ended

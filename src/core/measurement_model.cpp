@@ -17,7 +17,10 @@ std::string format(const char* pattern, double value) {
 
 // σ of white noise on a smooth signal from its third differences: Δ³n has variance C(6,3)σ² = 20σ²,
 // while the motion contributes its third derivative times Ts³, negligible but at the few samples where
-// the drive steps — which a median ignores. MAD/0.6745 is σ for Gaussian data. NaN: too few samples.
+// the drive steps — which trimming the largest 5 % ignores. A trimmed mean rather than a median: on a
+// quantized log Δ³y takes only multiples of q, and a median would be one of them (σ in steps of
+// 0.33 q); a mean of them is not. For |d| ~ half-normal(σ_d) cut at its 95th percentile (1.96 σ_d),
+// E|d| = σ_d·√(2/π)·(1 − e^{−1.96²/2})/0.95 = 0.7169 σ_d. NaN: too few samples.
 double third_difference_noise(const std::vector<const std::vector<double>*>& outputs, bool fresh_only) {
   std::vector<double> magnitudes;
   std::vector<double> fresh;
@@ -35,10 +38,14 @@ double third_difference_noise(const std::vector<const std::vector<double>*>& out
     }
   }
   if (magnitudes.size() < 20) return std::numeric_limits<double>::quiet_NaN();
-  const auto middle = magnitudes.begin() + static_cast<std::ptrdiff_t>(magnitudes.size() / 2);
-  std::nth_element(magnitudes.begin(), middle, magnitudes.end());
-  constexpr double kMadToSigma = 1.0 / 0.6744897501960817;  // 1/Φ⁻¹(3/4)
-  return *middle * kMadToSigma / std::sqrt(20.0);
+  constexpr double kKept = 0.95;
+  constexpr double kTrimmedMeanToSigma = 1.0 / 0.71689;  // see above
+  const auto cut = magnitudes.begin() + static_cast<std::ptrdiff_t>(kKept * static_cast<double>(magnitudes.size()));
+  std::nth_element(magnitudes.begin(), cut, magnitudes.end());
+  double sum = 0.0;
+  for (auto it = magnitudes.begin(); it != cut; ++it) sum += *it;
+  const double mean = sum / static_cast<double>(cut - magnitudes.begin());
+  return mean * kTrimmedMeanToSigma / std::sqrt(20.0);
 }
 
 double median_of(std::vector<double> values) {
@@ -120,7 +127,7 @@ MeasurementModel estimate_measurement(const std::vector<const std::vector<double
     const double cap = have_residual ? noise_before_quantization(residual_stddev, m.quantum) : 0.0;
     if (std::isfinite(differences) && (!have_residual || differences <= cap)) {
       m.noise_stddev = differences;
-      m.noise_method = format("the log's third differences (median-based sigma %.4g)", differences) +
+      m.noise_method = format("the log's third differences (trimmed-mean sigma %.4g)", differences) +
                        (held ? format(", on the fresh samples only (held every %.4g s)", m.refresh_period) : "");
     } else if (have_residual) {
       m.noise_stddev = std::isfinite(cap) ? cap : 0.0;
