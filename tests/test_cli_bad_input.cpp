@@ -7,6 +7,23 @@
 //     the run byte-for-byte unchanged (outputs are only renamed into place when complete).
 // Then the numerical guards: a diverging simulation, a singular covariance and an early-stopped tuner
 // are reported as such, never printed as results.
+// Issue #16 adds the faults of the output layer: outputs that are inputs or each other, symbolic links,
+// FIFOs and character devices named as outputs (all made in the case's own folder: a device node is
+// made with mknod(2), never a real one replaced), a full stdout, inputs that never end, sizes and
+// values beyond their limits. A case may expect exit code 0 (a device or a link written through):
+// then it is the nodes that are checked.
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+
 #include <filesystem>
 #include <cctype>
 #include <fstream>
@@ -46,8 +63,23 @@ struct BadInputCase {
   int exit_code;              ///< the documented exit code
   std::string message;        ///< ECMAScript regex that stderr must contain ('@' = the case's folder)
   std::vector<std::string> absent;  ///< outputs that must not exist afterwards (relative to the folder)
-  std::vector<std::string> kept;    ///< outputs written with kPreviousOutput before the run: unchanged after
+  /// Files that must be byte-for-byte unchanged after the run: a fixture or a file of the case keeps
+  /// its content, any other name is written with kPreviousOutput first.
+  std::vector<std::string> kept;
 };
+
+// Special files of a case: a content starting with kSpecial makes a node instead of a regular file,
+// and the run must leave that node of the same kind (a link still a link to the same target).
+constexpr char kSpecial = '\x01';
+/// A symbolic link to `target` (relative to the link's folder, as ln -s writes it).
+std::string symlink_to(const std::string& target) { return std::string(1, kSpecial) + "symlink:" + target; }
+/// A FIFO (no reader: writing to it must fail at once, not wait).
+const std::string kFifo = std::string(1, kSpecial) + "fifo";
+/// A character device node made here with mknod(2): 1:3 behaves as /dev/null, 1:7 as /dev/full.
+const std::string kNullDevice = std::string(1, kSpecial) + "chardev:3";
+const std::string kFullDevice = std::string(1, kSpecial) + "chardev:7";
+/// A sparse regular file of `bytes` bytes (no disk used): larger than a reader accepts.
+std::string sparse_file(std::uintmax_t bytes) { return std::string(1, kSpecial) + "sparse:" + std::to_string(bytes); }
 
 void PrintTo(const BadInputCase& c, std::ostream* os) { *os << c.name << ": motortune " << c.args; }
 
@@ -227,6 +259,53 @@ std::vector<BadInputCase> identify_cases() {
                {}, kExitDataError, "no_such_dir/fit\\.csv: cannot write", {"model.json", "no_such_dir"}, {}});
   c.push_back({"Identify_ModelPathIsAFolder", "identify @/log.csv -o @/sub", {{"sub/keep.txt", "x"}}, kExitDataError,
                "sub: cannot write", {}, {}});
+  // Issue #16: an output that is an input, or the other output, is refused before any work (exit 2).
+  c.push_back({"Identify_ModelOutIsTheLog", "identify @/log.csv -o @/log.csv", {}, kExitUsage,
+               "--model-out '.*log\\.csv' is the log '.*log\\.csv'", {}, {"log.csv"}});
+  c.push_back({"Identify_FitDataIsTheLog", "identify @/log.csv -o @/model.json --fit-data @/log.csv", {}, kExitUsage,
+               "--fit-data '.*log\\.csv' is the log", {"model.json"}, {"log.csv"}});
+  c.push_back({"Identify_ModelOutIsTheValidationLog", "identify @/log.csv --validate @/held.csv -o @/held.csv",
+               {{"held.csv", good_log()}}, kExitUsage, "--model-out '.*held\\.csv' is the --validate log", {},
+               {"held.csv"}});
+  c.push_back({"Identify_ModelOutIsTheLogSpelledOtherwise", "identify @/log.csv -o @/sub/../log.csv",
+               {{"sub/keep.txt", "x"}}, kExitUsage, "is the log", {}, {"log.csv"}});
+  c.push_back({"Identify_ModelOutLinksToTheLog", "identify @/log.csv -o @/link.json", {{"link.json", symlink_to("log.csv")}},
+               kExitUsage, "--model-out '.*link\\.json' is the log", {}, {"log.csv"}});
+  c.push_back({"Identify_BothOutputsOnOnePath", "identify @/log.csv -o @/same.out --fit-data @/same.out", {}, kExitUsage,
+               "--fit-data '.*same\\.out' is the same file as --model-out", {"same.out"}, {}});
+  // Inputs that never end or are too large are refused before they are read.
+  c.push_back({"Identify_LogIsACharacterDevice", "identify @/zero -o @/model.json", {{"zero", kNullDevice}},
+               kExitDataError, "zero: cannot read: a character device", {"model.json"}, {}});
+  c.push_back({"Identify_LogIsDevZero", "identify /dev/zero -o @/model.json", {}, kExitDataError,
+               "/dev/zero: cannot read: a character device", {"model.json"}, {}});
+  c.push_back({"Identify_LogLargerThanTheLimit", "identify @/huge.csv -o @/model.json",
+               {{"huge.csv", sparse_file(300u << 20)}}, kExitDataError,
+               "huge\\.csv: cannot read: 300\\.0 MiB is more than the 256\\.0 MiB", {"model.json"}, {}});
+  c.push_back({"Identify_LogIsUtf16", "identify @/u16.csv -o @/model.json",
+               {{"u16.csv", std::string("\xFF\xFEt\0i\0m\0e\0\n\0", 12)}}, kExitDataError,
+               "u16\\.csv: the file is UTF-16 text \\(byte-order mark \\\\xFF\\\\xFE\\)", {"model.json"}, {}});
+  // Outputs that are not regular files: written straight to (a device stays a device), refused
+  // without waiting (a FIFO nobody reads), or written through (a symbolic link stays a link).
+  c.push_back({"Identify_ModelOutIsACharacterDevice", "identify @/log.csv -o @/null", {{"null", kNullDevice}}, 0, "",
+               {}, {}});
+  c.push_back({"Identify_ModelOutIsAFullDevice", "identify @/log.csv -o @/full --fit-data @/fit.csv",
+               {{"full", kFullDevice}}, kExitDataError, "full: cannot write: No space left on device", {"fit.csv"}, {}});
+  c.push_back({"Identify_ModelOutIsAFifoWithoutReader", "identify @/log.csv -o @/fifo", {{"fifo", kFifo}},
+               kExitDataError, "fifo: cannot write: a FIFO with no reader", {}, {}});
+  c.push_back({"Identify_FitDataIsAFifoWithoutReader", "identify @/log.csv -o @/old.json --fit-data @/fifo",
+               {{"fifo", kFifo}}, kExitDataError, "fifo: cannot write: a FIFO with no reader", {}, {"old.json"}});
+  c.push_back({"Identify_ModelOutIsASymlink", "identify @/log.csv -o @/link.json", {{"link.json", symlink_to("real.json")}},
+               0, "", {}, {}});
+  c.push_back({"Identify_ModelOutIsADanglingSymlinkIntoNowhere", "identify @/log.csv -o @/link.json",
+               {{"link.json", symlink_to("no_such_dir/real.json")}}, kExitDataError,
+               "link\\.json: cannot write: folder '.*no_such_dir' does not exist", {}, {}});
+  c.push_back({"Identify_ModelOutIsASymlinkLoop", "identify @/log.csv -o @/a.json",
+               {{"a.json", symlink_to("b.json")}, {"b.json", symlink_to("a.json")}}, kExitDataError,
+               "a\\.json: cannot write: Too many levels of symbolic links", {}, {}});
+  c.push_back({"Identify_StdoutFull", "identify @/log.csv -o @/model.json >/dev/full", {}, kExitDataError,
+               "stdout: cannot write: No space left on device", {"model.json"}, {}});
+  c.push_back({"Identify_StdoutClosed", "identify @/log.csv -o @/model.json >&-", {}, kExitDataError,
+               "stdout: cannot write: Bad file descriptor", {"model.json"}, {}});
   return c;
 }
 
@@ -283,6 +362,24 @@ std::vector<BadInputCase> model_file_cases(const std::string& command, const std
        "bad\\.json: units: must be an object"},
   };
   return json_file_cases(command, prefix, suffix, "bad.json", "Model", rows, out, kept);
+}
+
+/// Model values outside the range where the arithmetic means something (issue #16).
+std::vector<FileRow> model_range_rows() {
+  return {
+      {"ModelSubnormalK", model_with_plant(R"("K": 5e-324, "tau": 0.085, "u_max": 12)"),
+       "bad\\.json: plant\\.K: must be between 1e-15 and 1e15"},
+      {"ModelHugeK", model_with_plant(R"("K": 1e300, "tau": 0.085, "u_max": 12)"),
+       "bad\\.json: plant\\.K: must be between 1e-15 and 1e15"},
+      {"ModelTinyTau", model_with_plant(R"("K": 4.9, "tau": 1e-300, "u_max": 12)"),
+       "bad\\.json: plant\\.tau: must be between 1e-15 and 1e15 s"},
+      {"ModelAbsurdDelay", model_with_plant(R"("K": 4.9, "tau": 0.085, "delay": 1e300, "u_max": 12)"),
+       "bad\\.json: plant\\.delay: must be <= 1e9 s"},
+      {"ModelTinyUMax", model_with_plant(R"("K": 4.9, "tau": 0.085, "u_max": 1e-300)"),
+       "bad\\.json: plant\\.u_max: must be between 1e-15 and 1e15"},
+      {"ModelHugeCoulomb", model_with_plant(R"("K": 4.9, "tau": 0.085, "coulomb": 1e300, "u_max": 12)"),
+       "bad\\.json: plant\\.coulomb: must be <= 1e15"},
+  };
 }
 
 std::vector<BadInputCase> tune_cases() {
@@ -362,6 +459,35 @@ std::vector<BadInputCase> tune_cases() {
                {}, kExitDataError, "no_such_dir/pid\\.yaml: cannot write", {"gains.json", "no_such_dir"}, {}});
   c.push_back({"Tune_ExistingGainsKeptOnUsageError", "tune @/model.json -o @/old.json --max-overshoot -5", {},
                kExitUsage, "overshoot", {}, {"old.json"}});
+  // Issue #16: outputs that are inputs or each other (exit 2, before the search).
+  const std::string quick = "tune @/model.json --max-evaluations 20 ";
+  c.push_back({"Tune_OutputIsTheModel", quick + "-o @/model.json", {}, kExitUsage,
+               "--output '.*model\\.json' is the model '.*model\\.json'", {}, {"model.json"}});
+  c.push_back({"Tune_ExportFileIsTheModel", quick + "--export c-header --export-file @/model.json", {}, kExitUsage,
+               "--export-file '.*model\\.json' is the model", {}, {"model.json"}});
+  c.push_back({"Tune_OutputIsTheSpec", quick + "--spec @/spec.json -o @/spec.json", {{"spec.json", R"({"max_overshoot": 3})"}},
+               kExitUsage, "--output '.*spec\\.json' is --spec", {}, {"spec.json"}});
+  c.push_back({"Tune_OutputAndExportOnOnePath", quick + "-o @/same.txt --export ros2-yaml --export-file @/same.txt", {},
+               kExitUsage, "--export-file '.*same\\.txt' is the same file as --output", {"same.txt"}, {}});
+  c.push_back({"Tune_OutputLinksToTheModel", quick + "-o @/link.json", {{"link.json", symlink_to("model.json")}},
+               kExitUsage, "--output '.*link\\.json' is the model", {}, {"model.json"}});
+  // Outputs that are devices, FIFOs or links; stdout full.
+  c.push_back({"Tune_ExportFileIsAFifoWithoutReader", quick + "-o @/gains.json --export c-header --export-file @/fifo",
+               {{"fifo", kFifo}}, kExitDataError, "fifo: cannot write: a FIFO with no reader", {"gains.json"}, {}});
+  c.push_back({"Tune_ExportFileIsAFullDevice", quick + "-o @/old.json --export c-header --export-file @/full",
+               {{"full", kFullDevice}}, kExitDataError, "full: cannot write: No space left on device", {}, {"old.json"}});
+  c.push_back({"Tune_ExportToFullStdout", quick + "-o @/gains.json --export c-header >/dev/full", {}, kExitDataError,
+               "stdout: cannot write: No space left on device", {"gains.json"}, {}});
+  c.push_back({"Tune_SummaryToFullStdout", quick + "-o @/gains.json >/dev/full", {}, kExitDataError,
+               "stdout: cannot write: No space left on device", {"gains.json"}, {}});
+  c.push_back({"Tune_HugeStringInTheModelQuotedShortly", "tune @/bad.json -o @/gains.json --max-evaluations 20",
+               {{"bad.json", model_with_plant("\"K\": \"" + std::string(5000000, 'k') + "\", \"tau\": 0.085")}},
+               kExitDataError, "bad\\.json: plant\\.K: must be a number, found a string \"k{80}… \\(5000000 bytes\\)\"",
+               {"gains.json"}, {}});
+  // Values where the arithmetic stops meaning anything, named by their key.
+  for (const FileRow& row : model_range_rows())
+    c.push_back({"Tune_" + row.name, "tune @/bad.json -o @/gains.json --max-evaluations 20", {{"bad.json", row.content}},
+                 kExitDataError, row.message, {"gains.json"}, {}});
   return c;
 }
 
@@ -387,6 +513,20 @@ std::vector<BadInputCase> gains_file_cases(const std::string& command, const std
        "bad_gains\\.json: controller\\.u_max"},
   };
   return json_file_cases(command, prefix, suffix, "bad_gains.json", "Gains", rows, out, kept);
+}
+
+/// Controller values outside the range where the arithmetic means something (issue #16).
+std::vector<FileRow> gains_range_rows() {
+  return {
+      {"GainsHugeKd", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 1e100, "Ts": 0.001)"),
+       "bad_gains\\.json: controller\\.kd: must be within \\+-1e15"},
+      {"GainsHugeKp", gains_with_controller(R"("kp": -1e20, "ki": 0, "kd": 0, "Ts": 0.001)"),
+       "bad_gains\\.json: controller\\.kp: must be within \\+-1e15"},
+      {"GainsTinyUMax", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07, "Ts": 0.001, "u_max": 1e-300)"),
+       "bad_gains\\.json: controller\\.u_max: must be between 1e-15 and 1e15"},
+      {"GainsHugeTs", gains_with_controller(R"("kp": 1, "ki": 0, "kd": 0.07, "Ts": 1e12)"),
+       "bad_gains\\.json: controller\\.Ts: must be between 1e-15 and 1e9 s"},
+  };
 }
 
 std::vector<BadInputCase> report_cases() {
@@ -420,6 +560,22 @@ std::vector<BadInputCase> report_cases() {
   c.push_back({"Report_ExistingHtmlKeptOnBadLog",
                "report --log @/bad.csv --model @/model.json --gains @/gains.json -o @/old.html",
                {{"bad.csv", log_with_row("0.003,1,?")}}, kExitDataError, "bad\\.csv:5:3", {}, {"old.html"}});
+  // Issue #16: the report must not replace what it reports on.
+  c.push_back({"Report_HtmlIsTheLog", run + "-o @/log.csv", {}, kExitUsage, "--html '.*log\\.csv' is the log", {},
+               {"log.csv"}});
+  c.push_back({"Report_HtmlIsTheModel", run + "-o @/model.json", {}, kExitUsage, "--html '.*model\\.json' is --model",
+               {}, {"model.json"}});
+  c.push_back({"Report_HtmlIsTheGains", run + "-o @/gains.json", {}, kExitUsage, "--html '.*gains\\.json' is --gains",
+               {}, {"gains.json"}});
+  c.push_back({"Report_HtmlIsTheValidationLog", run + "--validate @/held.csv -o @/held.csv", {{"held.csv", good_log()}},
+               kExitUsage, "is the --validate log", {}, {"held.csv"}});
+  c.push_back({"Report_HtmlIsAFifoWithoutReader", run + "-o @/fifo", {{"fifo", kFifo}}, kExitDataError,
+               "fifo: cannot write: a FIFO with no reader", {}, {}});
+  c.push_back({"Report_LogIsACharacterDevice", "report --log @/zero --model @/model.json --gains @/gains.json -o @/r.html",
+               {{"zero", kNullDevice}}, kExitDataError, "zero: cannot read: a character device", {"r.html"}, {}});
+  for (const FileRow& row : gains_range_rows())
+    c.push_back({"Report_" + row.name, "report --log @/log.csv --model @/model.json -o @/report.html --gains @/bad_gains.json",
+                 {{"bad_gains.json", row.content}}, kExitDataError, row.message, out, {}});
   return c;
 }
 
@@ -471,6 +627,29 @@ std::vector<BadInputCase> autotune_cases() {
                kExitDataError, "spec\\.json: overshoot", out, {}});
   c.push_back({"Autotune_ExistingOutputsKeptOnUsageError", "autotune @/log.csv -q --out @/old --u-max -1", {},
                kExitUsage, "u.max", {}, kept});
+  // Issue #16: --out holding an input; one file of the set unwritable leaves the old set, not half.
+  const std::string quick = "-q --max-evaluations 20 --u-max 12 ";
+  c.push_back({"Autotune_OutHoldsTheLog", "autotune @/old/model.json --out @/old " + quick, {{"old/model.json", good_log()}},
+               kExitUsage, "--out's model\\.json '.*old/model\\.json' is the log", {"old/gains.json"},
+               {"old/model.json"}});
+  c.push_back({"Autotune_OutHoldsTheSpec", "autotune @/log.csv --out @/old --spec @/old/gains.json " + quick,
+               {{"old/gains.json", R"({"max_overshoot": 3})"}}, kExitUsage, "--out's gains\\.json .* is --spec",
+               {"old/model.json"}, {"old/gains.json"}});
+  c.push_back({"Autotune_ReportIsAFolder", "autotune @/log.csv --out @/old " + quick, {{"old/report.html/keep.txt", "x"}},
+               kExitDataError, "old/report\\.html: cannot write: Is a directory", {"old/gains.json"},
+               {"old/model.json"}});
+  // The worst case: the three files are computed and two temporaries written when the third fails.
+  c.push_back({"Autotune_ReportIsAFifoWithoutReader", "autotune @/log.csv --out @/old " + quick,
+               {{"old/report.html", kFifo}}, kExitDataError, "old/report\\.html: cannot write: a FIFO with no reader",
+               {"old/gains.json"}, {"old/model.json"}});
+  c.push_back({"Autotune_ReportLinksIntoAMissingFolder", "autotune @/log.csv --out @/old " + quick,
+               {{"old/report.html", symlink_to("../no_such_dir/report.html")}}, kExitDataError,
+               "old/report\\.html: cannot write: folder .*no_such_dir' does not exist", {"old/gains.json"},
+               {"old/model.json"}});
+  c.push_back({"Autotune_SummaryToFullStdout", "autotune @/log.csv --out @/out --max-evaluations 20 --u-max 12 >/dev/full",
+               {}, kExitDataError, "stdout: cannot write: No space left on device", {"out"}, {}});
+  c.push_back({"Autotune_LogIsDevZero", "autotune /dev/zero --out @/out " + quick, {}, kExitDataError,
+               "/dev/zero: cannot read: a character device", out, {}});
   return c;
 }
 
@@ -542,6 +721,40 @@ std::vector<BadInputCase> simulate_cases() {
                kExitDataError, "diverged: .* at t = ", out, {}});
   c.push_back({"Simulate_DivergingLoopToStdoutIsAnError", "simulate --model @/linear.json --gains @/unstable.json -o -",
                {{"linear.json", linear_model}, {"unstable.json", unstable_gains}}, kExitDataError, "diverge", {}, {}});
+  // Issue #16: the output against the inputs, and outputs that are not regular files.
+  c.push_back({"Simulate_OutputIsTheModel", closed.substr(0, closed.find("-o")) + "-o @/model.json", {}, kExitUsage,
+               "--output '.*model\\.json' is --model", {}, {"model.json"}});
+  c.push_back({"Simulate_OutputIsTheGains", closed.substr(0, closed.find("-o")) + "-o @/gains.json", {}, kExitUsage,
+               "--output '.*gains\\.json' is --gains", {}, {"gains.json"}});
+  c.push_back({"Simulate_OutputLinksToTheModel", closed.substr(0, closed.find("-o")) + "-o @/link.csv",
+               {{"link.csv", symlink_to("model.json")}}, kExitUsage, "--output '.*link\\.csv' is --model", {},
+               {"model.json"}});
+  c.push_back({"Simulate_OutputIsACharacterDevice", closed.substr(0, closed.find("-o")) + "-o @/null",
+               {{"null", kNullDevice}}, 0, "", {}, {}});
+  c.push_back({"Simulate_OutputIsAFullDevice", closed.substr(0, closed.find("-o")) + "-o @/full",
+               {{"full", kFullDevice}}, kExitDataError, "full: cannot write: No space left on device", {}, {}});
+  c.push_back({"Simulate_OutputIsAFifoWithoutReader", closed.substr(0, closed.find("-o")) + "-o @/fifo",
+               {{"fifo", kFifo}}, kExitDataError, "fifo: cannot write: a FIFO with no reader", {}, {}});
+  c.push_back({"Simulate_OutputIsASymlink", closed.substr(0, closed.find("-o")) + "-o @/link.csv",
+               {{"link.csv", symlink_to("target.csv")}}, 0, "", {}, {}});
+  c.push_back({"Simulate_OutputIsASymlinkToAFolder", closed.substr(0, closed.find("-o")) + "-o @/link.csv",
+               {{"link.csv", symlink_to("sub")}, {"sub/keep.txt", "x"}}, kExitDataError,
+               "link\\.csv: cannot write: Is a directory", {}, {}});
+  c.push_back({"Simulate_CsvToFullStdout", closed.substr(0, closed.find("-o")) + "-o - >/dev/full", {}, kExitDataError,
+               "stdout: cannot write: No space left on device", {}, {}});
+  c.push_back({"Simulate_CsvToClosedStdout", closed.substr(0, closed.find("-o")) + "-o - >&-", {}, kExitDataError,
+               "stdout: cannot write: Bad file descriptor", {}, {}});
+  // Bounds: a seed that is not a whole number >= 0, a run the CSV could not hold.
+  usage("NegativeSeed", closed + "--seed -1", "--seed must be >= 0");
+  usage("TooManySamples", closed + "--duration 1e6", "--duration 1e\\+06 s at the sample time 0\\.001 s .* at most 5e\\+06");
+  usage("TooManyOpenLoopSamples", open + "--sample-time 1e-9 --input step:amplitude=1",
+        "--duration 2 s at the sample time 1e-09 s \\(--sample-time\\)");
+  for (const FileRow& row : model_range_rows())
+    c.push_back({"Simulate_" + row.name, "simulate --gains @/gains.json -o @/run.csv --model @/bad.json",
+                 {{"bad.json", row.content}}, kExitDataError, row.message, out, {}});
+  for (const FileRow& row : gains_range_rows())
+    c.push_back({"Simulate_" + row.name, "simulate --model @/model.json -o @/run.csv --gains @/bad_gains.json",
+                 {{"bad_gains.json", row.content}}, kExitDataError, row.message, out, {}});
   return c;
 }
 
@@ -566,6 +779,33 @@ std::vector<BadInputCase> metrics_cases() {
                {}, {}});
   c.push_back({"Metrics_NonNumericInput", "metrics @/bad.csv --input input",
                {{"bad.csv", step_log_with_row("0.003,1,x,0.7")}}, kExitDataError, "bad\\.csv:5:3: not a number", {}, {}});
+  // Issue #16: what a message may quote of a cell, inputs that never end or are too large.
+  c.push_back({"Metrics_HugeCellQuotedShortly", "metrics @/bad.csv",
+               {{"bad.csv", step_log_with_row("0.003,1,1," + std::string(1000000, 'x'))}}, kExitDataError,
+               "bad\\.csv:5:4: not a number: 'x{80}… \\(1000000 bytes\\)' in column 'output'", {}, {}});
+  c.push_back({"Metrics_ControlCharactersEscaped", "metrics @/bad.csv",
+               {{"bad.csv", step_log_with_row("0.003,1,1,\x1b[31m\x7f")}}, kExitDataError,
+               "bad\\.csv:5:4: not a number: '\\\\x1B\\[31m\\\\x7F'", {}, {}});
+  c.push_back({"Metrics_InvalidUtf8Escaped", "metrics @/bad.csv",
+               {{"bad.csv", step_log_with_row("0.003,1,1,\xC3(\xE2\x82\xAC")}}, kExitDataError,
+               "not a number: '\\\\xC3\\(€'", {}, {}});
+  c.push_back({"Metrics_NulBytes", "metrics @/bad.csv",
+               {{"bad.csv", "time,reference,input,output\n0,1,1," + std::string(2, '\0') + "\n"}}, kExitDataError,
+               "bad\\.csv: not a text file: NUL byte at offset 34", {}, {}});
+  c.push_back({"Metrics_Utf16Log", "metrics @/u16.csv", {{"u16.csv", std::string("\xFE\xFF\0t\0i\0m\0e\0\n", 12)}},
+               kExitDataError, "u16\\.csv: the file is UTF-16 text", {}, {}});
+  c.push_back({"Metrics_LogIsDevZero", "metrics /dev/zero", {}, kExitDataError, "/dev/zero: cannot read: a character device",
+               {}, {}});
+  c.push_back({"Metrics_LogIsACharacterDevice", "metrics @/dev", {{"dev", kNullDevice}}, kExitDataError,
+               "dev: cannot read: a character device", {}, {}});
+  c.push_back({"Metrics_LogLargerThanTheLimit", "metrics @/huge.csv", {{"huge.csv", sparse_file(257u << 20)}},
+               kExitDataError, "huge\\.csv: cannot read: 257\\.0 MiB is more than the 256\\.0 MiB", {}, {}});
+  c.push_back({"Metrics_UnknownColumnNamesQuotedShortly", "metrics @/step.csv --output " + std::string(500, 'y'), {},
+               kExitDataError, "unknown column 'y{80}… \\(500 bytes\\)'", {}, {}});
+  c.push_back({"Metrics_JsonToFullStdout", "metrics @/step.csv --json >/dev/full", {}, kExitDataError,
+               "stdout: cannot write: No space left on device", {}, {}});
+  c.push_back({"Metrics_TableToClosedStdout", "metrics @/step.csv >&-", {}, kExitDataError,
+               "stdout: cannot write: Bad file descriptor", {}, {}});
   return c;
 }
 
@@ -618,6 +858,26 @@ std::vector<BadInputCase> design_cases() {
   c.push_back({"Design_ExistingOutputKeptOnBadModel", "design pd --zeta 0.6 --wn 15 --model @/bad.json -o @/old.json",
                {{"bad.json", model_with_plant(R"("K": 4.9)")}}, kExitDataError, "bad\\.json: plant\\.tau: missing", {},
                {"old.json"}});
+  // Issue #16: absurd values are refused by their option at once (the margin search never hangs).
+  usage("AbsurdDelay", "pd --zeta 0.6 --wn 15 --delay 1e300", "--delay must be <= 1e9 s");
+  usage("SubnormalK", "pd --zeta 0.6 --wn 15 --K 5e-324", "--K must be between 1e-15 and 1e15");
+  usage("TinyTau", "pd --zeta 0.6 --wn 15 --tau 1e-300", "--tau must be between 1e-15 and 1e15");
+  usage("AbsurdTs", "pd --zeta 0.6 --wn 15 --Ts 1e12", "--Ts: Ts must be between 1e-15 and 1e9 s");
+  usage("TinyUMax", "pd --zeta 0.6 --wn 15 --u-max 1e-300", "--u-max: u_max must be between 1e-15 and 1e15");
+  usage("HugeTf", "pd --zeta 0.6 --wn 15 --Tf 1e300", "--Tf: Tf must be <= 1e15");
+  usage("StandardHugeKd", "standard --kp 1 --Td 1e100", "controller: the design gives kd must be within \\+-1e15");
+  c.push_back({"Design_OutputIsTheModel", "design pd --zeta 0.6 --wn 15 --model @/model.json -o @/model.json", {},
+               kExitUsage, "--output '.*model\\.json' is --model", {}, {"model.json"}});
+  c.push_back({"Design_OutputIsAFullDevice", "design pd --zeta 0.6 --wn 15 -o @/full", {{"full", kFullDevice}},
+               kExitDataError, "full: cannot write: No space left on device", {}, {}});
+  c.push_back({"Design_OutputIsACharacterDevice", "design pd --zeta 0.6 --wn 15 -o @/null", {{"null", kNullDevice}},
+               0, "", {}, {}});
+  c.push_back({"Design_JsonToFullStdout", "design pd --zeta 0.6 --wn 15 --json -o @/gains.json >/dev/full", {},
+               kExitDataError, "stdout: cannot write: No space left on device", out, {}});
+  c.push_back({"Design_TableToClosedStdout", "design pd --zeta 0.6 --wn 15 -o @/gains.json >&-", {}, kExitDataError,
+               "stdout: cannot write: Bad file descriptor", out, {}});
+  c.push_back({"Design_HelpToFullStdout", "design pd --help >/dev/full", {}, kExitDataError,
+               "stdout: cannot write: No space left on device", {}, {}});
   return c;
 }
 
@@ -635,6 +895,34 @@ std::vector<BadInputCase> all_cases() {
                     design_cases, top_level_cases})
     for (BadInputCase& c : make()) all.push_back(std::move(c));
   return all;
+}
+
+/// Makes the node a case asks for (see kSpecial); false when this machine does not allow it.
+bool make_special(const fs::path& path, const std::string& what) {
+  std::error_code ec;
+  if (what.rfind("symlink:", 0) == 0) {
+    fs::create_symlink(what.substr(8), path, ec);
+    return !ec;
+  }
+  if (what == "fifo") return ::mkfifo(path.c_str(), 0666) == 0;
+  if (what.rfind("chardev:", 0) == 0)
+    return ::mknod(path.c_str(), S_IFCHR | 0666, makedev(1, static_cast<unsigned>(std::stoul(what.substr(8))))) == 0;
+  if (what.rfind("sparse:", 0) == 0) {
+    testing::write_text(path, "");
+    fs::resize_file(path, std::stoull(what.substr(7)), ec);
+    return !ec;
+  }
+  return false;
+}
+
+/// Whether the node is still what make_special made: a link to the same target, a FIFO, a device.
+bool still_special(const fs::path& path, const std::string& what) {
+  std::error_code ec;
+  const fs::file_status status = fs::symlink_status(path, ec);
+  if (what.rfind("symlink:", 0) == 0) return fs::is_symlink(status) && fs::read_symlink(path, ec) == what.substr(8);
+  if (what == "fifo") return fs::is_fifo(status);
+  if (what.rfind("chardev:", 0) == 0) return fs::is_character_file(status);
+  return fs::is_regular_file(status);
 }
 
 std::string substitute(std::string text, const std::string& folder) {
@@ -676,13 +964,25 @@ TEST_P(BadInput, FailsWithItsCodeAndMessageAndWritesNothing) {
   testing::write_text(dir / "step.csv", *step_log_);
   testing::write_text(dir / "model.json", kModel);
   testing::write_text(dir / "gains.json", kGains);
+  if (c.args.find("/dev/full") != std::string::npos && !fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+  std::vector<std::pair<fs::path, std::string>> specials;  // nodes made for the case, and what they are
   for (const auto& [name, content] : c.files) {
     fs::create_directories((dir / name).parent_path());
-    testing::write_text(dir / name, content);
+    if (!content.empty() && content.front() == kSpecial) {
+      if (!make_special(dir / name, content.substr(1))) GTEST_SKIP() << "cannot make " << content.substr(1) << " here";
+      specials.emplace_back(dir / name, content.substr(1));
+    } else {
+      testing::write_text(dir / name, content);
+    }
   }
+  std::vector<std::string> kept_content;
   for (const std::string& name : c.kept) {
-    fs::create_directories((dir / name).parent_path());
-    testing::write_text(dir / name, kPreviousOutput);
+    std::error_code missing;
+    if (!fs::exists(fs::symlink_status(dir / name, missing))) {
+      fs::create_directories((dir / name).parent_path());
+      testing::write_text(dir / name, kPreviousOutput);
+    }
+    kept_content.push_back(testing::slurp(dir / name));
   }
   // Outputs named in `absent` may coincide with a fixture name (gains.json): remove them first.
   for (const std::string& name : c.absent) fs::remove_all(dir / name);
@@ -691,19 +991,24 @@ TEST_P(BadInput, FailsWithItsCodeAndMessageAndWritesNothing) {
 
   EXPECT_NE(run.exit_code, -1) << "crashed; stderr:\n" << run.err;
   EXPECT_EQ(run.exit_code, c.exit_code) << "stderr:\n" << run.err << "stdout:\n" << run.out;
-  const std::regex message(c.message);
+  const std::regex message(substitute(c.message, dir.string()));
   EXPECT_TRUE(std::regex_search(run.err, message)) << "stderr lacks /" << c.message << "/:\n" << run.err;
   EXPECT_EQ(run.err.find("internal error"), std::string::npos) << run.err;
-  if (c.exit_code != kExitUsage || run.err.find("motortune: error:") != std::string::npos) {
+  if (c.exit_code != 0 && (c.exit_code != kExitUsage || run.err.find("motortune: error:") != std::string::npos)) {
     // Library errors are one line "motortune: error: …"; CLI11's own usage messages have their format.
     EXPECT_NE(run.err.find("error"), std::string::npos) << run.err;
   }
+  // A message quotes at most ~80 bytes of what it names: no line of stderr runs to kilobytes.
+  EXPECT_LT(run.err.size(), 4000u) << run.err.substr(0, 4000);
   for (const std::string& name : c.absent) EXPECT_FALSE(fs::exists(dir / name)) << name << " was written";
-  for (const std::string& name : c.kept)
-    EXPECT_EQ(testing::slurp(dir / name), kPreviousOutput) << name << " was changed by a failing run";
-  for (const auto& entry : fs::recursive_directory_iterator(dir))
-    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos)
+  for (std::size_t i = 0; i < c.kept.size(); ++i)
+    EXPECT_EQ(testing::slurp(dir / c.kept[i]), kept_content[i]) << c.kept[i] << " was changed by the run";
+  for (const auto& [node, what] : specials) EXPECT_TRUE(still_special(node, what)) << node << " is no longer " << what;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_TRUE(name.find(".tmp") == std::string::npos && name.find(".bak.") == std::string::npos)
         << "temporary file left behind: " << entry.path();
+  }
   for (const auto& entry : fs::directory_iterator("/proc", fs::directory_options::skip_permission_denied))
     if (entry.path().filename().string().find("motortune") != std::string::npos)
       ADD_FAILURE() << "left behind: " << entry.path();
@@ -823,6 +1128,122 @@ TEST_F(NumericalGuards, TuneReportsAnEvaluationBudgetStopAsNotConverged) {
   EXPECT_EQ(gains["search"]["termination"], "budget");
   EXPECT_EQ(gains["search"]["converged"], false);
   EXPECT_LE(gains["evaluations"].get<int>(), 12);
+}
+
+// ---- issue #16: outputs a user can trust under faults (runs that succeed, timing, memory, races) ----
+
+class OutputFaults : public NumericalGuards {};
+
+/// Runs a shell command line; returns its exit code (-1: it did not exit normally).
+int shell(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string cli() { return std::string("'") + MOTORTUNE_CLI + "'"; }
+
+TEST_F(OutputFaults, ASymlinkOutputIsKeptAndItsTargetWritten) {
+  testing::write_text(path("model.json"), kModel);
+  testing::write_text(path("gains.json"), kGains);
+  testing::write_text(path("target.csv"), "old\n");
+  fs::create_symlink("target.csv", path("link.csv"));
+  const testing::CliRun run = testing::run_cli("simulate --model '" + path("model.json") + "' --gains '" +
+                                               path("gains.json") + "' --duration 0.05 -o '" + path("link.csv") + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(path("link.csv"))));
+  EXPECT_EQ(testing::slurp(path("target.csv")).rfind("time,reference,input,output,velocity\n", 0), 0u);
+}
+
+TEST_F(OutputFaults, AFifoOutputWithAReaderGetsTheWholeLog) {
+  testing::write_text(path("model.json"), kModel);
+  testing::write_text(path("gains.json"), kGains);
+  ASSERT_EQ(::mkfifo(path("pipe").c_str(), 0666), 0);
+  const int reader = ::open(path("pipe").c_str(), O_RDONLY | O_NONBLOCK);  // the reader is there first
+  ASSERT_GE(reader, 0);
+  // 0.05 s: 51 rows, well within the pipe's buffer, so the writer never waits for this reader.
+  const testing::CliRun run = testing::run_cli("simulate --model '" + path("model.json") + "' --gains '" +
+                                               path("gains.json") + "' --duration 0.05 -o '" + path("pipe") + "'");
+  std::string got;
+  char buffer[4096];
+  for (ssize_t n; (n = ::read(reader, buffer, sizeof buffer)) > 0;) got.append(buffer, static_cast<std::size_t>(n));
+  ::close(reader);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(std::count(got.begin(), got.end(), '\n'), 52);
+  EXPECT_TRUE(fs::is_fifo(fs::symlink_status(path("pipe"))));
+}
+
+TEST_F(OutputFaults, ALongDelayIsSimulatedInLittleMemory) {
+  // A model delay of 1e5 s used to size the delay line by the delay (10^8 samples, 0.8-2.6 GB) for a
+  // 2 s run; it is sized by the run now. This test's process has no other children: the peak RSS of
+  // the waited-for children is this run's.
+  testing::write_text(path("delayed.json"), model_with_plant(R"("K": 4.9, "tau": 0.085, "delay": 1e5, "u_max": 12)"));
+  testing::write_text(path("gains.json"), kGains);
+  const int code = shell(cli() + " simulate --model '" + path("delayed.json") + "' --gains '" + path("gains.json") +
+                         "' --duration 2 -o '" + path("run.csv") + "' >/dev/null 2>&1");
+  ASSERT_EQ(code, 0);
+  struct rusage usage{};
+  ASSERT_EQ(::getrusage(RUSAGE_CHILDREN, &usage), 0);
+  EXPECT_LT(usage.ru_maxrss, 400 * 1024) << "peak RSS " << usage.ru_maxrss / 1024 << " MB";  // KiB
+  // The command never reaches the motor within the run: the angle stays 0.
+  const std::string csv = testing::slurp(path("run.csv"));
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 2002);
+  EXPECT_NE(csv.find("\n2,1,"), std::string::npos);
+}
+
+TEST_F(OutputFaults, TheMarginSearchEndsAtOnceWhateverTheDelayOrSampleTime) {
+  const auto started = std::chrono::steady_clock::now();
+  // Refused by name at once:
+  testing::CliRun run = testing::run_cli("design pd --zeta 0.6 --wn 15 --delay 1e300");
+  EXPECT_EQ(run.exit_code, kExitUsage) << run.err;
+  // Accepted, and bounded (the phase winds through ~1e10 lines of -180 deg over the grid):
+  for (const char* args : {"--Ts 1e6", "--delay 1e9", "--delay 1e6 --Ts 1e9"}) {
+    run = testing::run_cli(std::string("design pd --zeta 0.6 --wn 15 --json ") + args);
+    EXPECT_EQ(run.exit_code, 0) << args << ": " << run.err;
+    EXPECT_TRUE(nlohmann::json::accept(run.out)) << args;
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(), 10.0);
+}
+
+TEST_F(OutputFaults, ConcurrentAutotuneRunsIntoOneFolderLeaveOneRunsSet) {
+  testing::write_text(path("log.csv"), good_log());
+  const std::string out = path("out");
+  // Two runs that differ in every file: the model's input unit, the gains' spec, the report's title.
+  const auto command = [&](char run) {
+    const std::string overshoot = run == 'A' ? "3" : "7";
+    return cli() + " autotune '" + path("log.csv") + "' --out '" + out + "' -q --max-evaluations 20 --u-max 12" +
+           " --input-unit V" + run + " --max-overshoot " + overshoot + " --title RUN-" + run + " >/dev/null 2>&1";
+  };
+  for (int round = 0; round < 3; ++round) {
+    const std::string both = "(" + command('A') + "; echo $? > '" + path("rc_a") + "') & (" + command('B') +
+                             "; echo $? > '" + path("rc_b") + "'); wait";
+    ASSERT_EQ(shell(both), 0);
+    for (const char* rc : {"rc_a", "rc_b"}) {
+      const std::string code = testing::slurp(path(rc));
+      EXPECT_TRUE(code == "0\n" || code == "3\n") << rc << " = " << code;
+    }
+    const nlohmann::json model = nlohmann::json::parse(testing::slurp(out + "/model.json"));
+    const nlohmann::json gains = nlohmann::json::parse(testing::slurp(out + "/gains.json"));
+    const std::string report = testing::slurp(out + "/report.html");
+    const char run = model["units"]["input"] == "VA" ? 'A' : 'B';
+    EXPECT_EQ(gains["spec"]["max_overshoot"].get<double>(), run == 'A' ? 3.0 : 7.0) << "round " << round;
+    EXPECT_NE(report.find(std::string("RUN-") + run), std::string::npos) << "round " << round;
+    EXPECT_EQ(report.find(std::string("RUN-") + (run == 'A' ? 'B' : 'A')), std::string::npos) << "round " << round;
+    for (const auto& entry : fs::directory_iterator(out))
+      EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+  }
+}
+
+TEST_F(OutputFaults, AutotuneWithAnUnwritableReportLeavesTheOldSet) {
+  // DIR/report.html a folder: refused before the work; the old model.json as it was, no gains.json.
+  testing::write_text(path("log.csv"), good_log());
+  fs::create_directories(path("out/report.html"));
+  testing::write_text(path("out/model.json"), "old model\n");
+  const testing::CliRun run =
+      testing::run_cli("autotune '" + path("log.csv") + "' --out '" + path("out") + "' -q --max-evaluations 20 --u-max 12");
+  EXPECT_EQ(run.exit_code, kExitDataError) << run.err;
+  EXPECT_NE(run.err.find("report.html: cannot write"), std::string::npos) << run.err;
+  EXPECT_EQ(testing::slurp(path("out/model.json")), "old model\n");
+  EXPECT_FALSE(fs::exists(path("out/gains.json")));
 }
 
 }  // namespace

@@ -1,4 +1,6 @@
-// Tests of the CSV reader/writer (src/io/csv.cpp) and the whole-file helpers (src/io/files.cpp).
+// Tests of the CSV reader/writer (src/io/csv.cpp) and the whole-file helpers and output layer
+// (src/io/files.cpp). Special files (FIFOs, symbolic links, device nodes made with mknod) are made in
+// the test's own temporary folder; no real device is ever written or replaced.
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -12,7 +14,14 @@
 #include <string>
 #include <vector>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <thread>
 
 #include "motortune/error.hpp"
 #include "support/error_message.hpp"
@@ -379,6 +388,351 @@ TEST(Files, ReadRejectsDirectory) {
   const std::string message =
       data_error_message([&] { motortune::io::read_text_file(folder.path().string()); });
   EXPECT_EQ(message, folder.path().string() + ": cannot open: Is a directory");
+}
+
+// ---- issue #16: the output layer -------------------------------------------------------------------
+
+using motortune::io::check_distinct_paths;
+using motortune::io::OutputSet;
+using motortune::io::quote_for_message;
+using motortune::io::read_text_file;
+using motortune::io::write_file_atomic;
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+/// Names in the folder that a writer left behind (temporaries, backups).
+std::vector<std::string> leftovers(const fs::path& folder) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(folder)) {
+    const std::string name = entry.path().filename().string();
+    if (name.find(".tmp.") != std::string::npos || name.find(".bak.") != std::string::npos) names.push_back(name);
+  }
+  return names;
+}
+
+TEST(Files, WritesThroughASymlinkKeepingTheLink) {
+  TemporaryFolder folder;
+  const fs::path target = folder.path() / "real.json", link = folder.path() / "link.json";
+  write_raw(target, "old\n");
+  fs::create_symlink("real.json", link);
+  write_file_atomic(link.string(), "new\n");
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(link)));
+  EXPECT_EQ(fs::read_symlink(link), "real.json");
+  EXPECT_EQ(slurp(target), "new\n");
+  EXPECT_TRUE(leftovers(folder.path()).empty());
+}
+
+TEST(Files, FollowsAChainOfLinksAndCreatesADanglingLinksTarget) {
+  TemporaryFolder folder;
+  fs::create_directory(folder.path() / "sub");
+  fs::create_symlink("sub/b.csv", folder.path() / "a.csv");   // a -> sub/b (a link) -> c.csv (missing)
+  fs::create_symlink("c.csv", folder.path() / "sub" / "b.csv");
+  write_file_atomic((folder.path() / "a.csv").string(), "x\n");
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(folder.path() / "a.csv")));
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(folder.path() / "sub" / "b.csv")));
+  EXPECT_EQ(slurp(folder.path() / "sub" / "c.csv"), "x\n");
+  EXPECT_TRUE(leftovers(folder.path() / "sub").empty());
+}
+
+TEST(Files, RefusesASymlinkLoop) {
+  TemporaryFolder folder;
+  fs::create_symlink("b", folder.path() / "a");
+  fs::create_symlink("a", folder.path() / "b");
+  const std::string path = (folder.path() / "a").string();
+  EXPECT_EQ(data_error_message([&] { write_file_atomic(path, "x"); }),
+            path + ": cannot write: Too many levels of symbolic links");
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(path)));
+}
+
+TEST(Files, KeepsThePermissionsOfTheFileItReplaces) {
+  TemporaryFolder folder;
+  const fs::path path = folder.path() / "pid.h";
+  write_raw(path, "old");
+  fs::permissions(path, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+  write_file_atomic(path.string(), "new");
+  EXPECT_EQ(fs::status(path).permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+}
+
+TEST(Files, WritesStraightToAFifoThatHasAReader) {
+  TemporaryFolder folder;
+  const fs::path fifo = folder.path() / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0666), 0);
+  // The reader opens first (non-blocking: it does not wait for a writer); the content fits the pipe.
+  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+  ASSERT_GE(reader, 0);
+  write_file_atomic(fifo.string(), "through the pipe\n");
+  char buffer[64];
+  const ssize_t got = ::read(reader, buffer, sizeof buffer);
+  ::close(reader);
+  ASSERT_GT(got, 0);
+  EXPECT_EQ(std::string(buffer, static_cast<std::size_t>(got)), "through the pipe\n");
+  EXPECT_TRUE(fs::is_fifo(fs::symlink_status(fifo)));
+  EXPECT_EQ(folder.entries(), 1u);
+}
+
+TEST(Files, AFifoWithoutAReaderFailsAtOnceAndStaysAFifo) {
+  TemporaryFolder folder;
+  const fs::path fifo = folder.path() / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0666), 0);
+  EXPECT_EQ(data_error_message([&] { write_file_atomic(fifo.string(), "x"); }),
+            fifo.string() + ": cannot write: a FIFO with no reader");
+  EXPECT_TRUE(fs::is_fifo(fs::symlink_status(fifo)));
+  EXPECT_EQ(folder.entries(), 1u);
+}
+
+/// A character device node in the test's folder (major 1: 3 behaves as /dev/null, 7 as /dev/full).
+bool make_device(const fs::path& path, unsigned minor) {
+  return ::mknod(path.c_str(), S_IFCHR | 0666, makedev(1, minor)) == 0;
+}
+
+TEST(Files, ACharacterDeviceIsWrittenStraightAndStaysADevice) {
+  TemporaryFolder folder;
+  const fs::path null = folder.path() / "null";
+  if (!make_device(null, 3)) GTEST_SKIP() << "mknod is not allowed here";
+  write_file_atomic(null.string(), "discarded\n");
+  EXPECT_TRUE(fs::is_character_file(fs::symlink_status(null)));
+  // Through a link too: the link and the device both stay.
+  fs::create_symlink("null", folder.path() / "link");
+  write_file_atomic((folder.path() / "link").string(), "discarded\n");
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(folder.path() / "link")));
+  EXPECT_TRUE(fs::is_character_file(fs::symlink_status(null)));
+  EXPECT_TRUE(leftovers(folder.path()).empty());
+}
+
+TEST(Files, AFullDeviceIsAWriteErrorAndStaysADevice) {
+  TemporaryFolder folder;
+  const fs::path full = folder.path() / "full";
+  if (!make_device(full, 7)) GTEST_SKIP() << "mknod is not allowed here";
+  EXPECT_EQ(data_error_message([&] { write_file_atomic(full.string(), "x"); }),
+            full.string() + ": cannot write: No space left on device");
+  EXPECT_TRUE(fs::is_character_file(fs::symlink_status(full)));
+}
+
+TEST(Files, RefusesABlockDeviceAndASocket) {
+  TemporaryFolder folder;
+  const fs::path block = folder.path() / "disk";
+  if (::mknod(block.c_str(), S_IFBLK | 0600, makedev(7, 200)) == 0) {  // a loop device number, never opened
+    EXPECT_EQ(data_error_message([&] { motortune::io::check_output_path(block.string()); }),
+              block.string() + ": cannot write: a block device: motortune does not write to disks");
+    EXPECT_TRUE(fs::is_block_file(fs::symlink_status(block)));
+  }
+  const fs::path fifo = folder.path() / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0666), 0);
+  EXPECT_NO_THROW(motortune::io::check_output_path(fifo.string()));  // checking never opens it
+}
+
+TEST(Files, AFailingSetLeavesTheOldFilesAndNoTemporaries) {
+  TemporaryFolder folder;
+  const fs::path model = folder.path() / "model.json", gains = folder.path() / "gains.json",
+                 report = folder.path() / "report.html";
+  write_raw(model, "old model\n");
+  ASSERT_EQ(::mkfifo(report.c_str(), 0666), 0);  // no reader: fails after both temporaries are written
+  OutputSet set;
+  set.add(model.string(), "new model\n");
+  set.add(gains.string(), "new gains\n");
+  set.add(report.string(), "new report\n");
+  EXPECT_EQ(data_error_message([&] { set.commit(); }), report.string() + ": cannot write: a FIFO with no reader");
+  EXPECT_EQ(slurp(model), "old model\n");
+  EXPECT_FALSE(fs::exists(gains));
+  EXPECT_TRUE(leftovers(folder.path()).empty());
+  EXPECT_EQ(folder.entries(), 2u);  // model.json and the FIFO
+}
+
+TEST(Files, ASetWithAFolderInItFailsBeforeWriting) {
+  TemporaryFolder folder;
+  const fs::path model = folder.path() / "model.json";
+  write_raw(model, "old model\n");
+  fs::create_directory(folder.path() / "report.html");
+  OutputSet set;
+  set.add(model.string(), "new model\n");
+  set.add((folder.path() / "report.html").string(), "new report\n");
+  EXPECT_NE(data_error_message([&] { set.commit(); }).find("report.html: cannot write: Is a directory"), std::string::npos);
+  EXPECT_EQ(slurp(model), "old model\n");
+  EXPECT_TRUE(leftovers(folder.path()).empty());
+}
+
+TEST(Files, ASetIsWrittenWhole) {
+  TemporaryFolder folder;
+  OutputSet set;
+  for (const char* name : {"a.json", "b.json", "c.html"}) set.add((folder.path() / name).string(), name);
+  set.commit();
+  for (const char* name : {"a.json", "b.json", "c.html"}) EXPECT_EQ(slurp(folder.path() / name), name);
+  EXPECT_EQ(folder.entries(), 3u);
+}
+
+// Two processes commit sets of three files into one folder, a third reads the set under the same
+// lock: every set it sees is one writer's (bounded: 2 writers x 25 sets).
+TEST(Files, ConcurrentSetsIntoOneFolderNeverMix) {
+  TemporaryFolder folder;
+  const fs::path dir = folder.path();
+  const char* const names[] = {"model.json", "gains.json", "report.html"};
+  constexpr int kRounds = 25;
+  std::vector<pid_t> writers;
+  for (int w = 0; w < 2; ++w) {
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      int status = 0;
+      try {
+        for (int round = 0; round < kRounds; ++round) {
+          OutputSet set;
+          const std::string tag = "writer " + std::to_string(w) + " round " + std::to_string(round) + "\n";
+          for (const char* name : names) set.add((dir / name).string(), tag + std::string(4000 * (w + 1), 'x'));
+          set.commit();
+        }
+      } catch (...) {
+        status = 1;
+      }
+      ::_exit(status);
+    }
+    writers.push_back(pid);
+  }
+  int mixed = 0, seen = 0;
+  bool running = true;
+  while (running) {
+    running = false;
+    for (pid_t pid : writers) running = running || ::waitpid(pid, nullptr, WNOHANG) == 0;
+    const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::flock(fd, LOCK_EX), 0);
+    std::set<std::string> contents;
+    for (const char* name : names)
+      if (fs::exists(dir / name)) contents.insert(slurp(dir / name));
+    ::close(fd);
+    if (contents.empty()) continue;
+    ++seen;
+    if (contents.size() != 1) ++mixed;
+  }
+  for (pid_t pid : writers) {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+  }
+  EXPECT_EQ(mixed, 0) << "of " << seen << " sets read";
+  std::set<std::string> final_contents;
+  for (const char* name : names) final_contents.insert(slurp(dir / name));
+  EXPECT_EQ(final_contents.size(), 1u);
+  EXPECT_TRUE(leftovers(dir).empty());
+}
+
+TEST(Files, DistinctPathsRefuseAnOutputThatIsAnInputNamingBoth) {
+  TemporaryFolder folder;
+  const fs::path log = folder.path() / "log.csv";
+  write_raw(log, "t,u,y\n");
+  fs::create_directory(folder.path() / "sub");
+  fs::create_hard_link(log, folder.path() / "hard.csv");
+  fs::create_symlink("log.csv", folder.path() / "soft.csv");
+  const auto refused = [&](const std::string& output) {
+    try {
+      check_distinct_paths({{"the log", log.string()}}, {{"--model-out", output}});
+    } catch (const InvalidArgument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(refused(log.string()), "--model-out '" + log.string() + "' is the log '" + log.string() +
+                                       "': an output must not overwrite an input; write it elsewhere");
+  for (const fs::path& same : {folder.path() / "sub" / ".." / "log.csv", folder.path() / "hard.csv",
+                               folder.path() / "soft.csv", folder.path() / "." / "log.csv"})
+    EXPECT_NE(refused(same.string()).find("is the log"), std::string::npos) << same;
+  EXPECT_EQ(refused((folder.path() / "model.json").string()), "");
+  EXPECT_EQ(refused("-"), "");
+  EXPECT_EQ(refused(""), "");
+}
+
+TEST(Files, DistinctPathsRefuseTwoOutputsOnOneFileExceptADevice) {
+  TemporaryFolder folder;
+  const std::string a = (folder.path() / "out.json").string();
+  const std::string a_again = (folder.path() / "sub" / ".." / "out.json").string();
+  fs::create_directory(folder.path() / "sub");
+  try {
+    check_distinct_paths({}, {{"--output", a}, {"--export-file", a_again}});
+    ADD_FAILURE() << "two outputs on one (not yet existing) file were accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()), "--export-file '" + a_again + "' is the same file as --output '" + a +
+                                         "': give each output its own path");
+  }
+  const fs::path null = folder.path() / "null";
+  if (make_device(null, 3)) {
+    EXPECT_NO_THROW(check_distinct_paths({}, {{"-o", null.string()}, {"--fit-data", null.string()}}));
+  }
+}
+
+TEST(Files, ReadRefusesADeviceThatNeverEnds) {
+  EXPECT_EQ(data_error_message([] { read_text_file("/dev/zero"); }),
+            "/dev/zero: cannot read: a character device, not a file (a device such as /dev/zero never ends)");
+}
+
+TEST(Files, ReadRefusesAFileOverTheLimitBeforeReadingIt) {
+  TemporaryFolder folder;
+  const fs::path big = folder.path() / "big.csv";
+  write_raw(big, std::string(2000, 'x'));
+  EXPECT_EQ(data_error_message([&] { read_text_file(big.string(), 1000); }),
+            big.string() + ": cannot read: 2000 bytes is more than the 1000 bytes this reader accepts");
+  EXPECT_EQ(read_text_file(big.string(), 2000).size(), 2000u);
+  fs::resize_file(big, std::uintmax_t{300} << 20);  // sparse: no disk used, never read
+  EXPECT_EQ(data_error_message([&] { read_csv(big.string(), CsvRequest{{"1"}, ""}); }),
+            big.string() + ": cannot read: 300.0 MiB is more than the 256.0 MiB this reader accepts");
+}
+
+TEST(Files, ReadStopsAStreamAtTheLimit) {
+  TemporaryFolder folder;
+  const fs::path fifo = folder.path() / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0666), 0);
+  std::string message;
+  std::thread reader([&] { message = data_error_message([&] { read_text_file(fifo.string(), 1000); }); });
+  const int writer = ::open(fifo.c_str(), O_WRONLY);  // waits for the reader's open
+  ASSERT_GE(writer, 0);
+  const std::string chunk(5000, 'y');  // within the pipe's buffer: never blocks
+  EXPECT_EQ(::write(writer, chunk.data(), chunk.size()), static_cast<ssize_t>(chunk.size()));
+  ::close(writer);
+  reader.join();
+  EXPECT_EQ(message, fifo.string() + ": cannot read: the stream (it may never end) is more than the 1000 bytes this reader accepts");
+}
+
+TEST(Files, QuotesAtMostEightyBytesWithNonPrintableBytesEscaped) {
+  EXPECT_EQ(quote_for_message("abc"), "abc");
+  EXPECT_EQ(quote_for_message(std::string(100000000, 'x')), std::string(80, 'x') + "… (100000000 bytes)");
+  EXPECT_EQ(quote_for_message(std::string("a\0b\n\t\x1b\x7f", 7)), "a\\x00b\\n\\t\\x1B\\x7F");
+  EXPECT_EQ(quote_for_message("τ = 0.085 s"), "τ = 0.085 s");                 // valid UTF-8 is kept
+  EXPECT_EQ(quote_for_message("\xC3(\xFF\xFE"), "\\xC3(\\xFF\\xFE");      // invalid UTF-8 is escaped
+  EXPECT_EQ(quote_for_message("\xED\xA0\x80"), "\\xED\\xA0\\x80");          // a surrogate is not UTF-8
+  EXPECT_EQ(quote_for_message("abcdef", 3), "abc… (6 bytes)");
+  EXPECT_EQ(quote_for_message("ab\xCF\x84", 3), "ab\\xCF… (4 bytes)");        // never half a character
+}
+
+TEST(Csv, QuotesAHugeCellShortlyAndEscaped) {
+  const std::string message =
+      parse_error("t,y\n0,1\n1," + std::string(1000000, 'z') + "\x01\n", CsvRequest{{"t", "y"}, ""});
+  EXPECT_EQ(message, "log.csv:3:2: not a number: '" + std::string(80, 'z') + "… (1000001 bytes)' in column 'y'");
+}
+
+TEST(Csv, RefusesUtf16AndNulBytesNamingThem) {
+  EXPECT_EQ(parse_error(std::string("\xFF\xFEt\0,\0y\0\n\0", 10), CsvRequest{{"t"}, ""}),
+            "log.csv: the file is UTF-16 text (byte-order mark \\xFF\\xFE); save it as UTF-8 or ASCII CSV");
+  EXPECT_EQ(parse_error(std::string("t\0,\0y\0\n\0", 8), CsvRequest{{"t"}, ""}),
+            "log.csv: not a text file: NUL byte at offset 1 (UTF-16 text? save it as UTF-8 or ASCII CSV)");
+  EXPECT_EQ(parse_error(std::string("\x7f" "ELF\x02\x01\x00\x00", 8), CsvRequest{{"1"}, ""}),
+            "log.csv: not a text file: NUL byte at offset 6");
+}
+
+TEST(Csv, ListsAtMostTwentyColumnsOfAnUnknownOne) {
+  std::string header, row;
+  for (int i = 0; i < 30; ++i) {
+    if (i > 0) {
+      header += ',';
+      row += ',';
+    }
+    header += 'c';
+    header += std::to_string(i);
+    row += '1';
+  }
+  const std::string message = parse_error(header + "\n" + row + "\n", CsvRequest{{"missing"}, ""});
+  EXPECT_NE(message.find("'c19', … (30 columns)"), std::string::npos) << message;
+  EXPECT_EQ(message.find("c20"), std::string::npos) << message;
 }
 
 }  // namespace

@@ -53,7 +53,9 @@ const char* to_string(DerivativeOn mode);
 bool parse_anti_windup(const std::string& name, AntiWindup& mode);
 bool parse_derivative_on(const std::string& name, DerivativeOn& mode);
 
-/// Empty when `gains` is valid, otherwise a message naming the first offending field.
+/// Empty when `gains` is valid, otherwise a message naming the first offending field: finite values,
+/// |kp|, |ki|, |kd|, |setpoint_weight|, Tf and tracking_time at most 1e15, Ts in [1e-15, 1e9] s, a
+/// finite u_max in [1e-15, 1e15].
 const char* pid_gains_problem(const PidGains& gains);
 
 /// The discrete controller. Construct once, call update() once per sample; no allocation.

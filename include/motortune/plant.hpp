@@ -76,7 +76,10 @@ struct MotorState {
 };
 
 /// Returns an empty string when `model` is physically valid, otherwise a message naming the first
-/// offending parameter (used by readers and the CLI to reject bad models before simulating).
+/// offending parameter (used by readers and the CLI to reject bad models before simulating). Besides
+/// signs and finiteness, magnitudes must stay where the arithmetic means something: K, tau and a
+/// finite u_max in [1e-15, 1e15], friction, |offset| and counts_per_unit at most 1e15, delay at most
+/// 1e9 s.
 const char* plant_model_problem(const PlantModel& model);
 
 /// Saturates an input to ±u_max (u_max > 0; NaN passes through).

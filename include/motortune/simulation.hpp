@@ -107,7 +107,9 @@ class NormalNoise {
 };
 
 /// The motor, its sensor and its input path, advanced one controller sample at a time.
-/// Use it directly for online evaluation (tuning) without storing a trajectory.
+/// Use it directly for online evaluation (tuning) without storing a trajectory. The delay line holds
+/// min(delay, options.duration) of commands: a delay longer than the run is exact for the
+/// options.duration it was built for (the motor never sees a command), not beyond.
 class SampledPlant {
  public:
   SampledPlant(const PlantModel& model, double Ts, const SimulationOptions& options);

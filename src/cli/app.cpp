@@ -1,11 +1,27 @@
 #include "app.hpp"
 
+#include <cstring>
 #include <exception>
+#include <iostream>
+#include <new>
+#include <stdexcept>
 
 #include "cli_common.hpp"
 #include "motortune/error.hpp"
 
 namespace motortune::cli {
+namespace {
+int (*stdout_check)() = nullptr;
+}  // namespace
+
+void set_stdout_check(int (*check)()) { stdout_check = check; }
+
+void flush_stdout() {
+  std::cout.flush();
+  const int error = stdout_check != nullptr ? stdout_check() : 0;
+  if (error != 0) throw DataError(std::string("stdout: cannot write: ") + std::strerror(error));
+  if (!std::cout) throw DataError("stdout: cannot write");
+}
 
 int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& err, bool parse_only) {
   CLI::App app{"motortune: identify a DC motor from a logged run, tune its PID controller, report."};
@@ -39,6 +55,15 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
     return kExitUsage;
   } catch (const Error& e) {
     err << "motortune: error: " << e.what() << "\n";
+    return kExitDataError;
+  } catch (const std::length_error&) {  // a container asked for more than it can ever hold
+    err << "motortune: error: out of memory: the run asks for more memory than can be allocated; nothing written\n";
+    return kExitDataError;
+  } catch (const std::bad_alloc&) {
+    // Limits on every option and input keep a run within memory; this is what is left (a machine
+    // with little memory), said as what it is rather than as an internal error.
+    err << "motortune: error: out of memory: the run needs more memory than is available (a shorter log, "
+           "--duration or horizon, or fewer --max-evaluations / --robust plants needs less); nothing written\n";
     return kExitDataError;
   } catch (const std::exception& e) {
     err << "motortune: internal error: " << e.what() << "\n";

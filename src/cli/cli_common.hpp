@@ -4,9 +4,13 @@
 // function. Callbacks do their work by calling the library and printing; errors travel as the
 // library's exceptions and run_cli() (app.hpp) maps them to exit codes:
 //   0  success
-//   1  data or runtime error (unreadable/malformed file, failed computation)      DataError, Error
-//   2  usage error (unknown option, missing argument, a parameter out of its domain) CLI11, InvalidArgument
+//   1  data or runtime error (unreadable/malformed file, an output or stdout that cannot be written,
+//      failed computation, out of memory)                                          DataError, Error
+//   2  usage error (unknown option, missing argument, a parameter out of its domain, an output that is
+//      an input or another output: io::check_distinct_paths)                       CLI11, InvalidArgument
 //   3  tune: the specification cannot be met (best compromise written, "satisfied": false)
+// Files are written through io::OutputSet / io::write_file_atomic (files.hpp), after every path was
+// checked; what goes to stdout is checked with flush_stdout() before the files, and again at exit.
 #pragma once
 
 #include <string>
@@ -24,6 +28,15 @@ struct Context {
   /// option-parsing fuzzer). Checks that need a file's content are skipped.
   bool parse_only = false;
 };
+
+/// Pushes out what the command has printed on std::cout and throws DataError "stdout: cannot write: …"
+/// when it could not be written (a full disk, a closed stdout). A command whose result goes to stdout
+/// calls it before it writes its files, so a lost result leaves no files; main() checks again at exit.
+void flush_stdout();
+
+/// Installed by main(): writes out the process's stdout buffer and returns the first write error
+/// (errno), 0 if none. Without it (the fuzzer's streams) flush_stdout only looks at std::cout's state.
+void set_stdout_check(int (*check)());
 
 void add_design_command(CLI::App& app, Context& context);
 void add_simulate_command(CLI::App& app, Context& context);

@@ -1,6 +1,6 @@
 // motortune autotune — one command from a logged CSV to model.json, gains.json and report.html:
-// identify → tune → report. Everything is computed before anything is written, and each file is
-// written atomically, so a failure at any stage leaves no partial set of outputs.
+// identify → tune → report. Everything is computed before anything is written, and the three files are
+// written as one set (io::OutputSet), so a failure at any stage leaves no partial set of outputs.
 #include <unistd.h>
 
 #include <cstdio>
@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "identify_options.hpp"
@@ -81,7 +82,18 @@ void run(AutotuneArgs& a, Context& context) {
     validate_robust_flag(a.tune);     // the rest of prepare_robust needs the identified model
     return;
   }
-  io::check_output_folder(a.out_dir);  // before the work, not after it
+  // Before the work, not after it: the folder, each of the three files in it (DIR/report.html a
+  // folder fails here, not after model.json is written), and none of them one of the inputs.
+  io::check_output_folder(a.out_dir);
+  std::vector<io::NamedPath> input_paths;
+  for (const std::string& f : a.log.files) input_paths.push_back({"the log", f});
+  input_paths.push_back({"--spec", a.tune.spec_path});
+  io::check_distinct_paths(input_paths, {{"--out's model.json", model_path},
+                                    {"--out's gains.json", gains_path},
+                                    {"--out's report.html", report_path}});
+  std::error_code folder_error;
+  if (fs::is_directory(dir, folder_error))
+    for (const std::string& path : {model_path, gains_path, report_path}) io::check_output_path(path);
 
   progress.stage("reading " + std::to_string(a.log.files.size()) + " log file(s)");
   const std::vector<Experiment> experiments = read_experiments(a.log);
@@ -134,12 +146,18 @@ void run(AutotuneArgs& a, Context& context) {
   inputs.title = a.title.empty() ? "motortune report: " + a.log.files.front() : a.title;
   const std::string html = report::render_report(inputs);
 
+  flush_stdout();  // the summaries lost (a full disk): an error, and no files (not even the folder)
   std::error_code created;
   fs::create_directories(dir, created);
   if (created) throw DataError(a.out_dir + ": cannot write: cannot create the folder: " + created.message());
-  io::write_file_atomic(model_path, model_text);
-  io::write_file_atomic(gains_path, gains_text);
-  io::write_file_atomic(report_path, html);
+  // One set: all three temporaries written before the first rename, under a lock of the folder (a
+  // concurrent autotune into the same --out waits, so the set is one run's); a failure puts back the
+  // files that were there.
+  io::OutputSet outputs;
+  outputs.add(model_path, model_text);
+  outputs.add(gains_path, gains_text);
+  outputs.add(report_path, html);
+  outputs.commit();
   std::cout << "\nwrote " << model_path << ", " << gains_path << " and " << report_path << "\n";
   if (const int code = report_infeasible(tuned, model.units, follow.diagnosis); code != kExitOk) context.exit_code = code;
 }

@@ -90,6 +90,11 @@ PlantModel plant_of(const DesignArgs& a, bool parse_only) {
     throw InvalidArgument("--tau must be finite and > 0 (here " + fmt(plant.tau, "%g") + ")");
   if (!(std::isfinite(plant.delay) && plant.delay >= 0.0))
     throw InvalidArgument("--delay must be finite and >= 0 (here " + fmt(plant.delay, "%g") + ")");
+  // The ranges where the arithmetic means something (a model file's values were checked when read,
+  // so what is left came from --K, --tau or --delay).
+  if (const std::string problem = plant_model_problem(plant); !problem.empty())
+    throw InvalidArgument("--" + problem + " (here K " + fmt(plant.K, "%g") + ", tau " + fmt(plant.tau, "%g") +
+                          ", delay " + fmt(plant.delay, "%g") + ")");
   return plant;
 }
 
@@ -110,7 +115,16 @@ PidGains design(const DesignArgs& a, const PlantModel& plant) {
   if (!parse_derivative_on(a.derivative_on, gains.derivative_on))
     throw InvalidArgument("--derivative-on must be measurement or error (here '" + a.derivative_on + "')");
   const std::string problem = pid_gains_problem(gains);
-  if (!problem.empty()) throw InvalidArgument("controller: " + problem);
+  if (!problem.empty()) {
+    // A field the user gave is named by its option; kp, ki and kd come out of the design.
+    const std::string field = problem.substr(0, problem.find(' '));
+    const char* const options[][2] = {{"Ts", "--Ts"}, {"Tf", "--Tf"}, {"u_max", "--u-max"},
+                                      {"setpoint_weight", "--setpoint-weight"}};
+    for (const auto& [name, option] : options)
+      if (field == name) throw InvalidArgument(std::string(option) + ": " + problem);
+    throw InvalidArgument("controller: the design gives " + problem + " (kp " + fmt(gains.kp, "%g") + ", ki " +
+                          fmt(gains.ki, "%g") + ", kd " + fmt(gains.kd, "%g") + ")");
+  }
   return gains;
 }
 
@@ -214,6 +228,8 @@ void run(const DesignArgs& a, const Context& context) {
   const PlantModel plant = plant_of(a, context.parse_only);
   const PidGains gains = design(a, plant);
   if (context.parse_only) return;
+  io::check_distinct_paths({{"--model", a.model_path}}, {{"--output", a.output_path}});
+  if (!a.output_path.empty()) io::check_output_path(a.output_path);
   const LinearAnalysis analysis = analyze_linear(plant, gains);
 
   nlohmann::json document = io::gains_to_json(gains);
@@ -224,12 +240,13 @@ void run(const DesignArgs& a, const Context& context) {
                           {"margins", margins_to_json(analysis.continuous)},
                           {"margins_sampled", margins_to_json(analysis.sampled)}};
   const std::string text = io::dump_json_checked(document, a.output_path.empty() ? "gains.json" : a.output_path);
-  if (!a.output_path.empty()) io::write_file_atomic(a.output_path, text);
-  if (a.json) {
-    std::cout << text;
-  } else {
-    print_table(std::cout, a, plant, gains, analysis);
-    if (!a.output_path.empty()) std::cout << "\nwrote " << a.output_path << "\n";
+  // The result on stdout first, checked: if it cannot be written, neither is the file.
+  if (a.json) std::cout << text;
+  else print_table(std::cout, a, plant, gains, analysis);
+  flush_stdout();
+  if (!a.output_path.empty()) {
+    io::write_file_atomic(a.output_path, text);
+    if (!a.json) std::cout << "\nwrote " << a.output_path << "\n";
   }
 }
 

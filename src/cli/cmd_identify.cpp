@@ -34,7 +34,12 @@ void run(const IdentifyArgs& a, const Context& context) {
     return;
   }
   // Everything is read and computed before anything is written: a failure leaves no model file.
-  // Both outputs are checked first, so an unwritable --fit-data cannot leave a model.json behind.
+  // Both outputs are checked first (neither may be a log), and written as one set, so an unwritable
+  // --fit-data cannot leave a model.json behind.
+  std::vector<io::NamedPath> inputs;
+  for (const std::string& f : a.log.files) inputs.push_back({"the log", f});
+  for (const std::string& f : a.validate) inputs.push_back({"the --validate log", f});
+  io::check_distinct_paths(inputs, {{"--model-out", a.model_path}, {"--fit-data", a.fit_data_path}});
   if (!a.model_path.empty()) io::check_output_path(a.model_path);
   if (!a.fit_data_path.empty()) io::check_output_path(a.fit_data_path);
   const std::vector<Experiment> experiments = read_experiments(a.log);
@@ -53,20 +58,19 @@ void run(const IdentifyArgs& a, const Context& context) {
   print_identify_summary(std::cout, result, held_out.empty() ? nullptr : &validation);
   const MeasurementModel measurement = identify_measurement(experiments, result, a.flags.measurement);
   print_measurement_summary(std::cout, measurement, identify_units(a.flags));
-  std::string fit_csv;
-  if (!a.fit_data_path.empty()) fit_csv = io::fit_traces_to_csv(result.traces);
+  io::OutputSet outputs;
   if (!a.model_path.empty()) {
     std::vector<std::string> sources;
     for (const Experiment& e : experiments) sources.push_back(e.source);
     const nlohmann::json doc = identified_model_json(result, measurement, identify_units(a.flags), sources,
                                                      held_out.empty() ? nullptr : &validation);
-    io::write_file_atomic(a.model_path, io::dump_json_checked(doc, a.model_path));
-    std::cout << "wrote " << a.model_path << "\n";
+    outputs.add(a.model_path, io::dump_json_checked(doc, a.model_path));
   }
-  if (!a.fit_data_path.empty()) {
-    io::write_file_atomic(a.fit_data_path, fit_csv);
-    std::cout << "wrote " << a.fit_data_path << "\n";
-  }
+  if (!a.fit_data_path.empty()) outputs.add(a.fit_data_path, io::fit_traces_to_csv(result.traces));
+  flush_stdout();  // the summary lost (a full disk): an error, and no files
+  outputs.commit();
+  if (!a.model_path.empty()) std::cout << "wrote " << a.model_path << "\n";
+  if (!a.fit_data_path.empty()) std::cout << "wrote " << a.fit_data_path << "\n";
 }
 
 }  // namespace

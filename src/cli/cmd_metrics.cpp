@@ -93,7 +93,7 @@ void run(const MetricsArgs& a, const Context& context) {
     throw InvalidArgument("--settling-band must be in (0, 1) (here " + fmt(a.settling_band) + ")");
   if (context.parse_only) return;
 
-  const std::string content = io::read_text_file(a.log_path);
+  const std::string content = io::read_text_file(a.log_path, io::kMaxLogBytes);
   io::CsvRequest request;
   request.numeric = {a.time_column, a.reference_column, a.output_column};
   bool with_input = a.input_option->count() > 0;
@@ -138,6 +138,7 @@ void run(const MetricsArgs& a, const Context& context) {
                           {"final_value", m.final_value},
                           {"notes", m.notes}};
     std::cout << io::dump_json(out);  // NaN → null
+    flush_stdout();
     return;
   }
 

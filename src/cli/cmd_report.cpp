@@ -31,7 +31,12 @@ void run(ReportArgs& a, const Context& context) {
     validate_log_options(a.log);  // what read_experiments checks before it opens a file
     return;
   }
-  io::check_output_path(a.output_path);  // before the work, not after it
+  // Before the work, not after it; the report must not replace any of the files it reports on.
+  std::vector<io::NamedPath> inputs = {{"--model", a.model_path}, {"--gains", a.gains_path}};
+  for (const std::string& f : a.log.files) inputs.push_back({"the log", f});
+  for (const std::string& f : a.validate) inputs.push_back({"the --validate log", f});
+  io::check_distinct_paths(inputs, {{"--html", a.output_path}});
+  io::check_output_path(a.output_path);
   report::ReportInputs in;
   in.log_files = a.log.files;
   in.model = io::read_model_file(a.model_path);

@@ -53,6 +53,28 @@ std::string first_non_finite(const Trajectory& t) {
   return "";
 }
 
+/// The most samples simulate writes: a 5e6-row CSV is about 0.5 GB (83 min at 1 kHz).
+constexpr double kMaxCsvSamples = 5e6;
+
+/// Refuses, before the run, a duration the CSV could not reasonably hold (the library's own cap is
+/// for runs that are not written out).
+void check_run_length(const SimulateArgs& a, double Ts, const char* sample_time_source) {
+  if (!(std::isfinite(a.duration) && a.duration > 0.0 && std::isfinite(Ts) && Ts > 0.0)) return;  // the library says why
+  const double samples = std::floor(a.duration / Ts) + 1.0;
+  if (samples <= kMaxCsvSamples) return;
+  std::ostringstream text;
+  text << "--duration " << a.duration << " s at the sample time " << Ts << " s (" << sample_time_source << ") gives "
+       << samples << " samples; simulate writes at most " << kMaxCsvSamples
+       << " (shorten --duration or raise --sample-time)";
+  throw InvalidArgument(text.str());
+}
+
+/// The output, before the run: not one of the inputs, and writable ("-": stdout, checked at exit).
+void check_output(const SimulateArgs& a) {
+  io::check_distinct_paths({{"--model", a.model_path}, {"--gains", a.gains_path}}, {{"--output", a.output_path}});
+  if (a.output_path != "-") io::check_output_path(a.output_path);
+}
+
 // `context.parse_only`: the model and gains files are not read (defaults stand in) and nothing is
 // simulated; every option check runs in the same order as a real run.
 void run(const SimulateArgs& a, const Context& context) {
@@ -81,8 +103,9 @@ void run(const SimulateArgs& a, const Context& context) {
     if (!(a.sample_time > 0.0) || !std::isfinite(a.sample_time))
       throw InvalidArgument("--sample-time must be given and > 0 for an open-loop --input run");
     const Signal input = io::parse_signal_spec(a.input_spec);
+    check_run_length(a, a.sample_time, "--sample-time");
     if (context.parse_only) return;
-    if (a.output_path != "-") io::check_output_path(a.output_path);
+    check_output(a);
     trajectory = simulate_open_loop(model.plant, input, a.sample_time, options);
   } else {
     if (a.gains_path.empty()) throw InvalidArgument("give --gains G.json (closed loop) or --input SPEC (open loop)");
@@ -90,8 +113,9 @@ void run(const SimulateArgs& a, const Context& context) {
     if (sample_time_given) gains.Ts = a.sample_time;
     const Signal reference = a.reference_spec.empty() ? make_step(a.step, a.step_time)
                                                       : io::parse_signal_spec(a.reference_spec);
+    check_run_length(a, gains.Ts, sample_time_given ? "--sample-time" : "the gains' Ts");
     if (context.parse_only) return;
-    if (a.output_path != "-") io::check_output_path(a.output_path);
+    check_output(a);
     trajectory = simulate_closed_loop(model.plant, gains, reference, options);
   }
   // An unstable loop or a reference near the double range blows up: that is not a log to write.
@@ -103,6 +127,7 @@ void run(const SimulateArgs& a, const Context& context) {
                                           &trajectory.output, &trajectory.velocity});
   if (a.output_path == "-") {
     std::cout << csv;
+    flush_stdout();  // a full disk or a closed stdout is an error, not a lost log with exit 0
   } else {
     io::write_file_atomic(a.output_path, csv);
     std::cout << "wrote " << trajectory.size() << " samples (" << a.duration << " s) to " << a.output_path
@@ -132,7 +157,16 @@ void add_simulate_command(CLI::App& app, Context& context) {
       ->delimiter(',')
       ->expected(2);
   cmd->add_option("--noise", args->noise, "measurement noise standard deviation [output units]")->capture_default_str();
-  cmd->add_option("--seed", args->seed, "noise seed")->capture_default_str();
+  // CLI11 would take "-1" as 2^64 - 1 for an unsigned seed: a sign is refused by name.
+  cmd->add_option("--seed", args->seed, "noise seed (0 … 2^64 - 1)")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            return text.find('-') == std::string::npos ? std::string()
+                                                       : std::string("--seed must be >= 0 (a whole number), got '") +
+                                                             text + "'";
+          },
+          "SEED"));
   cmd->add_option("--counts-per-unit", args->counts_per_unit,
                   "quantize the measurement to 1/N output units (0: the model's value)")->capture_default_str();
   args->sample_time_option = cmd->add_option("--sample-time", args->sample_time,

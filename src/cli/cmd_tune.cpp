@@ -42,8 +42,11 @@ void run(TuneArgs& a, Context& context) {
   apply_model_measurement(a.flags, model, spec, a.model_path, notes);
   const bool correlated = prepare_robust(a.flags, model, a.model_path, notes);
   const bool export_to_stdout = !a.export_format.empty() && a.export_path == "-";
-  // Both outputs are checked before the search and both texts made before either is written, so a
-  // failure leaves neither file.
+  // Both outputs are checked before the search (neither may be an input, nor both one file) and
+  // written as one set once both texts are made, so a failure leaves neither file.
+  io::check_distinct_paths({{"the model", a.model_path}, {"--spec", a.flags.spec_path}},
+                           {{"--output", a.output_path},
+                            {"--export-file", a.export_format.empty() ? std::string() : a.export_path}});
   if (!a.output_path.empty()) io::check_output_path(a.output_path);
   if (!a.export_format.empty() && !export_to_stdout) io::check_output_path(a.export_path);
 
@@ -54,16 +57,22 @@ void run(TuneArgs& a, Context& context) {
           ? std::string()
           : io::dump_json_checked(tuned_gains_json(result, a.flags, correlated, follow), a.output_path);
   const std::string export_text = a.export_format.empty() ? std::string() : io::export_gains(result.gains, format);
-  if (!a.output_path.empty()) io::write_file_atomic(a.output_path, gains_text);
-  if (!a.export_format.empty()) {
-    if (export_to_stdout) std::cout << export_text;
-    else io::write_file_atomic(a.export_path, export_text);
+  // The export on stdout first: if it cannot be written (a full disk), no gains.json appears either.
+  if (export_to_stdout) {
+    std::cout << export_text;
+    flush_stdout();
   }
-  // With the export on stdout the summary would corrupt it: it goes to stderr instead.
+  // With the export on stdout the summary would corrupt it: it goes to stderr instead. It is printed
+  // (and stdout checked) before the files are written: a lost summary is an error that writes nothing.
   std::ostream& summary = export_to_stdout ? std::cerr : std::cout;
   std::cerr << notes;  // warnings go to stderr even with --quiet
+  if (!a.quiet) print_tune_summary(summary, a.model_path, model, result);
+  flush_stdout();
+  io::OutputSet outputs;
+  if (!a.output_path.empty()) outputs.add(a.output_path, gains_text);
+  if (!a.export_format.empty() && !export_to_stdout) outputs.add(a.export_path, export_text);
+  outputs.commit();
   if (!a.quiet) {
-    print_tune_summary(summary, a.model_path, model, result);
     if (!a.output_path.empty()) summary << "\nwrote " << a.output_path << "\n";
     if (!a.export_format.empty() && !export_to_stdout) summary << "wrote " << a.export_path << "\n";
   }

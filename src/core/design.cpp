@@ -25,6 +25,8 @@ constexpr double kOmegaMin = 1e-3;
 constexpr double kOmegaMax = 1e5;
 constexpr int kPointsPerDecade = 200;
 constexpr int kBisections = 60;  // halves a grid step (0.5 % in ω) to below 1e-18 relative
+// Phase-crossing lines bisected one by one within a grid step; beyond, the step is summarized.
+constexpr double kMaxLinesPerStep = 8.0;
 // Phase closer than this to a crossing line is "on" the line: a loop that approaches −180° only
 // asymptotically (double integrator, PI zero cancelling the motor pole) does not cross it.
 constexpr double kOnLine = 1e-9;  // [rad]
@@ -341,7 +343,8 @@ LoopMargins loop_margins(const PlantModel& plant, const PidGains& gains, double 
       if (have_anchor) {
         const double k_before = std::floor((anchor_phase + kPi) / (2.0 * kPi));
         const double k_now = std::floor(offset / (2.0 * kPi));
-        for (double k = std::min(k_before, k_now) + 1.0; k <= std::max(k_before, k_now); k += 1.0) {
+        const double k_first = std::min(k_before, k_now) + 1.0, k_last = std::max(k_before, k_now);
+        const auto try_line = [&](double k) {
           const double line = -kPi + 2.0 * kPi * k;
           const double wp = bisect([&](double x) { return phase(x) - line; }, anchor_omega, w);
           const double lm = log_magnitude(wp);
@@ -350,6 +353,22 @@ LoopMargins loop_margins(const PlantModel& plant, const PidGains& gains, double 
             margins.phase_crossover = wp;
             margins.gain_margin = std::exp(-lm);
             margins.gain_margin_db = -20.0 * lm / std::log(10.0);
+          }
+        };
+        if (k_last - k_first < kMaxLinesPerStep) {
+          for (double k = k_first; k <= k_last; k += 1.0) try_line(k);
+        } else if (k_last >= k_first) {
+          // A long delay winds the phase through many lines within one grid step, where |L| barely
+          // changes: the crossing nearest the gain crossover (or the end of the step nearest |L| = 1)
+          // decides the gain margin, so three bisections stand for them all. The work per grid point
+          // stays bounded however long the delay (--delay 1e300 is answered at once).
+          try_line(k_first);
+          try_line(k_last);
+          const double lm_a = log_magnitude(anchor_omega), lm_b = log_magnitude(w);
+          if (std::isfinite(lm_a) && std::isfinite(lm_b) && (lm_a > 0.0) != (lm_b > 0.0)) {
+            const double wc = bisect(log_magnitude, anchor_omega, w);
+            const double k_near = std::clamp(std::floor((phase(wc) + kPi) / (2.0 * kPi) + 0.5), k_first, k_last);
+            try_line(k_near);
           }
         }
       }

@@ -193,6 +193,18 @@ SampledPlant::SampledPlant(const PlantModel& model, double Ts, const SimulationO
     frac_ = 0.0;
   }
   if (frac_ < Ts * 1e-9) frac_ = 0.0;
+  // The delay line is sized by the shorter of the delay and the run (options.duration): a command
+  // delayed past the end of the run never reaches the motor within it, and every delay of at least
+  // the run's length acts alike there (the motor sees the zeros from before t = 0 throughout), so a
+  // model delay of 1e5 s costs a 2 s run two seconds of history, not 10^8 samples.
+  const double run_samples =
+      std::isfinite(options.duration) && options.duration > 0.0
+          ? std::min(std::floor(options.duration / Ts + kTimeTolerance) + 2.0, static_cast<double>(kMaxSamples))
+          : static_cast<double>(kMaxSamples);
+  if (!(whole <= run_samples)) {
+    whole = run_samples;
+    frac_ = 0.0;
+  }
   delay_samples_ = static_cast<std::size_t>(whole);
   history_.assign(delay_samples_ + 2, 0.0);
   head_ = 0;

@@ -16,6 +16,7 @@ namespace motortune::io {
 namespace {
 
 constexpr char kWhitespaceDelimiter = ' ';
+constexpr std::size_t kMaxListedNames = 20;  // columns listed in an "unknown column" message
 
 /// One field of a row: a view into the line. Quoted fields keep their "" escapes (see unquote()).
 struct Field {
@@ -220,7 +221,11 @@ std::string list_names(const std::vector<std::string>& names) {
   std::string out;
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (i > 0) out += ", ";
-    out += "'" + names[i] + "'";
+    if (i == kMaxListedNames) {
+      out += "… (" + std::to_string(names.size()) + " columns)";
+      break;
+    }
+    out += "'" + quote_for_message(names[i], 40) + "'";
   }
   return out;
 }
@@ -235,7 +240,7 @@ std::size_t resolve_column(const std::string& selector, const std::string& sourc
     for (std::size_t i = 0; i < header.size(); ++i) {
       if (!matches(header[i])) continue;
       if (found != std::string::npos) {
-        throw DataError(source + ": column name '" + std::string(wanted) + "' is ambiguous (columns " +
+        throw DataError(source + ": column name '" + quote_for_message(wanted) + "' is ambiguous (columns " +
                         std::to_string(found + 1) + " and " + std::to_string(i + 1) +
                         "); select the column by its 1-based index");
       }
@@ -252,17 +257,17 @@ std::size_t resolve_column(const std::string& selector, const std::string& sourc
     std::size_t number = 0;
     const auto [ptr, ec] = std::from_chars(wanted.data(), wanted.data() + wanted.size(), number);
     if (ec != std::errc() || number < 1 || number > column_count) {
-      throw DataError(source + ": column index " + std::string(wanted) + " is out of range: the file has " +
+      throw DataError(source + ": column index " + quote_for_message(wanted) + " is out of range: the file has " +
                       std::to_string(column_count) + " columns (1.." + std::to_string(column_count) + ")");
     }
     return number - 1;
   }
   if (header.empty()) {
-    throw DataError(source + ": unknown column '" + std::string(wanted) +
+    throw DataError(source + ": unknown column '" + quote_for_message(wanted) +
                     "': the file has no header row; select columns by 1-based index (1.." +
                     std::to_string(column_count) + ")");
   }
-  throw DataError(source + ": unknown column '" + std::string(wanted) + "'; available: " + list_names(header));
+  throw DataError(source + ": unknown column '" + quote_for_message(wanted) + "'; available: " + list_names(header));
 }
 
 std::string column_label(const std::vector<std::string>& header, std::size_t index) {
@@ -291,6 +296,17 @@ CsvData parse_csv(std::string_view content, const std::string& source, const Csv
   CsvData data;
   data.source = source;
   if (content.size() >= 3 && content.substr(0, 3) == "\xEF\xBB\xBF") content.remove_prefix(3);
+  // UTF-16 (a spreadsheet's "Unicode text"): every other byte is NUL, which no cell may hold; said as
+  // what it is instead of a row of escaped bytes.
+  if (content.size() >= 2 && (content.substr(0, 2) == "\xFF\xFE" || content.substr(0, 2) == "\xFE\xFF"))
+    throw DataError(source + ": the file is UTF-16 text (byte-order mark " +
+                    quote_for_message(content.substr(0, 2)) + "); save it as UTF-8 or ASCII CSV");
+  if (const std::size_t nul = content.substr(0, std::min<std::size_t>(content.size(), 4096)).find('\0');
+      nul != std::string_view::npos) {
+    const bool utf16 = nul + 1 < content.size() && (nul % 2 == 1 || content[nul + 1] != '\0');
+    throw DataError(source + ": not a text file: NUL byte at offset " + std::to_string(nul) +
+                    (utf16 ? " (UTF-16 text? save it as UTF-8 or ASCII CSV)" : ""));
+  }
 
   LineReader reader(content);
   std::string_view line;
@@ -354,13 +370,15 @@ CsvData parse_csv(std::string_view content, const std::string& source, const Csv
           break;
         case NumberStatus::kEmpty:
           throw DataError(where(source, line_number, column + 1) + "empty cell in column '" +
-                          data.numeric_names[j] + "'");
+                          quote_for_message(data.numeric_names[j]) + "'");
         case NumberStatus::kNotNumber:
           throw DataError(where(source, line_number, column + 1) + "not a number: '" +
-                          std::string(fields[column].text) + "' in column '" + data.numeric_names[j] + "'");
+                          quote_for_message(fields[column].text) + "' in column '" +
+                          quote_for_message(data.numeric_names[j]) + "'");
         case NumberStatus::kNonFinite:
           throw DataError(where(source, line_number, column + 1) + "non-finite value '" +
-                          std::string(fields[column].text) + "' in column '" + data.numeric_names[j] + "'");
+                          quote_for_message(fields[column].text) + "' in column '" +
+                          quote_for_message(data.numeric_names[j]) + "'");
       }
       data.numeric[j].push_back(value);
     }
@@ -373,7 +391,7 @@ CsvData parse_csv(std::string_view content, const std::string& source, const Csv
 }
 
 CsvData read_csv(const std::string& path, const CsvRequest& request) {
-  return parse_csv(read_text_file(path), path, request);
+  return parse_csv(read_text_file(path, kMaxLogBytes), path, request);
 }
 
 namespace {
