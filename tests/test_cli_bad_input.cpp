@@ -431,6 +431,18 @@ std::vector<BadInputCase> tune_cases() {
   c.push_back({"Tune_ModelWithoutUMax", "tune @/nou.json -o @/gains.json --max-evaluations 20",
                {{"nou.json", R"({"format": "motortune.model/1", "plant": {"K": 4.9, "tau": 0.085}})"}}, kExitUsage,
                "u_max: .*nou\\.json has no plant\\.u_max and no --u-max", out, {}});
+  // Work bounds: every run ends (issue #16).
+  usage("DisturbanceFarAway", "--disturbance 1e6,1", "--disturbance: disturbance time \\+ horizon gives more than 2e7");
+  usage("RobustTooMany", "--robust 1000000", "--robust must be <= 1000");
+  usage("NegativeSeed", "--seed -1", "--seed must be >= 0");
+  c.push_back({"Tune_MaxEvaluationsTooMany", "tune @/model.json -o @/gains.json --max-evaluations 1000000000", {},
+               kExitUsage, "--max-evaluations must be <= 100000", out, {}});
+  c.push_back({"Tune_HundredSecondDelayModel", "tune @/d100.json -o @/gains.json",
+               {{"d100.json", R"({"format": "motortune.model/1", "plant": {"K": 4.9, "tau": 0.085, "delay": 100, "u_max": 12}})"}},
+               kExitUsage, "the tuning would simulate .* more than 5e9", out, {}});
+  c.push_back({"Tune_MicrosecondTauModel", "tune @/tiny.json -o @/gains.json",
+               {{"tiny.json", R"({"format": "motortune.model/1", "plant": {"K": 4.9, "tau": 1e-7, "u_max": 12}})"}},
+               kExitUsage, "--max-settling-time: the default 5 tau \\+ 10 delay of .*tiny\\.json", out, {}});
   usage("UncertaintyNotANumber", "--uncertainty K=abc", "--uncertainty: 'K=abc'");
   usage("UncertaintyUnknownName", "--uncertainty mass=3", "--uncertainty: .*unknown name 'mass'");
   usage("UncertaintyTooLarge", "--uncertainty K=95%", "--uncertainty: .*below 90");

@@ -402,6 +402,11 @@ struct TuneResult {
 /// Not thread-safe across concurrent calls: the search seeds NLopt's global generator (nlopt_srand).
 TuneResult tune(const PlantModel& plant, const TuneSpec& spec, const TuneOptions& options = {});
 
+/// Samples one tune() would simulate at most: Σ over the evaluation paths (and --robust plants) of
+/// the step run × (noise realizations + ½ for the noise-gain run) plus the disturbance run, times the
+/// budget. tune() refuses more than 5e9 (InvalidArgument), about 40 s of simulation.
+double tune_work(const PlantModel& plant, const TuneSpec& spec, const TuneOptions& options);
+
 /// Which requirement group makes a spec infeasible, found by re-tuning with one group relaxed at a
 /// time: first the standstill noise limits, raised to min(¼·u_max, max(4× the limit, 4 % of u_max))
 /// (then `needed` is the σ of u the step requirements need), then the unmodelled-dynamics set, else

@@ -34,14 +34,17 @@ struct AutotuneArgs {
   bool quiet = false;
 };
 
-/// Progress on stderr, only when it is a terminal (a log file or a pipe gets the final summary only).
+/// Progress on stderr unless --quiet: one line per stage; on a terminal also a live evaluation count
+/// (a log file or a pipe gets the stage lines only, without control characters).
 struct Progress {
   bool enabled = false;
+  bool terminal = false;
   void stage(const std::string& text) const {
-    if (enabled) std::cerr << "\r\033[K[autotune] " << text << "\n";
+    if (enabled) std::cerr << (terminal ? "\r\033[K" : "") << "[autotune] " << text << "\n";
   }
   static void on_tune(void* user, int evaluations, double best_cost) {
-    if (!static_cast<const Progress*>(user)->enabled) return;
+    const auto* self = static_cast<const Progress*>(user);
+    if (!self->enabled || !self->terminal) return;
     std::fprintf(stderr, "\r\033[K[autotune] tuning: %d evaluations, best cost %.6g", evaluations, best_cost);
     std::fflush(stderr);
   }
@@ -51,7 +54,8 @@ bool follow_needed(const TuneFlags& flags, const TuneResult& result) { return !r
 
 void run(AutotuneArgs& a, Context& context) {
   Progress progress;
-  progress.enabled = !a.quiet && ::isatty(STDERR_FILENO) == 1;
+  progress.enabled = !a.quiet;
+  progress.terminal = ::isatty(STDERR_FILENO) == 1;
   namespace fs = std::filesystem;
   const fs::path dir(a.out_dir);
   // The non-throwing status: a path the system refuses (too long, no permission) is the user's to fix,
@@ -125,7 +129,7 @@ void run(AutotuneArgs& a, Context& context) {
   a.tune.options.progress = &Progress::on_tune;
   a.tune.options.progress_user = &progress;
   const TuneResult tuned = tune(model.plant, spec, a.tune.options);
-  if (progress.enabled) std::cerr << "\n";
+  if (progress.enabled && progress.terminal) std::cerr << "\n";
   if (follow_needed(a.tune, tuned)) progress.stage("re-tuning: the binding trade-off / the trade-off front");
   const TuneFollowUp follow = follow_up(model.plant, spec, a.tune, tuned);
   const std::string gains_text =

@@ -14,6 +14,8 @@ namespace motortune::cli {
 namespace {
 
 constexpr int kAutotuneTradeoffPoints = 10;  // the "about 10 re-tuned points"
+constexpr int kMaxRobustPlants = 1000;        // each one a simulation per evaluation
+constexpr int kMaxEvaluationsFlag = 100000;   // ≈ 2 min of a default tune
 
 std::string number(double x, int digits = 4) {
   if (std::isnan(x)) return "-";
@@ -100,7 +102,14 @@ void add_tune_flags(CLI::App& cmd_ref, TuneFlags& flags, bool log_flags_too) {
   cmd->add_option("--local-algorithm", flags.options.local_algorithm, "local polish: sbplx | neldermead | bobyqa | none")
       ->capture_default_str();
   cmd->add_option("--max-evaluations", flags.options.max_evaluations, "cost-evaluation budget")->capture_default_str();
-  cmd->add_option("--seed", flags.options.seed, "seed of NLopt and of --robust sampling")->capture_default_str();
+  cmd->add_option("--seed", flags.options.seed, "seed of NLopt and of --robust sampling")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            return text.find('-') == std::string::npos ? std::string()
+                                                       : "--seed must be >= 0 (a whole number), got '" + text + "'";
+          },
+          "SEED"));
   // autotune draws the front for its report by default; tune only when asked.
   flags.tradeoff = log_flags_too ? kAutotuneTradeoffPoints : 0;
   cmd->add_option("--tradeoff", flags.tradeoff,
@@ -153,7 +162,17 @@ TuneSpec build_spec(const TuneFlags& flags, bool read_spec_file) {
     throw InvalidArgument(flag_name(flags, &TuneSpec::max_settling_time) + " (" + number(spec.max_settling_time) +
                           " s) must be longer than the controller sample time " +
                           flag_name(flags, &TuneSpec::sample_time) + " (" + number(spec.sample_time) + " s)");
-  validate_spec(spec);
+  try {
+    validate_spec(spec);
+  } catch (const InvalidArgument& e) {
+    // Name the flag the user typed where the library names a field.
+    const std::string what = e.what();
+    if (what.rfind("disturbance", 0) == 0 && flags.disturbance_option->count() > 0)
+      throw InvalidArgument("--disturbance: " + what);
+    if (what.rfind("u_max", 0) == 0 && flag_given(flags, &TuneSpec::u_max))
+      throw InvalidArgument("--u-max: " + what);
+    throw;
+  }
   return spec;
 }
 
@@ -165,6 +184,14 @@ bool flag_given(const TuneFlags& flags, double TuneSpec::*field) {
 
 void apply_model_measurement(const TuneFlags& flags, const io::ModelDocument& model, TuneSpec& spec,
                              const std::string& model_path, std::string& notes) {
+  if (std::isnan(spec.max_settling_time) && spec.horizon == 0.0) {
+    const double settling = 5.0 * model.plant.tau + 10.0 * model.plant.delay;
+    if (settling < spec.sample_time)
+      throw InvalidArgument(flag_name(flags, &TuneSpec::max_settling_time) + ": the default 5 tau + 10 delay of " +
+                            model_path + " (" + number(settling) + " s; plant.tau " + number(model.plant.tau) +
+                            " s) is shorter than one controller sample: give " +
+                            flag_name(flags, &TuneSpec::max_settling_time) + " or check the model's time unit");
+  }
   if (!flag_given(flags, &TuneSpec::noise_stddev) && spec.noise_stddev == 0.0) spec.noise_stddev = model.noise_stddev;
   if (spec.measurement_refresh == 0.0) spec.measurement_refresh = model.refresh_period;
   if (spec.measurement_refresh > spec.sample_time * 1.5)
@@ -184,6 +211,9 @@ void apply_model_measurement(const TuneFlags& flags, const io::ModelDocument& mo
 
 void validate_robust_flag(const TuneFlags& flags) {
   if (flags.robust < 0) throw InvalidArgument("--robust must be >= 0");
+  if (flags.robust > kMaxRobustPlants) throw InvalidArgument("--robust must be <= 1000 plants");
+  if (flags.options.max_evaluations > kMaxEvaluationsFlag)
+    throw InvalidArgument("--max-evaluations must be <= 100000 (default 800)");
   if (flags.tradeoff < 0 || flags.tradeoff == 1 || flags.tradeoff > 50)
     throw InvalidArgument("--tradeoff must be 0 (none) or 2..50 points");
 }

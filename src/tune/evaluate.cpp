@@ -234,6 +234,11 @@ void validate_spec(const TuneSpec& s) {
   require(horizon / s.sample_time <= static_cast<double>(kMaxSamples),
           "horizon / sample_time gives more than 2e7 samples; shorten the horizon or enlarge Ts");
   require(std::isnan(s.u_max) || s.u_max > 0.0, "u_max must be > 0");
+  require(std::isnan(s.u_max) || std::isinf(s.u_max) || (s.u_max >= 1e-15 && s.u_max <= 1e15),
+          "u_max must be between 1e-15 and 1e15");
+  require(!std::isfinite(s.disturbance_time) ||
+              (s.disturbance_time + horizon) / s.sample_time <= static_cast<double>(kMaxSamples),
+          "disturbance time + horizon gives more than 2e7 samples; an earlier --disturbance or a shorter horizon");
   require(std::isfinite(s.Tf) && s.Tf >= 0.0, "Tf must be finite and >= 0");
   require(!std::isnan(s.disturbance_time) && s.disturbance_time >= 0.0,
           "disturbance time must be >= 0 (or absent)");

@@ -16,6 +16,9 @@ namespace motortune {
 namespace {
 
 constexpr int kMaxDimensions = 4;
+constexpr double kMaxWorkSamples = 5e9;  // ≈ 40 s at ~8 ns per closed-loop sample
+
+std::string volts(double x);
 using Point = std::array<double, kMaxDimensions>;
 
 struct Problem {
@@ -191,6 +194,11 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
   p.dimensions = spec.tune_filter ? 4u : 3u;
   std::vector<EvaluationPath> paths;
   const std::vector<PlantModel> set = uncertainty_set(plant, spec, paths);
+  // One work budget over every simulated run, checked before the evaluators allocate.
+  if (const double work = tune_work(plant, spec, options); work > kMaxWorkSamples)
+    throw InvalidArgument("the tuning would simulate " + volts(work) + " samples (per evaluation x max_evaluations), "
+                          "more than 5e9: shorten the horizon or the disturbance run, raise the sample time, or "
+                          "lower --max-evaluations / --robust");
   for (std::size_t i = 0; i < set.size(); ++i) p.evaluators.emplace_back(set[i], spec, paths[i]);
   // --robust plants: the unmodelled delay and lag too, judged on their step figures.
   EvaluationPath sampled = paths.size() > 1 ? paths[2] : paths[0];
@@ -395,6 +403,29 @@ TuneOptions follow_up_options(const TuneOptions& options, bool half) {
   o.progress = nullptr;
   return o;
 }
+
+}  // namespace
+
+double tune_work(const PlantModel& plant, const TuneSpec& spec_in, const TuneOptions& options) {
+  const TuneSpec spec = resolve_spec(spec_in, plant);
+  std::vector<EvaluationPath> paths;
+  uncertainty_set(plant, spec, paths);
+  const double step = std::floor(spec.horizon / spec.sample_time) + 1.0;
+  const double disturbance =
+      std::isfinite(spec.disturbance_time) ? std::floor((spec.disturbance_time + spec.horizon) / spec.sample_time) + 1.0
+                                           : 0.0;
+  const auto work_of = [&](const EvaluationPath& q) {
+    const int r = spec.noise_stddev > 0.0 && q.noise ? (q.realizations > 0 ? q.realizations : spec.noise_realizations) : 1;
+    return step * q.horizon_fraction * (r + 0.5) + disturbance;  // + ½: the noise-gain run
+  };
+  double per_evaluation = 0.0;
+  for (const EvaluationPath& q : paths) per_evaluation += work_of(q);
+  per_evaluation +=
+      static_cast<double>(options.robust_plants.size()) * work_of(paths.size() > 2 ? paths[2] : paths[0]);
+  return per_evaluation * static_cast<double>(options.max_evaluations);
+}
+
+namespace {
 
 std::string volts(double x) {
   char buffer[32];
