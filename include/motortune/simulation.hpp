@@ -131,6 +131,10 @@ class SampledPlant {
   std::int64_t sample_index() const { return k_; }
   const MotorState& state() const { return x_; }
 
+  /// The sensor's rounding: to the nearest integer, ties to even (std::nearbyint in the default
+  /// rounding mode), without a library call. For code that applies the sensor itself (tuning).
+  static double nearest_integer(double v);
+
  private:
   void hold(double u_delayed, const KarnoppMotor::Hold& h);  // one sub-interval
   void hold_across_disturbance(double drive, double start, const KarnoppMotor::Hold& h);  // the rare case
@@ -138,7 +142,6 @@ class SampledPlant {
   template <bool kSplit, typename Controller>
   std::size_t run_locally(std::size_t i, std::size_t n, Controller& controller);  // run() with a delay
   double add_noise(double y);    // y + σ·n_k
-  static double nearest_integer(double v);  // std::nearbyint without a library call
 
   PlantModel model_;
   KarnoppMotor motor_;

@@ -171,7 +171,8 @@ struct TuneMetrics {
 ///   with the controller; T_lag = 0: v = u) → the plant with delay + extra_delay → θ(t_k) →
 ///   y_k = Q(θ + n_k), n_k ~ N(0, σ²) seeded per realization, Q the spec's (or the model's) counts.
 /// Figures of the motor (overshoot, settling, hunting) are taken on the true θ(t_k); the worst
-/// realization counts (IAE, ITAE and effort: their mean).
+/// realization counts (IAE, ITAE and effort: their mean). The disturbance run (when the spec has one)
+/// takes the path's delay but neither the lag nor the sensor: it judges the load recovery of the loop.
 struct EvaluationPath {
   double extra_delay = 0.0;   ///< delay added to the plant's [s]
   double actuator_lag = 0.0;  ///< first-order lag between controller and plant [s]; 0 = none
@@ -432,8 +433,10 @@ struct TradeoffPoint {
 };
 /// `points` ≥ 2 limits spaced geometrically from ¼ to 4 × the spec's limit (resolved), the spec's own
 /// limit replaced by `chosen` (the tune() result for `spec`), each other point tuned with half the
-/// budget, seeded with `chosen` and the previous point; then each point takes the best satisfied
-/// design of any point (or `chosen`) that meets its own limit, so the front is monotone. Throws
+/// budget, seeded with `chosen` and the previous point; then, downwards, a point whose design stays
+/// under 80 % of its limit is re-tuned from the noisier points' designs scaled to its limit; then each
+/// point takes the best satisfied design of any point (or `chosen`) that meets its own limit, so the
+/// front is monotone. Throws
 /// InvalidArgument when points < 2 or the spec has no finite noise limit.
 std::vector<TradeoffPoint> tradeoff_front(const PlantModel& plant, const TuneSpec& spec, const TuneOptions& options,
                                           int points, const TuneResult& chosen);

@@ -40,13 +40,6 @@ std::size_t final_count(std::size_t n) {
   return std::max<std::size_t>(1, m);
 }
 
-// Rounds to the nearest integer (ties to even) as SampledPlant's sensor does, without a library call.
-inline double round_to_integer(double v) {
-  constexpr double kShift = 6755399441055744.0;  // 1.5·2^52
-  if (!(std::fabs(v) < 2251799813685248.0)) [[unlikely]] return std::nearbyint(v);  // 2^51
-  return std::copysign((v + kShift) - kShift, v);
-}
-
 // Linear interpolation of the instant y crosses `level` between (t0, y0) and (t0 + h, y1).
 double crossing(double t0, double y0, double y1, double h, double level) {
   const double dy = y1 - y0;
@@ -446,7 +439,7 @@ bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m, int rea
     if (!(std::fabs(position) <= bound)) return TuneMetrics::kNaN;  // diverged (also catches NaN): stop
     y_of[k] = position;
     double y = noise != nullptr ? position + noise[k] : position;
-    if (counts > 0.0) y = round_to_integer(y * counts) / counts;
+    if (counts > 0.0) y = SampledPlant::nearest_integer(y * counts) / counts;
     if (refresh > 1) {
       if (k % refresh == 0) seen = y;
       y = seen;

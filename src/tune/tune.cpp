@@ -483,6 +483,16 @@ std::vector<TradeoffPoint> tradeoff_front(const PlantModel& plant, const TuneSpe
   if (!std::isfinite(spec.max_input_noise))
     throw InvalidArgument("tradeoff: the spec has no finite max_input_noise to sweep");
   TuneOptions point_options = follow_up_options(options, true);
+  // A design's standstill noise: the larger of the linear prediction and the nonlinear hold.
+  auto noise_of = [](const TuneResult& r) { return std::max(r.metrics.input_noise, r.metrics.hold_input_stddev); };
+  // A point's spec: its noise limit, no settling or rise-time limit (the horizon stays the resolved one).
+  auto point_spec = [&](double limit) {
+    TuneSpec s = spec;
+    s.max_input_noise = limit;
+    s.max_settling_time = TuneSpec::kInf;
+    s.max_rise_time = TuneSpec::kInf;
+    return s;
+  };
   std::vector<TradeoffPoint> front;
   constexpr double kSpan = 4.0;  // ¼ … 4 × the limit: two octaves either side
   for (int i = 0; i < points; ++i) {
@@ -491,21 +501,40 @@ std::vector<TradeoffPoint> tradeoff_front(const PlantModel& plant, const TuneSpe
     if (std::fabs(std::log(limit / spec.max_input_noise)) < 0.01) continue;  // the chosen point itself
     TradeoffPoint p;
     p.max_input_noise = limit;
-    TuneSpec s = spec;
-    s.max_input_noise = limit;
-    s.max_settling_time = TuneSpec::kInf;  // the horizon stays the resolved one
-    s.max_rise_time = TuneSpec::kInf;
     // Seeded with the chosen gains and the previous (quieter) point's: a looser limit then never
     // gives a worse design than a tighter one did, and the front is monotone up to the search.
     point_options.seeds = {chosen.gains};
     if (!front.empty()) point_options.seeds.push_back(front.back().result.gains);
-    p.result = tune(plant, s, point_options);
+    p.result = tune(plant, point_spec(limit), point_options);
     front.push_back(std::move(p));
+  }
+  // Second pass, downwards: a point whose design stays well below its limit may have missed a faster
+  // basin that a noisier point found. The noise of a loop scales about with its gains, so such a
+  // design scaled down by limit/noise is a seed near this point's limit.
+  constexpr double kInactive = 0.8;  // the limit does not bind below 80 % of it
+  constexpr double kScaleMargin = 0.95;
+  for (std::size_t i = front.size(); i-- > 0;) {
+    TradeoffPoint& p = front[i];
+    if (p.result.satisfied && noise_of(p.result) >= kInactive * p.max_input_noise) continue;
+    point_options.seeds = {p.result.gains};
+    for (const TradeoffPoint& other : front) {
+      const double n = noise_of(other.result);
+      if (!other.result.satisfied || !(n > p.max_input_noise)) continue;
+      PidGains g = other.result.gains;
+      const double scale = kScaleMargin * p.max_input_noise / n;
+      g.kp *= scale;
+      g.ki *= scale;
+      g.kd *= scale;
+      point_options.seeds.push_back(g);
+    }
+    if (point_options.seeds.size() == 1) continue;
+    const TuneResult again = tune(plant, point_spec(p.max_input_noise), point_options);
+    if (again.satisfied && (!p.result.satisfied || again.nominal_score.objective < p.result.nominal_score.objective))
+      p.result = again;
   }
   // A design found for one point that meets another's tighter limit (and every other requirement: the
   // specs differ only in that limit) serves that point too, where it is better: then the front is
   // monotone — a looser limit never shows a slower design — whatever each budgeted search found.
-  auto noise_of = [](const TuneResult& r) { return std::max(r.metrics.input_noise, r.metrics.hold_input_stddev); };
   std::vector<TuneResult> found;
   for (const TradeoffPoint& p : front) found.push_back(p.result);
   found.push_back(chosen);
