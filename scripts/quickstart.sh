@@ -21,9 +21,12 @@ echo "== the tuned gains on the plant that made the log (datasets/lab_plant.mode
 "$mt" simulate --model datasets/lab_plant.model.json --gains "$out/gains.json" --step 1 --duration 3 \
   --noise 0.002 --seed 11 -o "$out/tuned_on_true_plant.csv"
 "$mt" metrics "$out/tuned_on_true_plant.csv" --u-max 12
-predicted=$(grep -o '"input_noise_predicted": [^,}]*' "$out/gains.json" | head -n 1 | sed 's/.*: //')
-limit=$(grep -o '"max_input_noise": [^,}]*' "$out/gains.json" | head -n 1 | sed 's/.*: //')
+# The tuned controller's own figures: metrics.standstill and spec are at fixed depths of the 2-space
+# indented document (the baselines, the uncertainty set and the front nest deeper or name theirs apart).
+predicted=$(grep -E '^ {6}"input_noise_predicted": ' "$out/gains.json" | head -n 1 | sed 's/.*: //; s/,$//')
+limit=$(grep -E '^ {4}"max_input_noise": ' "$out/gains.json" | head -n 1 | sed 's/.*: //; s/,$//')
 echo
+[ -n "$predicted" ] && predicted=$(printf '%.3g' "$predicted")
 echo "voltage noise at standstill: predicted by tune ${predicted:-?} V (limit ${limit:-?} V); re-simulated" \
   "on the true plant with the log's noise: the 'input noise (second half)' sigma above"
 echo
