@@ -17,8 +17,8 @@ constexpr std::size_t kMaxSamples = 20'000'000;  // per run; a larger run is a t
 // unstable ones get here fast).
 constexpr double kDivergence = 1e3;
 constexpr double kFinalFraction = 0.05;        // as metrics.hpp: y_final over the last 5 % of samples
-// Standstill voltage noise allowed by default, as a fraction of u_max: 4 % (0.48 V of 12 V) keeps the
-// ripple a motor driver passes to the windings well below the Coulomb level of small DC motors.
+// Standstill voltage noise allowed by default, as a fraction of u_max: 4 % (0.48 V of 12 V), the
+// default issue #11 set from its hardware-like check (σ ≤ 0.5 V on a 12 V supply).
 constexpr double kDefaultInputNoiseFraction = 0.04;
 constexpr int kMaxRealizations = 64;
 constexpr double kPi = 3.14159265358979323846;
