@@ -383,7 +383,9 @@ struct TuneResult {
   double cost = 0.0;                      ///< its cost (worst case when robust)
   Score nominal_score;                    ///< its score on the nominal plant
   int evaluations = 0;                    ///< cost evaluations performed
-  std::vector<double> history;            ///< cost of every evaluation, in order
+  std::vector<double> history;            ///< cost of every evaluation, in order (the worst over the
+                                          ///< plants evaluated: a candidate already above the best
+                                          ///< feasible cost stops early, so there a lower bound)
   TuneMetrics metrics;                    ///< figures on the nominal plant
   LoopMargins margins;                    ///< sampled-loop margins on the nominal plant
   std::vector<Requirement> requirements;  ///< spec vs achieved on the nominal plant
