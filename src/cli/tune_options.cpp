@@ -30,10 +30,16 @@ std::string pad(const std::string& s, std::size_t width) {
 }
 
 /// The command-line name of a spec field's flag ("--controller-sample-time" under autotune).
-std::string flag_name(const TuneFlags& flags, double TuneSpec::*field) {
+/// The option registered for a spec field, or null.
+const CLI::Option* find_flag(const TuneFlags& flags, double TuneSpec::*field) {
   for (const TuneFlags::NumberFlag& flag : flags.numbers)
-    if (flag.field == field && flag.option != nullptr) return flag.option->get_name();
-  return "?";
+    if (flag.field == field && flag.option != nullptr) return flag.option;
+  return nullptr;
+}
+
+std::string flag_name(const TuneFlags& flags, double TuneSpec::*field) {
+  const CLI::Option* option = find_flag(flags, field);
+  return option != nullptr ? option->get_name() : "?";
 }
 
 std::string unit_of(const Requirement& q, const io::Units& units) {
@@ -177,9 +183,8 @@ TuneSpec build_spec(const TuneFlags& flags, bool read_spec_file) {
 }
 
 bool flag_given(const TuneFlags& flags, double TuneSpec::*field) {
-  for (const TuneFlags::NumberFlag& flag : flags.numbers)
-    if (flag.field == field && flag.option != nullptr) return flag.option->count() > 0;
-  return false;
+  const CLI::Option* option = find_flag(flags, field);
+  return option != nullptr && option->count() > 0;
 }
 
 void apply_model_measurement(const TuneFlags& flags, const io::ModelDocument& model, TuneSpec& spec,
