@@ -10,6 +10,7 @@
 #include "motortune/design.hpp"
 #include "motortune/error.hpp"
 #include "motortune/io/json_files.hpp"
+#include "motortune/io/gain_export.hpp"
 #include "motortune/io/tune_json.hpp"
 #include "motortune/metrics.hpp"
 #include "motortune/simulation.hpp"

@@ -11,6 +11,7 @@
 #include "motortune/error.hpp"
 #include "motortune/io/files.hpp"
 #include "motortune/io/json_files.hpp"
+#include "motortune/io/gain_export.hpp"
 #include "motortune/io/tune_json.hpp"
 #include "motortune/tune.hpp"
 #include "tune_options.hpp"

@@ -11,6 +11,7 @@
 
 #include "motortune/design.hpp"
 #include "motortune/error.hpp"
+#include "motortune/io/gain_export.hpp"
 #include "motortune/io/tune_json.hpp"
 #include "motortune/report/svg_plot.hpp"
 #include "motortune/simulation.hpp"

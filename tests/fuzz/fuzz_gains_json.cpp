@@ -7,6 +7,7 @@
 #include "fuzz_check.hpp"
 #include "motortune/error.hpp"
 #include "motortune/io/json_files.hpp"
+#include "motortune/io/gain_export.hpp"
 #include "motortune/io/tune_json.hpp"
 #include "motortune/pid.hpp"
 

@@ -20,8 +20,7 @@
 //               Non-finite numbers (a figure that does not exist, an infinite margin) are null.
 //   model.json  uncertainty written by identify: "stddev": {"K": σ, …} (null = unavailable) and
 //               "correlation": {"names": [...], "matrix": [[...]]}.
-// Exports of the tuned controller: a C header for firmware, a ros2_control (control_toolbox 6.x)
-// YAML parameter block, or the controller JSON alone.
+// The exports of the tuned controller (C header, ros2_control YAML, vendor targets) are in gain_export.hpp.
 #pragma once
 
 #include <string>
@@ -71,13 +70,5 @@ std::string search_termination(const TuneResult& result);
 /// The whole gains.json document of a tuning run.
 nlohmann::json tune_result_to_json(const TuneResult& result, const TuneSpec& spec, const TuneOptions& options,
                                    bool correlated = false);
-
-enum class ExportFormat { kCHeader, kRos2Yaml, kJson };
-/// "c-header", "ros2-yaml", "json"; false for another name.
-bool parse_export_format(const std::string& name, ExportFormat& format);
-/// The controller in the target's form. ros2-yaml maps anti-windup to control_toolbox's strategies
-/// (clamping → conditional_integration, back-calculation → back_calculation) and says in comments what
-/// the target cannot represent (derivative filter, derivative on measurement, set-point weight).
-std::string export_gains(const PidGains& gains, ExportFormat format);
 
 }  // namespace motortune::io
