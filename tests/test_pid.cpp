@@ -153,5 +153,17 @@ TEST(PidGainsProblem, NamesTheField) {
   EXPECT_NE(std::string(pid_gains_problem(g)).find("ki"), std::string::npos);
 }
 
+TEST(PidController, FeedforwardAddsBeforeTheClamp) {
+  PidGains g = gains(2.0, 1.0, 0.0);
+  g.u_max = 3.0;
+  PidController with(g), without(g);
+  EXPECT_NEAR(with.update(1.0, 0.0, 0.5), without.update(1.0, 0.0) + 0.5, kExact);  // 2 + 0.01 + 0.5
+  EXPECT_EQ(with.update(1.0, 0.0, 5.0), 3.0);  // clamped with the feedforward in
+  // The anti-windup judges the output with the feedforward: saturated by it, the integrator holds.
+  const double held = with.integral();
+  with.update(1.0, 0.0, 5.0);
+  EXPECT_EQ(with.integral(), held);
+}
+
 }  // namespace
 }  // namespace motortune

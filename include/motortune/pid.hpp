@@ -92,7 +92,16 @@ class PidController {
   double integral() const { return integral_; }
 
   /// One controller sample: returns u_k for reference r and measurement y.
-  double update(double r, double y) {
+  double update(double r, double y) { return step<false>(r, y, 0.0); }
+  /// The same with a feedforward u_ff added before the clamp, u_k = clamp(P + I + D + u_ff) (WPILib's
+  /// SimpleMotorFeedforward convention); the anti-windup sees the output with u_ff.
+  double update(double r, double y, double u_ff) { return step<true>(r, y, u_ff); }
+
+  const PidGains& gains() const { return g_; }
+
+ private:
+  template <bool kFeedforward>
+  double step(double r, double y, double u_ff) {
     const double e = r - y;
     const double s = on_measurement_ ? -y : e;
     double unclamped;
@@ -107,6 +116,7 @@ class PidController {
                             d_gain_ * (s_reference - previous_s_);
       unclamped = y_free - output_gain_ * y;
     }
+    if constexpr (kFeedforward) unclamped += u_ff;
     derivative_ = d_pole_ * derivative_ + d_gain_ * (s - previous_s_);
     previous_s_ = s;
     const double candidate = integral_ + ki_ts_ * e;
@@ -122,7 +132,7 @@ class PidController {
           return u;
         }
         // Integrator held: u = clamp(P + I_{k−1} + D).
-        return clamp(g_.kp * (g_.setpoint_weight * r - y) + integral_ + derivative_);
+        return clamp(g_.kp * (g_.setpoint_weight * r - y) + integral_ + derivative_ + (kFeedforward ? u_ff : 0.0));
       }
       case AntiWindup::kBackCalculation:
         integral_ = candidate + back_gain_ * (u - unclamped);
@@ -131,9 +141,6 @@ class PidController {
     return u;
   }
 
-  const PidGains& gains() const { return g_; }
-
- private:
   // A compare and a branch rather than minsd/maxsd, which would lengthen the closed loop's critical path.
   double clamp(double v) const {
     if (std::fabs(v) > g_.u_max) return std::copysign(g_.u_max, v);

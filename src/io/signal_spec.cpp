@@ -30,6 +30,15 @@ const std::vector<KindKeys>& kinds() {
   return table;
 }
 
+// Motion profiles (--reference): the same key=value language.
+const std::vector<KindKeys>& profile_kinds() {
+  static const std::vector<KindKeys> table = {
+      {"trapezoid", {"distance", "velocity", "acceleration"}, {}},
+      {"s-curve", {"distance", "velocity", "acceleration", "jerk"}, {}},
+  };
+  return table;
+}
+
 std::string_view trim(std::string_view s) {
   const auto blank = [](char c) { return c == ' ' || c == '\t'; };
   while (!s.empty() && blank(s.front())) s.remove_prefix(1);
@@ -72,15 +81,17 @@ bool parse_integer(std::string_view text, Integer& value) {
 
 class SpecParser {
  public:
-  explicit SpecParser(const std::string& spec) : prefix_("signal spec '" + spec + "': ") {
+  explicit SpecParser(const std::string& spec, const std::vector<KindKeys>& table = kinds(),
+                      const char* what = "signal spec",
+                      const char* expected = "step, staircase, prbs, chirp (e.g. step:amplitude=1)")
+      : prefix_(std::string(what) + " '" + spec + "': ") {
     const std::string_view text = trim(spec);
     const std::size_t colon = text.find(':');
     const std::string_view kind = trim(text.substr(0, colon));
-    const auto it = std::find_if(kinds().begin(), kinds().end(),
-                                 [&](const KindKeys& k) { return kind == k.kind; });
-    if (it == kinds().end()) {
+    const auto it = std::find_if(table.begin(), table.end(), [&](const KindKeys& k) { return kind == k.kind; });
+    if (it == table.end()) {
       fail((kind.empty() ? std::string("missing kind") : "unknown kind '" + std::string(kind) + "'") +
-           "; expected one of step, staircase, prbs, chirp (e.g. step:amplitude=1)");
+           "; expected one of " + expected);
     }
     keys_ = &*it;
     if (colon != std::string_view::npos) read_pairs(text.substr(colon + 1));
@@ -195,6 +206,20 @@ Signal parse_signal_spec(const std::string& spec) {
     if (message.rfind("signal spec '", 0) == 0) throw;  // already names the spec
     p.fail(message);
   }
+}
+
+MotionProfile parse_motion_profile(const std::string& spec) {
+  const SpecParser p(spec, profile_kinds(), "reference profile",
+                     "trapezoid, s-curve (e.g. trapezoid:distance=2,velocity=20,acceleration=400)");
+  MotionProfile profile;
+  profile.kind = p.kind() == "trapezoid" ? MotionProfile::Kind::kTrapezoid : MotionProfile::Kind::kSCurve;
+  profile.distance = p.number("distance");
+  profile.velocity = p.number("velocity");
+  profile.acceleration = p.number("acceleration");
+  if (profile.kind == MotionProfile::Kind::kSCurve) profile.jerk = p.number("jerk");
+  const std::string problem = motion_profile_problem(profile);
+  if (!problem.empty()) p.fail(problem);
+  return profile;
 }
 
 }  // namespace motortune::io
