@@ -40,6 +40,7 @@
 #include "motortune/error.hpp"
 #include "motortune/io/csv.hpp"
 #include "motortune/io/json_files.hpp"
+#include "motortune/io/wpilog.hpp"
 #include "motortune/simulation.hpp"
 #include "support/cli_run.hpp"
 
@@ -175,8 +176,9 @@ void add_log_cases(std::vector<BadInputCase>& cases, const std::string& command,
       "bad\\.csv:5:" + value_column + ": non-finite value '-inf'");
   add("OverflowCell", {{"bad.csv", with_row(step_log ? "0.003,1,1,1e999" : "0.003,1,1e999")}},
       "bad\\.csv:5:" + value_column + ":");
-  add("EmptyCell", {{"bad.csv", with_row(step_log ? "0.003,1,1," : "0.003,1,")}},
-      "bad\\.csv:5:" + value_column + ": empty cell");
+  // A blank output or input cell is a sparse row (held input, dropped output row); a blank time is not.
+  add("EmptyCell", {{"bad.csv", with_row(step_log ? "0.003,1,1," : ",1,0.0005")}},
+      "bad\\.csv:5:" + (step_log ? value_column : std::string("1")) + ": empty cell");
   add("ShortRow", {{"bad.csv", with_row(step_log ? "0.003,1,1" : "0.003,1")}}, "bad\\.csv:5:\\d+: row has");
   add("LongRow", {{"bad.csv", with_row(step_log ? "0.003,1,1,1,7" : "0.003,1,1,7")}}, "bad\\.csv:5:\\d+: row has");
   add("NonIncreasingTime", {{"bad.csv", with_row(step_log ? "0.002,1,1,0.7" : "0.002,1,0.0005")}},
@@ -206,6 +208,77 @@ void keep_only(std::vector<BadInputCase>& cases, std::size_t first, const std::s
 
 /// The malformed logs that show a failing run leaves an old output untouched.
 const std::set<std::string> kKeepsOldLogCases = {"EmptyLog", "NonNumericCell", "NonIncreasingTime", "TooFewSamples"};
+
+/// The new readers' bad inputs (issue 15): WPILog (truncated, wrong magic, huge sizes, NaN, unknown or
+/// unsupported entry), legacy SysId JSON, long-format CSV, two files joined, blank columns, time=auto.
+std::vector<BadInputCase> reader_cases(const std::vector<std::string>& out) {
+  std::vector<BadInputCase> c;
+  io::WpilogWriter w;
+  const auto u = w.start("/u", "double");
+  const auto y = w.start("/y", "double");
+  const auto flag = w.start("/flag", "boolean");
+  for (int k = 0; k < 40; ++k) {
+    const auto t = static_cast<std::uint64_t>(1000 * k);
+    w.append_double(u, t, 1.0);
+    w.append_double(y, t, 1e-4 * k * k);
+  }
+  w.append_boolean(flag, 1, true);
+  const std::string good = w.bytes();
+  io::WpilogWriter nan_writer;
+  const auto nu = nan_writer.start("/u", "double");
+  const auto ny = nan_writer.start("/y", "double");
+  nan_writer.append_double(nu, 0, 1.0);
+  nan_writer.append_double(ny, 0, std::nan(""));
+  const std::string run = "identify @/bad.wpilog --input /u --output /y -o @/model.json --fit-data @/fit.csv";
+  auto add = [&](const std::string& name, const std::string& content, const std::string& message,
+                 const std::string& args = "") {
+    c.push_back({"Identify_" + name, args.empty() ? run : args, {{"bad.wpilog", content}}, kExitDataError, message, out, {}});
+  };
+  add("WpilogTruncated", good.substr(0, good.size() - 8), "bad\\.wpilog: record \\d+ \\(byte offset \\d+\\): payload of 8 bytes overruns");
+  add("WpilogTruncatedHeader", std::string("WPILOG\x00\x01", 8), "bad\\.wpilog: truncated WPILog header");
+  add("WpilogWrongVersion", std::string("WPILOG\x00\x02\x00\x00\x00\x00", 12), "unsupported WPILog version 0x0200");
+  add("WpilogHugeExtraHeader", std::string("WPILOG\x00\x01\xff\xff\xff\x7f", 12), "bad\\.wpilog: WPILog extra header of 2147483647 bytes overruns");
+  add("WpilogHugePayload", good + std::string("\x0c\x01\xff\xff\xff\xff\x00", 7), "bad\\.wpilog: record 85 .*payload of 4294967295 bytes overruns");
+  add("WpilogNanValue", nan_writer.bytes(), "bad\\.wpilog: record 4 \\(byte offset \\d+\\): non-finite value \\(nan\\) in entry '/y'");
+  add("WpilogUnknownEntry", good, "bad\\.wpilog: no entry named '/voltage'; entries: '/u' \\(double\\), '/y' \\(double\\)",
+      "identify @/bad.wpilog --input /voltage --output /y -o @/model.json");
+  add("WpilogBooleanEntry", good, "entry '/flag' has type 'boolean'; only double, float and int64",
+      "identify @/bad.wpilog --input /flag --output /y -o @/model.json");
+  // A wrong magic is not a WPILog: read as CSV, it says it is not text.
+  add("WpilogWrongMagic", "WPILOX" + good.substr(6), "bad\\.wpilog: not a text file: NUL byte");
+  const auto sysid = [&](const std::string& name, const std::string& json, const std::string& message) {
+    c.push_back({"Identify_" + name, "identify @/bad.json -o @/model.json", {{"bad.json", json}}, kExitDataError,
+                 message, out, {}});
+  };
+  sysid("SysIdShortRow", R"({"sysid": true, "test": "Simple", "fast-forward": [[0, 7, 0, 0], [0.005, 7, 0.1]]})",
+        "bad\\.json: /fast-forward/1: a row must be an array of 4 numbers \\(t, V, position, velocity\\), found 3");
+  sysid("SysIdTextValue", R"({"sysid": true, "slow-forward": [[0, "1.5", 0, 0]]})",
+        "bad\\.json: /slow-forward/0/1: must be a finite number, found \"1\\.5\"");
+  sysid("SysIdTruncated", R"({"sysid": true, "slow-forward": [[0, 1, 0, 0], [0.01, 1)", "bad\\.json:1:\\d+: invalid JSON");
+  sysid("SysIdNoTests", R"({"sysid": true, "test": "Simple"})", "bad\\.json: no SysId test data");
+  sysid("SysIdTimeBackwards", R"({"sysid": true, "slow-forward": [[1, 1, 0, 0], [0.5, 1, 0, 0]]})",
+        "bad\\.json: /slow-forward/1/0: time 0\\.5.* is not after the previous row's 1");
+  const std::string long_log = "timestamp,key,value\n0,u,1\n0,y,0\n0.001,/flag,true\n0.002,y,nan\n";
+  c.push_back({"Identify_LongUnknownKey", "identify @/long.csv --long timestamp,key,value --input volts --output y -o @/model.json",
+               {{"long.csv", long_log.substr(0, long_log.find("0.002"))}}, kExitDataError,
+               "long\\.csv: no row has key 'volts'", out, {}});
+  c.push_back({"Identify_LongNanValue", "identify @/long.csv --long timestamp,key,value --input u --output y -o @/model.json",
+               {{"long.csv", long_log}}, kExitDataError, "long\\.csv:5:3: non-finite value 'nan'", out, {}});
+  c.push_back({"Identify_LongUnknownColumn", "identify @/long.csv --long time,key,value --input u --output y -o @/model.json",
+               {{"long.csv", long_log}}, kExitDataError, "long\\.csv: unknown column 'time'", out, {}});
+  c.push_back({"Identify_OutputFileMissing", "identify @/log.csv --output-file @/no_such_output.csv -o @/model.json", {},
+               kExitDataError, "no_such_output\\.csv: cannot open", out, {}});
+  c.push_back({"Identify_OutputFileNoOverlap", "identify @/u.csv --output-file @/y.csv -o @/model.json",
+               {{"u.csv", "time,input\n10,1\n11,1\n"}, {"y.csv", "time,output\n0,0\n1,1\n"}}, kExitDataError,
+               "u\\.csv \\+ .*y\\.csv: no 'output' sample comes at or after the first 'input' sample", out, {}});
+  c.push_back({"Identify_BlankOutputColumn", "identify @/bad.csv -o @/model.json",
+               {{"bad.csv", "time,input,output\n0,1,\n0.001,1,\n"}}, kExitDataError,
+               "bad\\.csv: column 'output' has no values \\(every cell is blank\\)", out, {}});
+  c.push_back({"Identify_AutoOnsetWithoutMotion", "identify @/still.csv --input-signal step:amplitude=6,time=auto -o @/model.json",
+               {{"still.csv", "time,output\n0,1\n0.001,1\n0.002,1\n0.003,1\n"}}, kExitDataError,
+               "still\\.csv: --input-signal time=auto: the output never moves", out, {}});
+  return c;
+}
 
 std::vector<BadInputCase> identify_cases() {
   std::vector<BadInputCase> c;
@@ -241,6 +314,13 @@ std::vector<BadInputCase> identify_cases() {
   usage("NegativeSampleTime", "--sample-time -0.001", "--sample-time");
   usage("NanSampleTime", "--sample-time nan", "--sample-time");
   usage("UnknownOutputKind", "--output-kind torque", "--output-kind: 'torque'");
+  usage("ScaleSyntaxError", "--output-scale '2*pi/'", "--output-scale: '2\\*pi/': expected a number.* at position 6");
+  usage("ScaleUnknownName", "--output-scale 2*tau", "--output-scale: '2\\*tau': unknown name 'tau' at position 3");
+  usage("ScaleUnbalanced", "--time-scale '(1e-6'", "--time-scale: .*missing '\\)' at position 6");
+  usage("BadInputSignal", "--input-signal 'step:amplitude=six'", "--input-signal: signal spec");
+  usage("BadLongColumns", "--long timestamp,key", "--long: 'timestamp,key' must name three columns");
+  usage("LongWithOutputFile", "--long t,k,v --output-file @/log.csv", "--long and --output-file");
+  for (BadInputCase& bad : reader_cases(out)) c.push_back(std::move(bad));
   c.push_back({"Identify_NoLog", "identify -o @/model.json", {}, kExitUsage, "files", out, {}});
   c.push_back({"Identify_MissingValidationLog", run + "--validate @/no_such_validation.csv", {}, kExitDataError,
                "no_such_validation\\.csv: cannot open", out, {}});

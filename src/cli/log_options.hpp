@@ -10,7 +10,19 @@
 //   --time-scale F          time conversion to seconds (e.g. 1e-6 for microseconds)
 //   --sample-time TS        no time column: t = row · TS [s]
 //   --segment COL           text/number column whose value labels separate experiments in one file
-// Scales accept a number or a quotient "A/B".
+//   --long T,K,V            long-format CSV (timestamp,key,value): --input and --output name keys
+//   --output-file FILE      the output column is in this second CSV (its own --time column): joined
+//   --input-signal SPEC     no input column: the input is this signal (simulate's language), e.g.
+//                           step:amplitude=6,time=1 (time=auto: the onset of motion in the output)
+// Scales are arithmetic: 2*pi/400, 1e-6, 12/255 (io/scale_expr.hpp).
+// The file's format is told from its first bytes: "WPILOG" is a WPILib data log (--input/--output
+// name entries, µs timestamps read as seconds), a JSON object with SysId keys is a legacy SysId file
+// (its four tests become four runs; the output is its position, or its velocity with --output-kind
+// velocity), anything else is CSV. Signals logged at their own instants (WPILog entries, long-format
+// keys, --output-file) are joined at the output's timestamps with the input held (io/join.hpp).
+// In a CSV, a blank input cell holds the input's previous value and a row with a blank output cell is
+// dropped (the output is only known where it was sampled); rows before the input's first value are
+// dropped; a blank time cell is an error.
 #pragma once
 
 #include <memory>
@@ -35,6 +47,9 @@ struct LogOptions {
   std::string time_scale = "1";
   double sample_time = 0.0;  ///< [s]; 0 = read the time column
   std::string segment;       ///< "" = one experiment per file
+  std::string long_columns;  ///< "timestamp,key,value" selectors of a long-format CSV; "" = wide CSV
+  std::string output_file;   ///< second CSV holding the output (joined on time); "" = none
+  std::string input_signal;  ///< signal spec of the input when the log has none; "" = read --input
 };
 
 /// Registers the options on `cmd`; `files_required` makes the positional FILE list mandatory.
@@ -46,7 +61,8 @@ OutputKind log_output_kind(const LogOptions& options);
 /// Checks the scales, --sample-time and --output-kind (InvalidArgument); reads nothing.
 void validate_log_options(const LogOptions& options);
 
-/// The CSV columns the options select: time (unless --sample-time), input, output; --segment as text.
+/// The CSV columns the options select: time (unless --sample-time), input (unless --input-signal),
+/// output; --segment as text. Blank cells: time refused, input held, output rows dropped.
 io::CsvRequest log_csv_request(const LogOptions& options);
 
 /// Appends the experiments of one parsed file (`data` read with log_csv_request(options); `path` names

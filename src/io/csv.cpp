@@ -350,6 +350,7 @@ CsvData parse_csv(std::string_view content, const std::string& source, const Csv
   }
   const bool want_text = !request.text.empty();
   const std::size_t text_column = want_text ? resolve_column(request.text, source, data.header, expected) : 0;
+  if (!request.keep.empty() && !want_text) throw InvalidArgument("parse_csv: a row filter (keep) needs a text column");
 
   // Rows are about as long as the first one: reserve once instead of growing ~20 times.
   const std::size_t estimate = content.size() / (line.size() + 1) + 1;
@@ -358,14 +359,39 @@ CsvData parse_csv(std::string_view content, const std::string& source, const Csv
   data.line.reserve(estimate);
   if (want_text) data.text.reserve(estimate);
 
+  const auto blank_rule = [&](std::size_t j) {
+    return j < request.blanks.size() ? request.blanks[j] : BlankCells::kReject;
+  };
+  std::vector<double> row(numeric_columns.size()), last(numeric_columns.size());
+  std::vector<bool> seen(numeric_columns.size(), false);
   while (true) {
     const std::size_t line_number = reader.number();
     if (fields.size() != expected)
       throw_field_count(source, line_number, fields.size(), expected, expected_reference, fields);
+    if (!request.keep.empty() &&
+        std::find(request.keep.begin(), request.keep.end(), unquote(fields[text_column])) == request.keep.end()) {
+      if (!reader.next_significant(line)) break;
+      split(line);
+      continue;
+    }
+    bool drop = false;
     for (std::size_t j = 0; j < numeric_columns.size(); ++j) {
       const std::size_t column = numeric_columns[j];
       double value = 0.0;
-      switch (parse_number(fields[column].text, value)) {
+      NumberStatus status = parse_number(fields[column].text, value);
+      if (status == NumberStatus::kEmpty && blank_rule(j) != BlankCells::kReject) {
+        if (blank_rule(j) == BlankCells::kForwardFill && seen[j]) {
+          value = last[j];
+          ++data.filled_cells;
+        } else {
+          drop = true;  // kDropRow, or nothing to hold yet
+        }
+        status = NumberStatus::kOk;
+      } else if (status == NumberStatus::kOk) {
+        last[j] = value;
+        seen[j] = true;
+      }
+      switch (status) {
         case NumberStatus::kOk:
           break;
         case NumberStatus::kEmpty:
@@ -380,12 +406,27 @@ CsvData parse_csv(std::string_view content, const std::string& source, const Csv
                           quote_for_message(fields[column].text) + "' in column '" +
                           quote_for_message(data.numeric_names[j]) + "'");
       }
-      data.numeric[j].push_back(value);
+      row[j] = value;
     }
-    if (want_text) data.text.push_back(unquote(fields[text_column]));
-    data.line.push_back(line_number);
+    if (drop) {
+      ++data.dropped_rows;
+    } else {
+      for (std::size_t j = 0; j < numeric_columns.size(); ++j) data.numeric[j].push_back(row[j]);
+      if (want_text) data.text.push_back(unquote(fields[text_column]));
+      data.line.push_back(line_number);
+    }
     if (!reader.next_significant(line)) break;
     split(line);
+  }
+  if (data.rows() == 0) {
+    // Every row was skipped: name why, so that the user is not left with "too few samples".
+    if (!request.keep.empty())
+      throw DataError(source + ": no row has '" + quote_for_message(request.text) + "' equal to " +
+                      (request.keep.size() == 1 ? "'" + quote_for_message(request.keep[0]) + "'"
+                                                : "any of the " + std::to_string(request.keep.size()) + " keys asked for"));
+    for (std::size_t j = 0; j < numeric_columns.size(); ++j)
+      if (!seen[j]) throw DataError(source + ": column '" + quote_for_message(data.numeric_names[j]) + "' has no values (every cell is blank)");
+    throw DataError(source + ": every data row has a blank cell in a column that must have a value");
   }
   return data;
 }

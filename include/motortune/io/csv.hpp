@@ -10,6 +10,12 @@
 //   * lines starting with '#' (after optional spaces) and empty lines are skipped;
 //   * numbers in C locale ("1.5e-3", "-2", "inf"/"nan" are rejected as non-finite);
 //   * CRLF line endings and a UTF-8 byte-order mark.
+//   * blank numeric cells (sparse rows, as robotics tools export them when a signal did not change)
+//     are refused unless the request says otherwise, per column: kForwardFill gives a blank cell the
+//     column's previous value (rows before the column's first value are dropped: nothing to hold),
+//     kDropRow drops the row (a measurement known only at its own samples);
+//   * a request may keep only the rows whose text column holds one of some values (the long format:
+//     rows of other keys are skipped before their cells are converted).
 // Columns are selected by header name or by 1-based index ("3"). Only the selected columns are
 // converted, so a file is read in one pass in time proportional to its size.
 // Every error is a DataError whose message starts "FILE:LINE:COLUMN: " (LINE and COLUMN 1-based,
@@ -22,9 +28,14 @@
 
 namespace motortune::io {
 
+/// What a blank numeric cell means (see above).
+enum class BlankCells { kReject, kForwardFill, kDropRow };
+
 struct CsvRequest {
   std::vector<std::string> numeric;  ///< selectors of the columns to convert to numbers
   std::string text;                  ///< selector of one column kept as text (e.g. a segment label); "" = none
+  std::vector<BlankCells> blanks{};  ///< per numeric selector (missing entries: kReject)
+  std::vector<std::string> keep{};   ///< non-empty: only rows whose `text` cell is one of these are read
 };
 
 struct CsvData {
@@ -36,6 +47,8 @@ struct CsvData {
   std::vector<std::vector<double>> numeric;  ///< numeric[j][i]: request j, data row i
   std::vector<std::string> text;             ///< the text column, one entry per data row (if requested)
   std::vector<std::size_t> line;             ///< 1-based file line of each data row
+  std::size_t filled_cells = 0;              ///< blank cells forward-filled [-]
+  std::size_t dropped_rows = 0;              ///< rows dropped for blank cells (before a first value, kDropRow) [-]
   std::size_t rows() const { return line.size(); }
 };
 
