@@ -98,6 +98,8 @@ struct TuneSpec {
   double actuator_lag = kNaN;            ///< first-order actuator (electrical) lag the model lacks [s];
                                          ///< NaN = one Ts
   AntiWindup anti_windup = AntiWindup::kClamping;  ///< integrator protection
+  DerivativeOn derivative_on = DerivativeOn::kMeasurement;  ///< what the D term differentiates (a target's
+                                                           ///< form: presets.hpp)
   // Load disturbance (input-equivalent step at disturbance_time, in a second run).
   double disturbance_time = kInf;        ///< instant of the load step [s]; ∞ = no disturbance run
   double disturbance_amplitude = 0.0;    ///< size of the load step [in]
@@ -227,7 +229,7 @@ class CandidateEvaluator {
   std::vector<double> half_step_;  // 0.5·(t_k − t_{k−1}), 0 at k = 0: the trapezoid weights [s]
 };
 
-/// The controller a candidate stands for: the spec's Ts, output limit, anti-windup and Tf.
+/// The controller a candidate stands for: the spec's Ts, output limit, anti-windup, derivative form and Tf.
 PidGains make_controller(const TuneSpec& spec, const PlantModel& plant, double kp, double ki, double kd,
                          double Tf);
 

@@ -16,6 +16,7 @@
 #include "log_options.hpp"
 #include "motortune/error.hpp"
 #include "motortune/io/files.hpp"
+#include "motortune/io/gain_export.hpp"
 #include "motortune/io/identify_json.hpp"
 #include "motortune/io/json_files.hpp"
 #include "motortune/io/tune_json.hpp"
@@ -124,16 +125,19 @@ void run(AutotuneArgs& a, Context& context) {
   std::string notes;
   apply_model_measurement(a.tune, model, spec, model_path, notes);
   const bool correlated = prepare_robust(a.tune, model, model_path, notes);
-  std::cerr << notes;
   progress.stage("tuning the controller (NLopt) on the identified nonlinear plant");
   a.tune.options.progress = &Progress::on_tune;
   a.tune.options.progress_user = &progress;
-  const TuneResult tuned = tune(model.plant, spec, a.tune.options);
+  const PlantModel plant = tuning_plant(a.tune, model.plant, notes);
+  std::cerr << notes;
+  const TuneResult tuned = tune(plant, spec, a.tune.options);
   if (progress.enabled && progress.terminal) std::cerr << "\n";
   if (follow_needed(a.tune, tuned)) progress.stage("re-tuning: the binding trade-off / the trade-off front");
-  const TuneFollowUp follow = follow_up(model.plant, spec, a.tune, tuned);
-  const std::string gains_text =
-      io::dump_json_checked(tuned_gains_json(tuned, a.tune, correlated, follow), gains_path);
+  const TuneFollowUp follow = follow_up(plant, spec, a.tune, tuned);
+  nlohmann::json gains = tuned_gains_json(tuned, a.tune, correlated, follow);
+  gains["feedforward"] =
+      io::feedforward_to_json(model_feedforward(model, model_path), model.units.input, model.units.output);
+  const std::string gains_text = io::dump_json_checked(gains, gains_path);
   if (!a.quiet) {
     std::cout << "\n";
     print_tune_summary(std::cout, model_path, model, tuned);

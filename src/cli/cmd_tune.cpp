@@ -3,7 +3,9 @@
 // Exit codes (cli_common.hpp): 0 the spec is met; 3 it cannot be met — the best compromise is still
 // written with "satisfied": false and the summary says which requirement misses and by how much;
 // 1/2 data or usage errors.
+#include <cmath>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -25,6 +27,9 @@ struct TuneArgs {
   TuneFlags flags;
   std::string export_format;
   std::string export_path = "-";
+  double torque_constant = std::numeric_limits<double>::quiet_NaN();  // [N·m/A], moteus' conversion
+  double resistance = std::numeric_limits<double>::quiet_NaN();       // [Ω]
+  double bus_voltage = 12.0;  // [V], the duty / PWM scaling of rev-sparkmax and arduino
   bool quiet = false;
 };
 
@@ -34,7 +39,13 @@ void run(TuneArgs& a, Context& context) {
   TuneSpec spec = build_spec(a.flags, !context.parse_only);
   io::ExportFormat format = io::ExportFormat::kJson;
   if (!a.export_format.empty() && !io::parse_export_format(a.export_format, format))
-    throw InvalidArgument("--export must be c-header, ros2-yaml or json, got '" + a.export_format + "'");
+    throw InvalidArgument("--export must be one of " + io::export_format_names() + ", got '" + a.export_format + "'");
+  if (!(a.bus_voltage > 0.0) || !std::isfinite(a.bus_voltage) || a.bus_voltage > 1e6)
+    throw InvalidArgument("--bus-voltage must be finite and > 0 [V]");
+  if (!std::isnan(a.torque_constant) && !(std::isfinite(a.torque_constant) && a.torque_constant > 0.0))
+    throw InvalidArgument("--torque-constant must be finite and > 0 [N*m/A]");
+  if (!std::isnan(a.resistance) && !(std::isfinite(a.resistance) && a.resistance > 0.0))
+    throw InvalidArgument("--resistance must be finite and > 0 [ohm]");
   if (context.parse_only) {
     validate_robust_flag(a.flags);  // the rest of prepare_robust needs the model's uncertainty
     return;
@@ -51,13 +62,29 @@ void run(TuneArgs& a, Context& context) {
   if (!a.output_path.empty()) io::check_output_path(a.output_path);
   if (!a.export_format.empty() && !export_to_stdout) io::check_output_path(a.export_path);
 
-  const TuneResult result = tune(model.plant, spec, a.flags.options);
-  const TuneFollowUp follow = follow_up(model.plant, spec, a.flags, result);
-  const std::string gains_text =
-      a.output_path.empty()
-          ? std::string()
-          : io::dump_json_checked(tuned_gains_json(result, a.flags, correlated, follow), a.output_path);
-  const std::string export_text = a.export_format.empty() ? std::string() : io::export_gains(result.gains, format);
+  const PlantModel plant = tuning_plant(a.flags, model.plant, notes);
+  const Feedforward feedforward = model_feedforward(model, a.model_path);
+  io::ExportContext export_context;
+  export_context.feedforward = feedforward;
+  export_context.input_unit = model.units.input;
+  export_context.output_unit = model.units.output;
+  export_context.plant_gain = model.plant.K;
+  export_context.bus_voltage = a.bus_voltage;
+  export_context.torque_constant = a.torque_constant;
+  export_context.resistance = a.resistance;
+  // An export the target cannot take (a per-rotation target and an unknown unit) fails before the search.
+  if (!a.export_format.empty()) (void)io::export_gains(PidGains{}, format, export_context);
+
+  const TuneResult result = tune(plant, spec, a.flags.options);
+  const TuneFollowUp follow = follow_up(plant, spec, a.flags, result);
+  std::string gains_text;
+  if (!a.output_path.empty()) {
+    nlohmann::json gains = tuned_gains_json(result, a.flags, correlated, follow);
+    gains["feedforward"] = io::feedforward_to_json(feedforward, model.units.input, model.units.output);
+    gains_text = io::dump_json_checked(gains, a.output_path);
+  }
+  const std::string export_text =
+      a.export_format.empty() ? std::string() : io::export_gains(result.gains, format, export_context);
   // The export on stdout first: if it cannot be written (a full disk), no gains.json appears either.
   if (export_to_stdout) {
     std::cout << export_text;
@@ -92,7 +119,14 @@ void add_tune_command(CLI::App& app, Context& context) {
   cmd->add_option("model", args->model_path, "model.json (motortune.model/1)")->required();
   cmd->add_option("-o,--output", args->output_path, "write gains.json (controller, metrics, margins, baselines)");
   add_tune_flags(*cmd, args->flags);
-  cmd->add_option("--export", args->export_format, "also write the gains as c-header | ros2-yaml | json");
+  cmd->add_option("--export", args->export_format,
+                  "also write the gains in a target's form and units: " + io::export_format_names());
+  cmd->add_option("--torque-constant", args->torque_constant,
+                  "motor torque constant [N*m/A], for --export moteus of a voltage model (with --resistance)");
+  cmd->add_option("--resistance", args->resistance, "motor winding resistance [ohm], for --export moteus");
+  cmd->add_option("--bus-voltage", args->bus_voltage,
+                  "supply voltage the duty (rev-sparkmax) and PWM (arduino) exports scale by [V]")
+      ->capture_default_str();
   cmd->add_option("--export-file", args->export_path, "file for --export ('-' = stdout, summary to stderr)")
       ->capture_default_str();
   cmd->add_flag("-q,--quiet", args->quiet, "no summary");

@@ -8,7 +8,10 @@
 
 #include "cli_common.hpp"
 #include "motortune/error.hpp"
+#include "motortune/feedforward.hpp"
+#include "motortune/io/gain_export.hpp"
 #include "motortune/io/tune_json.hpp"
+#include "motortune/presets.hpp"
 
 namespace motortune::cli {
 namespace {
@@ -51,6 +54,10 @@ std::string unit_of(const Requirement& q, const io::Units& units) {
 void add_tune_flags(CLI::App& cmd_ref, TuneFlags& flags, bool log_flags_too) {
   CLI::App* cmd = &cmd_ref;
   cmd->add_option("--spec", flags.spec_path, "spec.json with the flags below as keys; flags override it");
+  cmd->add_option("--target", flags.target,
+                  "the controller the gains will run on: " + target_names() +
+                      "; sets its loop period, derivative form, filter, integral and measurement delay "
+                      "(--spec and the flags override each)");
   const TuneSpec defaults;
   struct Def {
     const char* name;
@@ -128,6 +135,12 @@ void add_tune_flags(CLI::App& cmd_ref, TuneFlags& flags, bool log_flags_too) {
 
 TuneSpec build_spec(const TuneFlags& flags, bool read_spec_file) {
   TuneSpec spec;
+  if (!flags.target.empty()) {
+    const TargetPreset* preset = find_target(flags.target);
+    if (preset == nullptr)
+      throw InvalidArgument("--target must be one of " + target_names() + ", got '" + flags.target + "'");
+    spec = apply_target(*preset, spec);
+  }
   if (!flags.spec_path.empty() && read_spec_file) spec = io::read_tune_spec_file(flags.spec_path, spec);
   for (const TuneFlags::NumberFlag& flag : flags.numbers)
     if (flag.option->count() > 0) spec.*flag.field = flag.value;
@@ -180,6 +193,22 @@ TuneSpec build_spec(const TuneFlags& flags, bool read_spec_file) {
     throw;
   }
   return spec;
+}
+
+PlantModel tuning_plant(const TuneFlags& flags, const PlantModel& plant, std::string& notes) {
+  const TargetPreset* preset = flags.target.empty() ? nullptr : find_target(flags.target);
+  if (preset == nullptr || preset->measurement_delay == 0.0) return plant;
+  notes += "note: --target " + flags.target + ": the tuning adds the target's measurement delay of " +
+           number(preset->measurement_delay) + " s to the model's delay\n";
+  return target_plant(*preset, plant);
+}
+
+Feedforward model_feedforward(const io::ModelDocument& model, const std::string& model_path) {
+  PlantUncertainty uncertainty;
+  bool correlated = false;
+  if (!io::read_plant_uncertainty(model.document, model_path, uncertainty, correlated))
+    return plant_feedforward(model.plant);
+  return plant_feedforward(model.plant, uncertainty.names, uncertainty.stddev, uncertainty.correlation);
 }
 
 bool flag_given(const TuneFlags& flags, double TuneSpec::*field) {

@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "motortune/feedforward.hpp"
 #include "motortune/io/json_files.hpp"
 #include "motortune/tune.hpp"
 
@@ -35,6 +36,7 @@ struct TuneFlags {
   CLI::Option* disturbance_option = nullptr;
   std::string uncertainty;
   CLI::Option* uncertainty_option = nullptr;
+  std::string target;  ///< --target NAME (presets.hpp): the spec's controller fields before --spec and the flags
 };
 
 /// Registers the spec and search flags on `cmd`. `flags` must outlive the parse. With `log_flags_too`
@@ -44,6 +46,12 @@ void add_tune_flags(CLI::App& cmd, TuneFlags& flags, bool log_flags_too = false)
 /// The spec: defaults, then --spec FILE (skipped without `read_spec_file`: parse-only mode), then the
 /// flags given. Validated (InvalidArgument).
 TuneSpec build_spec(const TuneFlags& flags, bool read_spec_file = true);
+
+/// The plant the tuning simulates: the model's, with --target's measurement delay added (and a note).
+PlantModel tuning_plant(const TuneFlags& flags, const PlantModel& plant, std::string& notes);
+
+/// The model's feedforward (feedforward.hpp), with σ from its "stddev" and "correlation" when it has them.
+Feedforward model_feedforward(const io::ModelDocument& model, const std::string& model_path);
 
 /// Whether the flag of a spec field was given on the command line.
 bool flag_given(const TuneFlags& flags, double TuneSpec::*field);

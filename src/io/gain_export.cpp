@@ -4,7 +4,9 @@
 #include <cstdio>
 #include <sstream>
 #include <string>
+#include <utility>
 
+#include "motortune/error.hpp"
 #include "motortune/io/json_files.hpp"
 
 namespace motortune::io {
@@ -21,21 +23,449 @@ std::string format_number(double x) {
   return s;
 }
 
-}  // namespace
 
-bool parse_export_format(const std::string& name, ExportFormat& format) {
-  if (name == "c-header") format = ExportFormat::kCHeader;
-  else if (name == "ros2-yaml") format = ExportFormat::kRos2Yaml;
-  else if (name == "json") format = ExportFormat::kJson;
-  else return false;
-  return true;
+constexpr double kPi = 3.14159265358979323846;
+
+// A C++ float literal: SimpleFOC's fields are float.
+std::string float_literal(double x) { return format_number(x) + "f"; }
+
+std::string sigma_text(const FeedforwardGain& gain) {
+  return std::isfinite(gain.stddev) ? " (sigma " + format_number(gain.stddev) + ")" : " (sigma unknown)";
 }
 
-std::string export_gains(const PidGains& g, ExportFormat format) {
+double per_rotation(const ExportContext& context, const char* target) {
+  const double r = units_per_rotation(context.output_unit);
+  if (!(r > 0.0))
+    throw InvalidArgument(std::string("--export ") + target + ": the model's output unit '" + context.output_unit +
+                          "' is not rad, deg or a rotation (rev, rot, turn): the target works per rotation, so the "
+                          "gains cannot be converted; identify the model with the position in one of those units");
+  return r;
+}
+
+// What the target's controller does differently from the gains' own form, as comment lines.
+struct TargetForm {
+  const char* name;
+  const char* comment;            // "//" or "#"
+  DerivativeOn derivative_on;     // what the target differentiates
+  bool filter;                    // it has a derivative / velocity filter
+  bool setpoint_weight;           // it has a set-point weight
+  const char* integral;           // its integral protection, in words
+};
+
+std::string form_notes(const PidGains& g, const TargetForm& t) {
+  std::ostringstream out;
+  const std::string c = t.comment;
+  if (g.kd != 0.0 && g.derivative_on != t.derivative_on)
+    out << c << " note: motortune tuned the derivative on the "
+        << (g.derivative_on == DerivativeOn::kMeasurement ? "measurement" : "error") << ", " << t.name
+        << " differentiates the " << (t.derivative_on == DerivativeOn::kMeasurement ? "measurement" : "error")
+        << " (same loop; a reference step " << (t.derivative_on == DerivativeOn::kError ? "now kicks" : "no longer kicks")
+        << " the D term); tune with --target for its own form\n";
+  if (g.Tf > 0.0 && !t.filter)
+    out << c << " note: " << t.name << " has no derivative filter; motortune tuned with Tf = " << format_number(g.Tf)
+        << " s: tune with --target (no filter) for gains that expect none\n";
+  if (g.setpoint_weight != 1.0 && !t.setpoint_weight)
+    out << c << " note: " << t.name << " has no set-point weight; motortune tuned b = " << format_number(g.setpoint_weight)
+        << "\n";
+  if (g.ki != 0.0)
+    out << c << " integral: " << t.integral << "; motortune tuned anti-windup '" << to_string(g.anti_windup) << "'\n";
+  out << c << " loop period: the gains are tuned for Ts = " << format_number(g.Ts)
+      << " s; run the controller at that rate (or re-tune for yours with --sample-time)\n";
+  return out.str();
+}
+
+std::string feedforward_comment(const Feedforward& ff, const ExportContext& context, const char* comment) {
+  std::ostringstream out;
+  const std::string c = comment;
+  out << c << " feedforward (WPILib SimpleMotorFeedforward convention), added to the PID output before the clamp:\n"
+      << c << "   u = PID + kS*sign(v_ref) + kV*v_ref + kA*a_ref + kG   (v_ref, a_ref: the reference's velocity and\n"
+      << c << "   acceleration; kG only where the model's offset is a constant load, e.g. a gravity-loaded elevator)\n"
+      << c << "   kS = " << format_number(ff.kS.value) << " " << context.input_unit << sigma_text(ff.kS) << ", kV = "
+      << format_number(ff.kV.value) << " " << context.input_unit << "*s/" << context.output_unit << sigma_text(ff.kV)
+      << ",\n"
+      << c << "   kA = " << format_number(ff.kA.value) << " " << context.input_unit << "*s^2/" << context.output_unit
+      << sigma_text(ff.kA) << ", kG = " << format_number(ff.kG.value) << " " << context.input_unit << sigma_text(ff.kG)
+      << "\n";
+  return out.str();
+}
+
+std::string ros2_feedforward(const Feedforward& ff, const ExportContext& context) {
+  return feedforward_comment(ff, context, "#");
+}
+
+double nonbinding_velocity_limit(const PidGains& g, const ExportContext& context, double velocity_gain) {
+  // Beyond |ω| = K·u_max (the no-load speed) plus u_max/Kv the velocity loop's output is saturated
+  // whatever the speed, so a velocity set point clamped there gives the same output as an unclamped one.
+  const double u = std::isfinite(g.u_max) ? g.u_max : context.bus_voltage;
+  const double no_load = std::isfinite(context.plant_gain) ? context.plant_gain * u : 0.0;
+  return no_load + (velocity_gain > 0.0 ? u / velocity_gain : 0.0) + (no_load > 0.0 ? 0.0 : 1e3);
+}
+
+std::string wpilib(const PidGains& g, const ExportContext& context) {
+  const std::string unit = context.output_unit;
+  const std::string in = context.input_unit;
+  const double limit = std::isfinite(g.u_max) ? g.u_max : context.bus_voltage;
+  std::ostringstream out;
+  out << "// PID gains tuned by motortune for WPILib's PIDController (edu.wpi.first.math.controller).\n"
+         "// calculate(): u = kP*e + kI*sum(e*period) + kD*(e - e_prev)/period, continuous gains in seconds;\n"
+         "// position in the model's unit '" << unit << "' (scale the encoder so it reads in " << unit
+      << "), output in " << in << " (motor.setVoltage).\n"
+         "// WPILib's default integrator range is +-1: set it to the output limit as below.\n"
+      << form_notes(g, {"WPILib's PIDController", "//", DerivativeOn::kMeasurement, false, false,
+                        "WPILib bounds kI*sum(e*period) by setIntegratorRange (not held under saturation)"});
+  if (context.feedforward) out << feedforward_comment(*context.feedforward, context, "//");
+  out << "//   u = MathUtil.clamp(pid.calculate(position, goal) + ff, -kMaxVoltage, kMaxVoltage)\n\n"
+         "// Java\n"
+      << "public static final double kP = " << format_number(g.kp) << ";  // " << in << "/" << unit << "\n"
+      << "public static final double kI = " << format_number(g.ki) << ";  // " << in << "/(" << unit << "*s)\n"
+      << "public static final double kD = " << format_number(g.kd) << ";  // " << in << "/(" << unit << "/s)\n"
+      << "public static final double kPeriod = " << format_number(g.Ts) << ";  // s\n"
+      << "public static final double kMaxVoltage = " << format_number(limit) << ";  // " << in << "\n";
+  if (context.feedforward) {
+    const Feedforward& ff = *context.feedforward;
+    out << "public static final double kS = " << format_number(ff.kS.value) << ";  // " << in << "\n"
+        << "public static final double kV = " << format_number(ff.kV.value) << ";  // " << in << "*s/" << unit << "\n"
+        << "public static final double kA = " << format_number(ff.kA.value) << ";  // " << in << "*s^2/" << unit << "\n"
+        << "public static final double kG = " << format_number(ff.kG.value) << ";  // " << in << "\n";
+  }
+  out << "// PIDController pid = new PIDController(kP, kI, kD, kPeriod);\n"
+         "// pid.setIntegratorRange(-kMaxVoltage, kMaxVoltage);\n";
+  if (context.feedforward)
+    out << "// SimpleMotorFeedforward ff = new SimpleMotorFeedforward(kS, kV, kA);  // or ElevatorFeedforward(kS, kG, kV, kA)\n";
+  out << "\n// C++\n"
+      << "inline constexpr double kP = " << format_number(g.kp) << ";\n"
+      << "inline constexpr double kI = " << format_number(g.ki) << ";\n"
+      << "inline constexpr double kD = " << format_number(g.kd) << ";\n"
+      << "inline constexpr double kPeriod = " << format_number(g.Ts) << ";  // s\n"
+      << "inline constexpr double kMaxVoltage = " << format_number(limit) << ";\n";
+  if (context.feedforward) {
+    const Feedforward& ff = *context.feedforward;
+    out << "inline constexpr double kS = " << format_number(ff.kS.value) << ";\n"
+        << "inline constexpr double kV = " << format_number(ff.kV.value) << ";\n"
+        << "inline constexpr double kA = " << format_number(ff.kA.value) << ";\n"
+        << "inline constexpr double kG = " << format_number(ff.kG.value) << ";\n";
+  }
+  out << "// frc::PIDController pid{kP, kI, kD, units::second_t{kPeriod}};\n"
+         "// pid.SetIntegratorRange(-kMaxVoltage, kMaxVoltage);\n";
+  return out.str();
+}
+
+std::string phoenix6(const PidGains& g, const ExportContext& context) {
+  const double r = per_rotation(context, "ctre-phoenix6");
+  const double limit = std::isfinite(g.u_max) ? g.u_max : context.bus_voltage;
+  std::ostringstream out;
+  out << "// PID gains tuned by motortune for CTRE Phoenix 6 (Talon FX on-board loop, PositionVoltage request).\n"
+         "// Slot gains per rotation of the mechanism (set Feedback.SensorToMechanismRatio so that one rotation is\n"
+         "// one turn of the shaft the model measured), output in volts, time in seconds:\n"
+         "// kP V/rot, kI V/(rot*s), kD V/(rot/s), kS V, kV V/(rot/s), kA V/(rot/s^2), kG V.\n"
+      << form_notes(g, {"Phoenix 6 (position request, target velocity 0)", "//", DerivativeOn::kMeasurement, false,
+                        false, "Phoenix 6 integrates the error with no documented anti-windup"});
+  if (context.feedforward) out << feedforward_comment(*context.feedforward, context, "//");
+  const double kp = g.kp * r, ki = g.ki * r, kd = g.kd * r;
+  out << "\n// Java\n"
+         "var config = new TalonFXConfiguration();\n"
+      << "config.Slot0.kP = " << format_number(kp) << ";\n"
+      << "config.Slot0.kI = " << format_number(ki) << ";\n"
+      << "config.Slot0.kD = " << format_number(kd) << ";\n";
+  if (context.feedforward) {
+    const Feedforward& ff = *context.feedforward;
+    out << "config.Slot0.kS = " << format_number(ff.kS.value) << ";\n"
+        << "config.Slot0.kV = " << format_number(ff.kV.value * r) << ";\n"
+        << "config.Slot0.kA = " << format_number(ff.kA.value * r) << ";\n"
+        << "config.Slot0.kG = " << format_number(ff.kG.value) << ";\n"
+        << "config.Slot0.GravityType = GravityTypeValue.Elevator_Static;\n";
+  }
+  out << "config.Voltage.PeakForwardVoltage = " << format_number(limit) << ";\n"
+      << "config.Voltage.PeakReverseVoltage = " << format_number(-limit) << ";\n"
+      << "talonFX.getConfigurator().apply(config);\n"
+         "// talonFX.setControl(new PositionVoltage(goalRotations).withSlot(0));\n"
+         "\n// C++\n"
+         "ctre::phoenix6::configs::TalonFXConfiguration config{};\n"
+      << "config.Slot0.kP = " << format_number(kp) << ";\n"
+      << "config.Slot0.kI = " << format_number(ki) << ";\n"
+      << "config.Slot0.kD = " << format_number(kd) << ";\n";
+  if (context.feedforward) {
+    const Feedforward& ff = *context.feedforward;
+    out << "config.Slot0.kS = " << format_number(ff.kS.value) << ";\n"
+        << "config.Slot0.kV = " << format_number(ff.kV.value * r) << ";\n"
+        << "config.Slot0.kA = " << format_number(ff.kA.value * r) << ";\n"
+        << "config.Slot0.kG = " << format_number(ff.kG.value) << ";\n"
+        << "config.Slot0.GravityType = ctre::phoenix6::signals::GravityTypeValue::Elevator_Static;\n";
+  }
+  out << "config.Voltage.PeakForwardVoltage = units::volt_t{" << format_number(limit) << "};\n"
+      << "config.Voltage.PeakReverseVoltage = units::volt_t{" << format_number(-limit) << "};\n"
+      << "talonFX.GetConfigurator().Apply(config);\n";
+  return out.str();
+}
+
+std::string rev(const PidGains& g, const ExportContext& context) {
+  const double r = per_rotation(context, "rev-sparkmax");
+  constexpr double kNativePeriod = 0.001;  // the SPARK's loop: kI per ms of accumulation, kD per ms
+  const double s = 1.0 / context.bus_voltage;
+  const double p = s * r * g.kp;
+  const double i = s * r * g.ki * kNativePeriod;
+  const double d = s * r * g.kd / kNativePeriod;
+  const double limit = (std::isfinite(g.u_max) ? g.u_max : context.bus_voltage) * s;
+  std::ostringstream out;
+  out << "// PID gains tuned by motortune for a REV SPARK MAX / SPARK Flex (on-board position loop, 1 ms).\n"
+         "// Native units: position in rotations (positionConversionFactor 1), output duty -1..1 (1 = "
+      << format_number(context.bus_voltage) << " V),\n"
+         "// p duty/rot, i duty/(rot*ms) (iAccum += e every 1 ms), d duty/(rot/ms) (d*(e - e_prev)):\n"
+         "// p = Kp*c/V, i = Ki*c*T/V, d = Kd*c/(T*V) with c = " << format_number(r) << " " << context.output_unit
+      << "/rot, T = 0.001 s, V = " << format_number(context.bus_voltage) << " V.\n"
+      << form_notes(g, {"the SPARK", "//", DerivativeOn::kError, false, false,
+                        "the SPARK accumulates the error every 1 ms, iZone and iMaxAccum 0 (unbounded)"});
+  if (g.Ts != kNativePeriod)
+    out << "// note: the SPARK's loop runs every 1 ms; these gains were tuned for " << format_number(g.Ts)
+        << " s and are scaled to 1 ms as if tuned for it: tune with --target rev-sparkmax\n";
+  if (context.feedforward) {
+    const Feedforward& ff = *context.feedforward;
+    out << feedforward_comment(ff, context, "//")
+        << "// as arbitrary feedforward in volts, per rotation: arbFF = kS*sign(v) + kV*v + kA*a + kG (v rot/s, a rot/s^2)\n"
+        << "static final double kS = " << format_number(ff.kS.value) << ";  // V\n"
+        << "static final double kV = " << format_number(ff.kV.value * r) << ";  // V/(rot/s)\n"
+        << "static final double kA = " << format_number(ff.kA.value * r) << ";  // V/(rot/s^2)\n"
+        << "static final double kG = " << format_number(ff.kG.value) << ";  // V\n";
+  }
+  out << "\n// Java, REVLib 2025\n"
+         "SparkMaxConfig config = new SparkMaxConfig();\n"
+         "config.encoder.positionConversionFactor(1.0);\n"
+      << "config.closedLoop.pid(" << format_number(p) << ", " << format_number(i) << ", " << format_number(d) << ")\n"
+      << "    .iZone(0.0)\n"
+      << "    .outputRange(" << format_number(-limit) << ", " << format_number(limit) << ");\n"
+      << "spark.configure(config, ResetMode.kResetSafeParameters, PersistMode.kPersistParameters);\n"
+         "// spark.getClosedLoopController().setReference(goalRotations, ControlType.kPosition, ClosedLoopSlot.kSlot0,\n"
+         "//     arbFF, ArbFFUnits.kVoltage);\n"
+         "\n// Java, REVLib before 2025\n"
+         "SparkPIDController pid = spark.getPIDController();\n"
+      << "pid.setP(" << format_number(p) << ");\n"
+      << "pid.setI(" << format_number(i) << ");\n"
+      << "pid.setD(" << format_number(d) << ");\n"
+      << "pid.setIZone(0.0);\n"
+      << "pid.setOutputRange(" << format_number(-limit) << ", " << format_number(limit) << ");\n"
+         "\n// C++, REVLib 2025\n"
+         "rev::spark::SparkMaxConfig config;\n"
+      << "config.closedLoop.Pid(" << format_number(p) << ", " << format_number(i) << ", " << format_number(d)
+      << ").IZone(0.0).OutputRange(" << format_number(-limit) << ", " << format_number(limit) << ");\n";
+  return out.str();
+}
+
+std::string odrive(const PidGains& g, const ExportContext& context) {
+  const double r = per_rotation(context, "odrive");
+  CascadeGains c;
+  std::string mapping;
+  if (context.cascade) {
+    c = *context.cascade;
+    mapping = "# the cascade as tuned (--structure cascade)\n";
+  } else {
+    PidGains pid = g;
+    pid.derivative_on = DerivativeOn::kMeasurement;
+    if (!nearest_cascade(pid, c)) {
+      // No real root (kp² < 4·kd·ki), or no D: the nearest representable cascade keeps kp and kd and
+      // takes the double root Kp = kp/(2 kd), whose ki = kp²/(4 kd) is below the tuned one.
+      c.velocity_p = g.kd;
+      c.position_p = g.kd > 0.0 ? g.kp / (2.0 * g.kd) : 0.0;
+      c.velocity_i = g.kp - g.kd * c.position_p;
+      c.velocity_filter_tf = g.Tf;
+      c.output_limit = g.u_max;
+      c.Ts = g.Ts;
+      mapping = "# note: ODrive's cascade cannot represent these gains (kp^2 < 4 kd ki or kd = 0): written with kp and kd\n"
+                "#       kept and ki = " + format_number(c.velocity_i * c.position_p) + " instead of " +
+                format_number(g.ki) + "; tune with --target odrive\n";
+    } else {
+      const double b = c.velocity_p * c.position_p / g.kp;
+      mapping = "# mapping: the same feedback as the tuned PID (kp = vel_gain*pos_gain + vel_integrator_gain,\n"
+                "#   ki = vel_integrator_gain*pos_gain, kd = vel_gain, per rad); its position loop is P only, so the\n"
+                "#   reference enters with set-point weight b = " + format_number(b) + " (the tuned PID: " +
+                format_number(g.setpoint_weight) + ")\n";
+    }
+  }
+  const double u = std::isfinite(c.output_limit) ? c.output_limit : context.bus_voltage;
+  const double vlim = std::isfinite(c.velocity_limit) ? c.velocity_limit : nonbinding_velocity_limit(g, context, c.velocity_p);
+  std::ostringstream out;
+  out << "# PID gains tuned by motortune for ODrive (>= 0.5, odrivetool), as its cascade: position P -> velocity PI.\n"
+         "# pos_gain (turn/s)/turn, vel_gain V/(turn/s), vel_integrator_gain V/(turn/s*s), vel_limit turn/s.\n"
+         "# The model is voltage-driven: the motor runs in gimbal mode, where the torque set point and current_lim\n"
+         "# are volts (torque_constant 1). A current-mode export needs a model identified with current as input.\n"
+      << mapping
+      << "# velocity estimate: ODrive's encoder PLL, not a first-order filter: its bandwidth is set to 0.25/Ts (its\n"
+         "# gains 2*bw and bw^2 stay stable at the loop rate) so that it tracks within a few samples";
+  if (c.velocity_filter_tf > 0.0) out << "; motortune tuned Tf = " << format_number(c.velocity_filter_tf) << " s";
+  out << "\n# loop period: tuned for Ts = " << format_number(c.Ts) << " s (ODrive's control loop runs at about 8 kHz)\n";
+  if (context.feedforward) out << feedforward_comment(*context.feedforward, context, "#")
+                               << "#   on ODrive: input_vel / input_torque (volts in gimbal mode) of the command\n";
+  out << "odrv0.axis0.motor.config.motor_type = MOTOR_TYPE_GIMBAL\n"
+         "odrv0.axis0.motor.config.torque_constant = 1.0\n"
+      << "odrv0.axis0.motor.config.current_lim = " << format_number(u) << "\n"
+      << "odrv0.axis0.controller.config.control_mode = CONTROL_MODE_POSITION_CONTROL\n"
+      << "odrv0.axis0.controller.config.input_mode = INPUT_MODE_PASSTHROUGH\n"
+      << "odrv0.axis0.controller.config.pos_gain = " << format_number(c.position_p) << "\n"
+      << "odrv0.axis0.controller.config.vel_gain = " << format_number(c.velocity_p * r) << "\n"
+      << "odrv0.axis0.controller.config.vel_integrator_gain = " << format_number(c.velocity_i * r) << "\n"
+      << "odrv0.axis0.controller.config.vel_limit = " << format_number(vlim / r) << "\n"
+      << "odrv0.axis0.encoder.config.bandwidth = " << format_number(0.25 / c.Ts) << "\n"
+      << "odrv0.save_configuration()\n";
+  return out.str();
+}
+
+std::string simplefoc(const PidGains& g, const ExportContext& context) {
+  const double r = per_rotation(context, "simplefoc");
+  const double per_rad = r / (2.0 * kPi);  // model units per radian
+  double angle_p, angle_i, vel_p, vel_i, vel_d, ramp, tf, u, vlim;
+  std::ostringstream head;
+  if (context.cascade) {
+    const CascadeGains& c = *context.cascade;
+    angle_p = c.position_p;
+    angle_i = 0.0;
+    vel_p = c.velocity_p * per_rad;
+    vel_i = c.velocity_i * per_rad;
+    vel_d = c.velocity_d * per_rad;
+    ramp = c.output_ramp;
+    tf = c.velocity_filter_tf;
+    u = std::isfinite(c.output_limit) ? c.output_limit : context.bus_voltage;
+    vlim = (std::isfinite(c.velocity_limit) ? c.velocity_limit : nonbinding_velocity_limit(g, context, c.velocity_p)) /
+           per_rad;
+    head << "// the cascade as tuned on SimpleFOC's recurrence (--structure cascade)\n";
+  } else {
+    // Uq = kd·(kp/kd·e + ki/kd·∫e − ω_f) = kp·e + ki·∫e − kd·ω_f: the PID with b = 1, D on the measurement
+    // filtered by LPF_velocity, which is motortune's derivative filter exactly.
+    angle_p = g.kd > 0.0 ? g.kp / g.kd : 0.0;
+    angle_i = g.kd > 0.0 ? g.ki / g.kd : 0.0;
+    vel_p = g.kd * per_rad;
+    vel_i = 0.0;
+    vel_d = 0.0;
+    ramp = 0.0;
+    tf = g.Tf;
+    u = std::isfinite(g.u_max) ? g.u_max : context.bus_voltage;
+    vlim = nonbinding_velocity_limit(g, context, g.kd) / per_rad;
+    head << "// mapping: P_angle = PI(kp/kd, ki/kd) on the angle error, PID_velocity = P(kd) on the filtered velocity:\n"
+            "//   Uq = kd*(kp/kd*e + ki/kd*integral(e) - LPF(dtheta/Ts)) = kp*e + ki*integral(e) - kd*LPF(dtheta/Ts),\n"
+            "//   the tuned PID itself (set-point weight 1, derivative on measurement, its Tf as LPF_velocity.Tf).\n";
+    if (g.kd <= 0.0)
+      head << "// note: the tuned PID has no D term, which this cascade needs (PID_velocity.P = kd): tune with --target simplefoc\n";
+    if (g.derivative_on != DerivativeOn::kMeasurement)
+      head << "// note: motortune tuned the derivative on the error; SimpleFOC's cascade differentiates the angle\n";
+    if (g.setpoint_weight != 1.0)
+      head << "// note: SimpleFOC has no set-point weight; motortune tuned b = " << format_number(g.setpoint_weight) << "\n";
+    if (g.ki != 0.0)
+      head << "// integral: SimpleFOC integrates by Tustin's rule, clamped to +-velocity_limit (motortune tuned anti-windup '"
+           << to_string(g.anti_windup) << "')\n";
+  }
+  std::ostringstream out;
+  out << "// PID gains tuned by motortune for SimpleFOC (Arduino-FOC), angle mode with voltage torque control.\n"
+         "// Paste before motor.init(); call motor.move() every " << format_number(g.Ts)
+      << " s (the rate the gains were tuned for).\n"
+         "// Units: angle rad, velocity rad/s, voltage V: P_angle (rad/s)/rad, PID_velocity V/(rad/s).\n"
+      << head.str()
+      << "// velocity_limit: the no-load speed plus voltage_limit/PID_velocity.P, where it never binds before the\n"
+         "// voltage limit does; lower it to cap the speed (then the response differs from the tuned one).\n";
+  if (context.feedforward) out << feedforward_comment(*context.feedforward, context, "//")
+                               << "//   SimpleFOC has no output feedforward: add it to motor.voltage.q in your own loop, or use\n"
+                                  "//   motor.feed_forward_velocity for the velocity part\n";
+  out << "motor.controller = MotionControlType::angle;\n"
+         "motor.torque_controller = TorqueControlType::voltage;\n"
+      << "motor.P_angle.P = " << float_literal(angle_p) << ";\n"
+      << "motor.P_angle.I = " << float_literal(angle_i) << ";\n"
+      << "motor.P_angle.D = 0.0f;\n"
+      << "motor.P_angle.output_ramp = 0.0f;\n"
+      << "motor.PID_velocity.P = " << float_literal(vel_p) << ";\n"
+      << "motor.PID_velocity.I = " << float_literal(vel_i) << ";\n"
+      << "motor.PID_velocity.D = " << float_literal(vel_d) << ";\n"
+      << "motor.PID_velocity.output_ramp = " << float_literal(ramp) << ";  // V/s; 0 = no ramp\n"
+      << "motor.LPF_velocity.Tf = " << float_literal(tf) << ";  // s\n"
+      << "motor.voltage_limit = " << float_literal(u) << ";  // V\n"
+      << "motor.velocity_limit = " << float_literal(vlim) << ";  // rad/s\n";
+  return out.str();
+}
+
+std::string moteus(const PidGains& g, const ExportContext& context) {
+  const double r = per_rotation(context, "moteus");
+  const bool convertible = std::isfinite(context.torque_constant) && std::isfinite(context.resistance) &&
+                           context.resistance > 0.0 && std::isfinite(context.plant_gain);
+  const double scale = convertible ? context.torque_constant / context.resistance : 1.0;  // N·m per V
+  const double back_emf = convertible ? 1.0 / context.plant_gain : 0.0;                    // V per (unit/s)
+  const double kp = scale * g.kp * r;
+  const double ki = scale * g.ki * r;
+  const double kd = scale * (g.kd + back_emf) * r;
+  const double ilimit = scale * (std::isfinite(g.u_max) ? g.u_max : context.bus_voltage);
+  std::ostringstream out;
+  out << "# PID gains tuned by motortune for moteus (servo.pid_position: one PID to torque), per revolution:\n"
+         "# kp N*m/rev, ki N*m/(rev*s), kd N*m/(rev/s), ilimit N*m (moteus_tool / tview console).\n"
+      << form_notes(g, {"moteus", "#", DerivativeOn::kMeasurement, false, false,
+                        "moteus clamps the integral to ilimit"});
+  const std::string prefix = convertible ? "" : "# ";
+  if (convertible) {
+    out << "# converted with kt = " << format_number(context.torque_constant) << " N*m/A and R = "
+        << format_number(context.resistance) << " ohm: torque = (kt/R)*(u + omega/K), so kd gains the back-EMF term\n"
+        << "# (kt/R)/K = " << format_number(scale * back_emf * r) << " N*m/(rev/s) (K = " << format_number(context.plant_gain)
+        << " " << context.output_unit << "/(V*s)); the motor's current loop is assumed ideal\n";
+  } else {
+    out << "# moteus commands torque, but this model is voltage-driven and the torque constant and winding resistance are\n"
+           "# unknown: give --torque-constant (N*m/A) and --resistance (ohm) for N*m gains. Below, the gains in the voltage\n"
+           "# model's terms (V/rev, V/(rev*s), V/(rev/s), V), commented out: they are not moteus' units.\n";
+  }
+  if (context.feedforward) out << feedforward_comment(*context.feedforward, context, "#")
+                               << "#   on moteus: feedforward_torque of the position command (times kt/R)\n";
+  out << prefix << "conf set servo.pid_position.kp " << format_number(kp) << "\n"
+      << prefix << "conf set servo.pid_position.ki " << format_number(ki) << "\n"
+      << prefix << "conf set servo.pid_position.kd " << format_number(kd) << "\n"
+      << prefix << "conf set servo.pid_position.ilimit " << format_number(ilimit) << "\n"
+      << prefix << "conf write\n";
+  return out.str();
+}
+
+std::string arduino(const PidGains& g, const ExportContext& context) {
+  const double s = 255.0 / context.bus_voltage;
+  const double limit = s * (std::isfinite(g.u_max) ? g.u_max : context.bus_voltage);
+  const double ms = g.Ts * 1000.0;
+  std::ostringstream out;
+  out << "// PID gains tuned by motortune for the Arduino PID library (br3ttb PID_v1), P_ON_E, derivative on measurement.\n"
+         "// Continuous gains (PID_v1 scales ki = Ki*Ts and kd = Kd/Ts itself), Input and Setpoint in the model's unit '"
+      << context.output_unit << "',\n"
+         "// Output in analogWrite counts, signed: 255 = " << format_number(context.bus_voltage)
+      << " V (drive the direction pin by the sign of Output).\n"
+      << form_notes(g, {"PID_v1", "//", DerivativeOn::kMeasurement, false, false,
+                        "PID_v1 clamps outputSum to the output limits"});
+  if (std::fabs(ms - std::round(ms)) > 1e-9 * ms)
+    out << "// note: SetSampleTime takes whole milliseconds; " << format_number(ms) << " ms is rounded: tune with a whole-ms --sample-time\n";
+  if (context.feedforward) {
+    const Feedforward& ff = *context.feedforward;
+    out << feedforward_comment(ff, context, "//")
+        << "//   in counts: Output += " << format_number(s * ff.kS.value) << "*sign(v) + " << format_number(s * ff.kV.value)
+        << "*v + " << format_number(s * ff.kA.value) << "*a + " << format_number(s * ff.kG.value) << "\n";
+  }
+  out << "double Kp = " << format_number(s * g.kp) << ";\n"
+      << "double Ki = " << format_number(s * g.ki) << ";\n"
+      << "double Kd = " << format_number(s * g.kd) << ";\n"
+      << "PID pid(&Input, &Output, &Setpoint, Kp, Ki, Kd, P_ON_E, DIRECT);\n"
+      << "// in setup():\n"
+      << "pid.SetSampleTime(" << static_cast<long>(std::lround(ms)) << ");\n"
+      << "pid.SetOutputLimits(" << format_number(-limit) << ", " << format_number(limit) << ");\n"
+      << "pid.SetMode(AUTOMATIC);\n";
+  return out.str();
+}
+
+}  // namespace
+
+std::string export_gains(const PidGains& g, ExportFormat format, const ExportContext& context) {
   std::ostringstream out;
   switch (format) {
     case ExportFormat::kJson:
       return dump_json(gains_to_json(g));
+    case ExportFormat::kWpilib:
+      return wpilib(g, context);
+    case ExportFormat::kCtrePhoenix6:
+      return phoenix6(g, context);
+    case ExportFormat::kRevSparkMax:
+      return rev(g, context);
+    case ExportFormat::kOdrive:
+      return odrive(g, context);
+    case ExportFormat::kSimpleFoc:
+      return simplefoc(g, context);
+    case ExportFormat::kMoteus:
+      return moteus(g, context);
+    case ExportFormat::kArduino:
+      return arduino(g, context);
     case ExportFormat::kCHeader: {
       out << "// PID gains tuned by motortune. Parallel form, evaluated once per sample Ts:\n"
              "//   u = clamp(kp*(b*r - y) + I + D, -U_MAX, U_MAX),  I += ki*Ts*e,\n"
@@ -83,6 +513,7 @@ std::string export_gains(const PidGains& g, ExportFormat format) {
       if (g.setpoint_weight != 1.0)
         out << "# note: control_toolbox has no set-point weight; motortune tuned b = " << format_number(g.setpoint_weight)
             << ".\n";
+      if (context.feedforward) out << ros2_feedforward(*context.feedforward, context);
       out << "# sample time the gains were tuned for: " << format_number(g.Ts) << " s\n"
           << "pid:\n"
           << "  p: " << format_number(g.kp) << "\n"
@@ -104,6 +535,52 @@ std::string export_gains(const PidGains& g, ExportFormat format) {
     }
   }
   return out.str();
+}
+
+bool parse_export_format(const std::string& name, ExportFormat& format) {
+  static const std::pair<const char*, ExportFormat> kNames[] = {
+      {"c-header", ExportFormat::kCHeader},        {"ros2-yaml", ExportFormat::kRos2Yaml},
+      {"json", ExportFormat::kJson},               {"wpilib", ExportFormat::kWpilib},
+      {"ctre-phoenix6", ExportFormat::kCtrePhoenix6}, {"rev-sparkmax", ExportFormat::kRevSparkMax},
+      {"odrive", ExportFormat::kOdrive},           {"simplefoc", ExportFormat::kSimpleFoc},
+      {"moteus", ExportFormat::kMoteus},           {"arduino", ExportFormat::kArduino}};
+  for (const auto& [text, value] : kNames)
+    if (name == text) {
+      format = value;
+      return true;
+    }
+  return false;
+}
+
+std::string export_format_names() {
+  return "wpilib, ctre-phoenix6, rev-sparkmax, odrive, simplefoc, moteus, ros2-yaml, c-header, arduino, json";
+}
+
+double units_per_rotation(const std::string& unit) {
+  if (unit == "rad" || unit == "radian" || unit == "radians") return 2.0 * kPi;
+  if (unit == "deg" || unit == "degree" || unit == "degrees") return 360.0;
+  if (unit == "rev" || unit == "rot" || unit == "turn" || unit == "turns" || unit == "rotation" ||
+      unit == "rotations" || unit == "revolution" || unit == "revolutions")
+    return 1.0;
+  return 0.0;
+}
+
+nlohmann::json feedforward_to_json(const Feedforward& ff, const std::string& in, const std::string& out) {
+  const auto sigma = [](const FeedforwardGain& g) {
+    return std::isfinite(g.stddev) ? nlohmann::json(g.stddev) : nlohmann::json(nullptr);
+  };
+  return {{"kS", ff.kS.value},
+          {"kV", ff.kV.value},
+          {"kA", ff.kA.value},
+          {"kG", ff.kG.value},
+          {"stddev", {{"kS", sigma(ff.kS)}, {"kV", sigma(ff.kV)}, {"kA", sigma(ff.kA)}, {"kG", sigma(ff.kG)}}},
+          {"units", {{"kS", in}, {"kV", in + "*s/" + out}, {"kA", in + "*s^2/" + out}, {"kG", in}}},
+          {"convention",
+           "WPILib SimpleMotorFeedforward: u = PID + kS*sign(v_ref) + kV*v_ref + kA*a_ref + kG, added before the "
+           "output clamp; kS = coulomb, kV = 1/K, kA = tau/K, kG = offset"},
+          {"kG_applies",
+           "kG is the model's constant offset: the gravity term of a gravity-loaded elevator when the offset is that "
+           "load (or an amplifier bias); not an arm's cos(theta) gravity"}};
 }
 
 }  // namespace motortune::io

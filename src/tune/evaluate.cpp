@@ -639,6 +639,7 @@ PidGains make_controller(const TuneSpec& spec, const PlantModel& plant, double k
   g.Ts = spec.sample_time;
   g.u_max = effective_u_max(spec, plant);
   g.anti_windup = spec.anti_windup;
+  g.derivative_on = spec.derivative_on;
   return g;
 }
 
