@@ -1,30 +1,50 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (clang, ASan + UBSan) in build-fuzz/ and runs each for a bounded time on
-# a scratch copy of its seed corpus (tests/fuzz/corpus/<target>) plus the regression inputs
-# (tests/fuzz/regressions/<target>). Exits non-zero on any crash, leak, timeout, out-of-memory or
-# sanitizer report, naming the target and the reproducer; the repository's corpus is not modified.
-# Usage: scripts/fuzz.sh [seconds-per-target] [target...]   (default 60 s, every target)
-#   FUZZ_BUILD_DIR=DIR  build folder (default build-fuzz); FUZZ_NO_BUILD=1 runs what DIR already holds
-# Needs the Debian packages clang and libclang-rt-14-dev (libFuzzer and the sanitizer runtimes).
+# Builds the libFuzzer targets (clang, ASan + UBSan; the hardening build of scripts/hardening_build.sh,
+# shared with the sanitizer tests) and runs each for a bounded time on a scratch copy of its seed corpus
+# (tests/fuzz/corpus/<target>) plus the regression inputs (tests/fuzz/regressions/<target>). Exits
+# non-zero on any crash, leak, timeout, out-of-memory or sanitizer report, naming the target and the
+# reproducer. After a clean run of at least 30 s per target, the inputs that add coverage are merged
+# back into tests/fuzz/corpus/<target> (libFuzzer -merge=1) for the developer to commit.
+# Usage: scripts/fuzz.sh [seconds-per-target | --auto] [target...]   (default 60 s, every target)
+#   --auto  what CI runs: 60 s per target when a parser or the CLI changed since the last full run
+#           (the hash of src/io, src/cli, include/motortune/io and tests/fuzz/*.cpp differs from
+#           tests/fuzz/fuzzed-sources.sha256), else a 10 s smoke run. A clean full run records the new
+#           hash in that file: commit it with the merged corpus.
+#   FUZZ_BUILD_DIR=DIR  build folder (default build-hardening); FUZZ_NO_BUILD=1 runs what DIR already holds
+# Targets: every tests/fuzz/fuzz_<target>.cpp. Dictionaries: tests/fuzz/<target>.dict, or json.dict for *_json.
+# Needs the Debian packages clang and libclang-rt-14-dev (installed by scripts/install_deps.sh --with-fuzz).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+sources_hash() {
+  git ls-files -z src/io src/cli include/motortune/io 'tests/fuzz/*.cpp' 'tests/fuzz/*.hpp' |
+    sort -z | xargs -0 sha256sum | sha256sum | cut -d' ' -f1
+}
+hash_file=tests/fuzz/fuzzed-sources.sha256
 seconds=${1:-60}
 shift || true
+record_hash=0
+if [ "$seconds" = --auto ]; then
+  current=$(sources_hash)
+  if [ "$current" = "$(cat "$hash_file" 2>/dev/null || true)" ]; then
+    seconds=10
+    echo "fuzz: no parser or CLI source changed since the last full run: ${seconds} s smoke run per target"
+  else
+    seconds=60
+    record_hash=1
+    echo "fuzz: parser or CLI sources changed since the last full run ($hash_file): ${seconds} s per target"
+  fi
+fi
+case "$seconds" in ''|*[!0-9]*) echo "fuzz.sh: seconds must be a whole number or --auto, got '$seconds'" >&2; exit 2 ;; esac
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(csv model_json gains_json spec_json signal_spec cli)
-case "$seconds" in ''|*[!0-9]*) echo "fuzz.sh: seconds must be a whole number, got '$seconds'" >&2; exit 2 ;; esac
-jobs=$(nproc 2>/dev/null || echo 2)
-build=${FUZZ_BUILD_DIR:-build-fuzz}
+if [ ${#targets[@]} -eq 0 ]; then
+  for f in tests/fuzz/fuzz_*.cpp; do t=${f##*/fuzz_}; targets+=("${t%.cpp}"); done
+fi
+build=${FUZZ_BUILD_DIR:-build-hardening}
 
 start=$(date +%s)
 if [ "${FUZZ_NO_BUILD:-0}" != 1 ]; then
-  scripts/install_deps.sh --with-fuzz
-  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-    -DMOTORTUNE_BUILD_FUZZERS=ON -DMOTORTUNE_BUILD_TESTS=OFF -DMOTORTUNE_BUILD_BENCHMARKS=OFF \
-    -DMOTORTUNE_BUILD_EXPERIMENTS=OFF > "$build.log" 2>&1 || { cat "$build.log"; exit 1; }
-  cmake --build "$build" -j"$jobs" --target "${targets[@]/#/fuzz_}" >> "$build.log" 2>&1 ||
-    { tail -50 "$build.log"; exit 1; }
-  echo "fuzz: built ${#targets[@]} targets in $(( $(date +%s) - start )) s (log in $build.log)"
+  HARDENING_BUILD_DIR="$build" scripts/hardening_build.sh "${targets[@]/#/fuzz_}"
+  echo "fuzz: built ${#targets[@]} targets in $(( $(date +%s) - start )) s"
 fi
 
 scratch=$(mktemp -d "${TMPDIR:-/tmp}/motortune-fuzz.XXXXXX")
@@ -37,12 +57,8 @@ for target in "${targets[@]}"; do
   regressions=()
   [ -n "$(ls -A tests/fuzz/regressions/"$target" 2>/dev/null)" ] && regressions=(tests/fuzz/regressions/"$target")
   dict=()
-  case "$target" in
-    csv) dict=(-dict=tests/fuzz/csv.dict) ;;
-    model_json|gains_json|spec_json) dict=(-dict=tests/fuzz/json.dict) ;;
-    signal_spec) dict=(-dict=tests/fuzz/signal_spec.dict) ;;
-    cli) dict=(-dict=tests/fuzz/cli.dict) ;;
-  esac
+  if [ -f tests/fuzz/"$target".dict ]; then dict=(-dict=tests/fuzz/"$target".dict)
+  elif [[ "$target" == *_json ]]; then dict=(-dict=tests/fuzz/json.dict); fi
   log="$scratch/$target/fuzz.log"
   status=0
   # -close_fd_mask=1: the commands' stdout is noise here; stderr keeps the sanitizer reports.
@@ -60,7 +76,15 @@ for target in "${targets[@]}"; do
     echo "  full log: $log"
     failed+=("$target")
   else
-    echo "fuzz: ok   $target: ${seconds} s, $stats corpus $(ls "$corpus" | wc -l) files"
+    merged=""
+    if [ "$seconds" -ge 30 ]; then
+      before=$(ls tests/fuzz/corpus/"$target" | wc -l)
+      "$build/tests/fuzz/fuzz_$target" -merge=1 -close_fd_mask=1 -timeout=10 -rss_limit_mb=2048 \
+        -max_len=8192 tests/fuzz/corpus/"$target" "$corpus" > "$scratch/$target/merge.log" 2>&1 ||
+        { echo "fuzz: FAIL $target: merging the corpus back failed (log $scratch/$target/merge.log)"; failed+=("$target"); continue; }
+      merged=", $(( $(ls tests/fuzz/corpus/"$target" | wc -l) - before )) new corpus entries merged back"
+    fi
+    echo "fuzz: ok   $target: ${seconds} s, $stats corpus $(ls "$corpus" | wc -l) files$merged"
   fi
 done
 
@@ -69,4 +93,8 @@ if [ ${#failed[@]} -gt 0 ]; then
   exit 1
 fi
 rm -rf "$scratch"
+if [ "$record_hash" = 1 ]; then
+  sources_hash > "$hash_file"
+  echo "fuzz: recorded the fuzzed sources in $hash_file (commit it with tests/fuzz/corpus)"
+fi
 echo "fuzz: all ${#targets[@]} targets clean, $(( $(date +%s) - start )) s in total"

@@ -3,6 +3,9 @@ include(GoogleTest)
 
 # One test program per module: tests/test_<module>.cpp. Data paths are compile definitions so tests
 # run from any working directory.
+# Programs whose tests carry the label `slow`: fits of whole datasets and end-to-end tunes. They run the
+# code of the fast tests on more data; CI's sanitizer tier leaves them out (ctest -LE slow).
+set(motortune_slow_test_programs test_datasets test_cli_autotune test_identify_golden)
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(source ${test_sources})
   get_filename_component(name ${source} NAME_WE)
@@ -12,7 +15,11 @@ foreach(source ${test_sources})
     MOTORTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MOTORTUNE_SHARED_DATASETS="${PROJECT_SOURCE_DIR}/../shared/datasets"
     MOTORTUNE_CLI="$<TARGET_FILE:motortune_cli>")
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(properties TIMEOUT 600)
+  if(name IN_LIST motortune_slow_test_programs)
+    list(APPEND properties LABELS slow)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endforeach()
 
 # The screenshot test decodes Chromium's PNG with zlib.
