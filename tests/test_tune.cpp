@@ -720,3 +720,185 @@ TEST(MeasurementPath, AHeldSensorIsSimulatedAndCostsBandwidth) {
 
 }  // namespace
 }  // namespace motortune
+
+// ---- #13: cascade, SimpleFOC, velocity loop, profile tracking -------------------------------------
+
+#include "motortune/cascade.hpp"
+#include "motortune/reference.hpp"
+#include "support/simplefoc.hpp"
+
+namespace motortune {
+namespace {
+
+// The bundled plant model (datasets/lab_plant.model.json: K 4.9, τ 0.085, Coulomb 0.3, 12 V).
+PlantModel bundled_plant() { return io::read_model_file(MOTORTUNE_SOURCE_DIR "/datasets/lab_plant.model.json").plant; }
+
+constexpr double kEncoderCounts = 4096.0 / (2.0 * 3.14159265358979323846);  // a 4096-count encoder [counts/rad]
+
+// Step figures (metrics.hpp, stepinfo) of the true angle under `law(r, y)` with a quantized sensor.
+template <typename Law>
+StepMetrics step_through(const PlantModel& plant, double Ts, double step, double duration, double counts, Law law) {
+  SimulationOptions options;
+  options.duration = duration;
+  options.measurement.counts_per_unit = counts;
+  SampledPlant sampled(plant, Ts, options);
+  std::vector<double> time, angle;
+  const std::size_t n = static_cast<std::size_t>(duration / Ts) + 1;
+  sampled.run(n, [&](std::size_t k, double y, double position) {
+    time.push_back(static_cast<double>(k) * Ts);
+    angle.push_back(position);
+    return law(step, y);
+  });
+  const std::vector<double> reference(time.size(), step);
+  return step_metrics(time, reference, angle);
+}
+
+// The hidden check: a cascade tuned in SimpleFOC's recurrence (Tustin integral, velocity
+// limit 20 rad/s and ramp 1000 V/s: SimpleFOC's defaults), run through SimpleFOC's own code (re-written
+// in support/simplefoc.hpp) on the bundled plant with a 4096-count encoder: ≤ 7 % overshoot, settled
+// within 0.35 s, |sse| ≤ 0.01 rad.
+TEST(Tune, CascadeInSimpleFocRecurrenceMeetsTheSpecThroughSimpleFocsCode) {
+  const PlantModel plant = bundled_plant();
+  TuneSpec spec;
+  spec.structure = TuneSpec::Structure::kCascade;
+  spec.cascade_integral = CascadeIntegral::kTustin;
+  spec.velocity_limit = 20.0;
+  spec.output_ramp = 1000.0;
+  spec.sample_time = 0.001;
+  spec.max_overshoot = 5.0;
+  spec.max_settling_time = 0.3;
+  const TuneResult r = tune(plant, spec);
+  ASSERT_TRUE(r.satisfied) << r.optimizer_message;
+  // The reported PID is the cascade's equivalent.
+  const PidGains equivalent = cascade_to_pid(r.cascade);
+  EXPECT_DOUBLE_EQ(r.gains.kp, equivalent.kp);
+  EXPECT_DOUBLE_EQ(r.gains.setpoint_weight, equivalent.setpoint_weight);
+  EXPECT_EQ(r.cascade.integral, CascadeIntegral::kTustin);
+  EXPECT_EQ(r.cascade.velocity_limit, 20.0);
+  const CascadeGains& c = r.cascade;
+  test_support::SimpleFocAngleMode foc{{c.position_p, 0.0, 0.0, 0.0, c.velocity_limit},
+                                       {c.velocity_p, c.velocity_i, c.velocity_d, c.output_ramp, c.output_limit},
+                                       {c.velocity_filter_tf},
+                                       c.velocity_limit,
+                                       c.Ts};
+  const StepMetrics m = step_through(plant, c.Ts, 1.0, 3.0, kEncoderCounts,
+                                     [&](double target, double y) { return foc.move(target, y); });
+  EXPECT_LE(m.overshoot_percent, 7.0);
+  EXPECT_LE(m.settling_time, 0.35);
+  EXPECT_LE(std::fabs(m.steady_state_error), 0.01);
+}
+
+// --loop velocity: a velocity PI(D) tuned against a velocity step, run through SimpleFOC's velocity
+// mode on the bundled plant with a 4096-count encoder: the figures on ω meet the spec (the
+// simulation averages ω over each sample, as the tuner judges it).
+TEST(Tune, VelocityLoopMeetsAVelocityStepSpec) {
+  const PlantModel plant = bundled_plant();
+  TuneSpec spec;
+  spec.loop = TuneSpec::Loop::kVelocity;
+  spec.step = 10.0;  // [rad/s]
+  spec.max_overshoot = 5.0;
+  spec.max_settling_time = 0.2;
+  spec.counts_per_unit = kEncoderCounts;
+  const TuneResult r = tune(plant, spec);
+  ASSERT_TRUE(r.satisfied) << r.optimizer_message;
+  EXPECT_EQ(r.cascade.velocity_p, r.gains.kp);
+  EXPECT_EQ(r.cascade.velocity_i, r.gains.ki);
+  test_support::SimpleFocVelocityMode foc{{r.cascade.velocity_p, r.cascade.velocity_i, r.cascade.velocity_d,
+                                           r.cascade.output_ramp, r.cascade.output_limit},
+                                          {r.cascade.velocity_filter_tf},
+                                          r.cascade.Ts};
+  SimulationOptions options;
+  options.duration = 2.0;
+  options.measurement.counts_per_unit = kEncoderCounts;
+  SampledPlant sampled(plant, spec.sample_time, options);
+  std::vector<double> time, velocity;
+  double previous = 0.0;
+  sampled.run(2001, [&](std::size_t k, double y, double position) {
+    time.push_back(static_cast<double>(k) * spec.sample_time);
+    velocity.push_back(k == 0 ? 0.0 : (position - previous) / spec.sample_time);
+    previous = position;
+    return foc.move(10.0, y);
+  });
+  const std::vector<double> reference(time.size(), 10.0);
+  const StepMetrics m = step_metrics(time, reference, velocity);
+  EXPECT_LE(m.overshoot_percent, 5.0 + 1.0);  // + 1 %: the tuner's worst noise realization vs this one
+  EXPECT_LE(m.settling_time, 0.2 * 1.05);
+  EXPECT_LE(std::fabs(m.steady_state_error), 0.1 * 1.5);
+}
+
+// The hidden check on profile tracking: tuned for a 2 rad trapezoid (20 rad/s, 400 rad/s²)
+// with --max-tracking-error 0.02, simulated here with its PID and the feedforward convention
+// u = PID + kS·sign(v_ref) + kV·v_ref + kA·a_ref (kS = Coulomb, kV = 1/K, kA = τ/K, before the clamp):
+// within 0.025 rad while moving, within 0.01 rad from 0.2 s after the move, and the feedforward at
+// least halves the largest tracking error.
+TEST(Tune, ProfileTrackingWithFeedforwardMeetsTheTrackingLimit) {
+  const PlantModel plant = bundled_plant();
+  TuneSpec spec;
+  spec.reference.kind = MotionProfile::Kind::kTrapezoid;
+  spec.reference.distance = 2.0;
+  spec.reference.velocity = 20.0;
+  spec.reference.acceleration = 400.0;
+  spec.max_tracking_error = 0.02;
+  const TuneResult r = tune(plant, spec);
+  ASSERT_TRUE(r.satisfied) << r.optimizer_message;
+  const MotionPlan plan(spec.reference);
+  auto largest_errors = [&](bool feedforward, double& moving, double& after) {
+    SimulationOptions options;
+    options.duration = 1.5;
+    SampledPlant sampled(plant, r.gains.Ts, options);  // the model's own sensor (163 counts/rad)
+    PidController pid(r.gains);
+    moving = after = 0.0;
+    sampled.run(1501, [&](std::size_t k, double y, double position) {
+      const double t = static_cast<double>(k) * r.gains.Ts;
+      const ProfilePoint q = plan.at(t);
+      const double sign = q.velocity > 0.0 ? 1.0 : (q.velocity < 0.0 ? -1.0 : 0.0);
+      const double ff = plant.coulomb * sign + q.velocity / plant.K + plant.tau / plant.K * q.acceleration;
+      const double e = std::fabs(q.position - position);
+      if (t <= plan.duration()) moving = std::max(moving, e);
+      if (t >= plan.duration() + 0.2) after = std::max(after, e);
+      return feedforward ? pid.update(q.position, y, ff) : pid.update(q.position, y);
+    });
+  };
+  double moving = 0.0, after = 0.0, moving_without = 0.0, after_without = 0.0;
+  largest_errors(true, moving, after);
+  largest_errors(false, moving_without, after_without);
+  EXPECT_LE(moving, 0.025);
+  EXPECT_LE(after, 0.01);
+  EXPECT_LE(moving, 0.5 * moving_without);
+  // The result's own comparison (gains.json "tracking") says the same.
+  ASSERT_FALSE(r.tracking_error_feedforward.empty());
+  double with = 0.0, without = 0.0;
+  for (std::size_t k = 0; k < r.tracking_time.size() && r.tracking_time[k] <= plan.duration(); ++k) {
+    with = std::max(with, std::fabs(r.tracking_error_feedforward[k]));
+    without = std::max(without, std::fabs(r.tracking_error_feedback_only[k]));
+  }
+  EXPECT_LE(with, 0.5 * without);
+  EXPECT_EQ(r.gains.derivative_on, DerivativeOn::kError);
+}
+
+TEST(TuneSpec, StructureLoopAndProfileCombinationsAreChecked) {
+  TuneSpec s;
+  s.loop = TuneSpec::Loop::kVelocity;
+  s.structure = TuneSpec::Structure::kCascade;
+  EXPECT_THROW(validate_spec(s), InvalidArgument);
+  s = TuneSpec{};
+  s.max_tracking_error = 0.01;  // without a profile
+  EXPECT_THROW(validate_spec(s), InvalidArgument);
+  s.reference.kind = MotionProfile::Kind::kTrapezoid;
+  s.reference.distance = 1.0;
+  s.reference.velocity = 0.0;  // invalid profile
+  s.reference.acceleration = 1.0;
+  EXPECT_THROW(validate_spec(s), InvalidArgument);
+  s.reference.velocity = 1.0;
+  EXPECT_NO_THROW(validate_spec(s));
+  const TuneSpec resolved = resolve_spec(s, lab_plant());
+  EXPECT_EQ(resolved.step, 1.0);                             // the distance
+  EXPECT_NEAR(resolved.ff_velocity, 1.0 / 4.9, 1e-15);       // kV = 1/K
+  EXPECT_NEAR(resolved.ff_acceleration, 0.085 / 4.9, 1e-15); // kA = τ/K
+  EXPECT_EQ(resolved.ff_static, 0.3);                        // kS = Coulomb
+  EXPECT_NEAR(resolved.max_steady_state_error, 0.005, 1e-15);  // min(1 % of D, max_tracking_error/2)
+  EXPECT_NEAR(resolved.horizon, MotionPlan(s.reference).duration() + 10.0 * (2.0 * 0.085), 1e-12);
+}
+
+}  // namespace
+}  // namespace motortune

@@ -48,9 +48,11 @@
 #include <string>
 #include <vector>
 
+#include "motortune/cascade.hpp"
 #include "motortune/design.hpp"
 #include "motortune/pid.hpp"
 #include "motortune/plant.hpp"
+#include "motortune/reference.hpp"
 
 namespace motortune {
 
@@ -120,6 +122,37 @@ struct TuneSpec {
   double weight_itae = 0.0;              ///< weight of ITAE/|step| [1/s²]
   double weight_effort = 0.0;            ///< weight of Σu²Ts/u_ref² [1/s]
   double penalty_weight = 10.0;          ///< cost per unit relative miss of a requirement [-]
+  // Structure and loop (cascade.hpp). kCascade tunes the cascade's own parameters (position_p,
+  // velocity_i, velocity_p and, with tune_filter, velocity_filter_tf; velocity_d = 0) through
+  // CascadeController; its margins are those of the 2-DOF PID equivalent (cascade_to_pid, the velocity
+  // filter counted as the derivative filter: approximate when Tf > 0). kVelocity tunes a velocity PI(D)
+  // (CascadeController::update_velocity: kp, ki, kd act on the velocity error, Tf is the velocity
+  // low-pass) against a velocity step of `step` [out/s]; the figures are taken on the motor's velocity
+  // averaged over each sample, (θ_k − θ_{k−1})/Ts, and the margins on the velocity loop's PID
+  // equivalent in position form (s·C: kp' = ki, kd' = kp; approximate).
+  enum class Structure { kPid, kCascade };
+  enum class Loop { kPosition, kVelocity };
+  Structure structure = Structure::kPid; ///< controller structure
+  Loop loop = Loop::kPosition;           ///< quantity under control (kVelocity: structure kPid only)
+  CascadeIntegral cascade_integral = CascadeIntegral::kTustin;  ///< velocity integrator form (cascade and
+                                         ///< velocity loop): SimpleFOC's Tustin or ODrive's backward Euler
+  double velocity_limit = kInf;          ///< cascade velocity set-point limit [out/s]; ∞ = none
+  double output_ramp = 0.0;              ///< cascade / velocity-loop output slew limit [in/s]; 0 = none
+  // Profile tracking (reference.hpp): with a profile the run tracks it from t = 0 instead of a step
+  // (`step` is set to its distance by resolve_spec), with the feedforward
+  //   u_ff = kG + kS·sign(v_ref) + kV·v_ref + kA·a_ref   added before the output clamp
+  // (WPILib SimpleMotorFeedforward; kS = Coulomb, kV = 1/K, kA = τ/K, kG = offset of the nominal model).
+  // Requirements: tracking_error = max |r − θ| while the profile moves ≤ max_tracking_error; the settling
+  // time counts from the move's end until |D − θ| stays within max_steady_state_error (default
+  // min(1 % of |D|, max_tracking_error/2)), limit max_settling_time (default 2τ + 10·delay: the feedforward
+  // has brought the motor to the end, the loop clears what is left); overshoot is past D, in % of |D|.
+  MotionProfile reference;               ///< the move to track; kind kNone = a step
+  bool feedforward = true;               ///< add u_ff while tracking a profile
+  double max_tracking_error = kInf;      ///< limit on max |r − θ| during the move [out]; ∞ = none
+  double ff_static = kNaN;               ///< kS [in]; NaN = the model's Coulomb friction
+  double ff_velocity = kNaN;             ///< kV [in/(out/s)]; NaN = 1/K
+  double ff_acceleration = kNaN;         ///< kA [in/(out/s²)]; NaN = τ/K
+  double ff_offset = kNaN;               ///< kG [in]; NaN = the model's offset
 };
 
 /// The spec with every automatic field replaced by its value for `plant` (settling time, steady-state
@@ -166,6 +199,8 @@ struct TuneMetrics {
   double disturbance_peak = kNaN;        ///< max |r − y| after the load step [out]
   double recovery_time = kNaN;           ///< from the load step until back in the band for good [s]
   double disturbance_iae = kNaN;         ///< ∫|e| dt after the load step [out·s]
+  bool tracking_run = false;             ///< tracking_error was computed and is judged on this path
+  double tracking_error = kNaN;          ///< profile runs: max |r − θ| while the profile moves [out]
 };
 
 /// The signal path a candidate is simulated through, beyond the plant model itself.
@@ -182,12 +217,17 @@ struct EvaluationPath {
   int realizations = 0;       ///< noise realizations; 0 = the spec's noise_realizations
   bool noise_figures = true;  ///< compute and judge the standstill figures (input_noise, hold_*)
   double horizon_fraction = 1.0;  ///< share of the spec's horizon simulated, (0, 1] [-]
+  bool judge_tracking = true;     ///< judge the tracking error of a profile run on this path: the K/τ
+                                  ///< corners do not (a move that needs the whole supply on the model
+                                  ///< cannot be followed with 20 % less K or more τ, which need 25 % or
+                                  ///< 20 % more voltage); they judge the settling at the end instead
 };
 
 /// The evaluation paths of tune(): [0] the model with its sensor (one noise realization); with
 /// spec.unmodelled also [1] the model plus extra_delay and actuator_lag (spec.noise_realizations),
 /// and [2..5] its K/τ corners (K(1 ± δK), τ(1 ± δτ), with the delay and lag and the quantization but
-/// no noise and no standstill figures, 40 % of the horizon: noise is judged on [0] and [1]).
+/// no noise and no standstill figures, 40 % of the horizon: noise is judged on [0] and [1]; nor the
+/// tracking error of a profile).
 /// Returns the plants; paths[i] goes with plants[i].
 std::vector<PlantModel> uncertainty_set(const PlantModel& plant, const TuneSpec& spec,
                                         std::vector<EvaluationPath>& paths);
@@ -205,15 +245,25 @@ class CandidateEvaluator {
   /// Figures of `gains` (u_max taken from `gains`). Invalid gains, or gains.Ts ≠ spec.sample_time
   /// (the sample grid is fixed at construction), yield unstable = true.
   TuneMetrics evaluate(const PidGains& gains);
+  /// Figures of a cascade (spec.structure kCascade; Ts must equal spec.sample_time).
+  TuneMetrics evaluate(const CascadeGains& gains);
+  /// θ_k of the last step run and r_k of the reference (profile runs: the tracking error is r − θ).
+  const std::vector<double>& last_output() const { return output_; }
+  const std::vector<double>& reference() const { return reference_; }
 
   const PlantModel& plant() const { return plant_; }
   const TuneSpec& spec() const { return spec_; }
   std::size_t samples() const { return samples_; }  ///< samples per step run
 
  private:
-  bool run_step(const PidGains& gains, TuneMetrics& m, int realization);
-  bool run_disturbance(const PidGains& gains, TuneMetrics& m);
-  double noise_gain(const PidGains& gains);  // ‖noise → u‖₂ of the linear sampled loop [in/out]
+  template <typename Law>
+  TuneMetrics evaluate_law(const Law& law, double u_max);
+  template <typename Law>
+  bool run_step(const Law& law, double u_max, TuneMetrics& m, int realization);
+  template <typename Law>
+  bool run_disturbance(const Law& law, TuneMetrics& m);
+  template <typename Law>
+  double noise_gain(const Law& law);        // ‖noise → u‖₂ of the linear sampled loop [in/out]
   std::size_t refresh_samples() const;       // controller samples per sensor refresh (1: every sample)
 
   PlantModel plant_;
@@ -227,9 +277,24 @@ class CandidateEvaluator {
   std::vector<double> input_;      // u_k of the step run (preallocated)
   std::vector<double> time_;       // t_k = k·Ts of the step run [s]
   std::vector<double> half_step_;  // 0.5·(t_k − t_{k−1}), 0 at k = 0: the trapezoid weights [s]
+  std::vector<double> reference_;  // r_k: the step, or the profile's position [out]
+  std::vector<double> reference_velocity_;  // profile velocity v_ref,k [out/s] (profile runs)
+  std::vector<double> feedforward_;         // u_ff,k [in] (profile runs with feedforward)
+  std::size_t move_samples_ = 0;   // samples while the profile moves (profile runs)
 };
 
-/// The controller a candidate stands for: the spec's Ts, output limit, anti-windup, derivative form and Tf.
+/// The cascade a candidate stands for: the spec's Ts, output limit, velocity limit, ramp and integral
+/// form, velocity_d = 0.
+CascadeGains make_cascade(const TuneSpec& spec, const PlantModel& plant, double position_p, double velocity_i,
+                          double velocity_p, double velocity_filter_tf);
+/// What a velocity-loop PID (spec.loop kVelocity) runs as: Kv = kp, Kvi = ki, Kvd = kd, Tf the
+/// velocity filter, position_p 0, with the spec's ramp and integral form.
+CascadeGains velocity_loop_controller(const TuneSpec& spec, const PidGains& gains);
+/// The PID in position form whose linear loop has the margins of a velocity-loop PID (s·C; approximate).
+PidGains velocity_loop_margin_equivalent(const PidGains& gains);
+
+/// The controller a candidate stands for: the spec's Ts, output limit, anti-windup, derivative form and Tf;
+/// the derivative on the error whatever the form when the spec tracks a profile.
 PidGains make_controller(const TuneSpec& spec, const PlantModel& plant, double kp, double ki, double kd,
                          double Tf);
 
@@ -381,7 +446,13 @@ struct TuneResult {
   TuneSpec spec;                          ///< the resolved spec the result was judged against
   bool satisfied = false;                 ///< every requirement met on the nominal plant, on every plant
                                           ///< of the uncertainty set (and, robust: every sampled plant)
-  PidGains gains;                         ///< the tuned controller
+  PidGains gains;                         ///< the tuned controller (structure kCascade: its 2-DOF PID
+                                          ///< equivalent, cascade_to_pid; loop kVelocity: the velocity PID)
+  CascadeGains cascade;                   ///< structure kCascade: the tuned cascade itself; loop kVelocity:
+                                          ///< the velocity PID as it runs (velocity_loop_controller)
+  /// Profile runs: the tracking error r_k − θ_k of the tuned controller on the nominal model without
+  /// noise, with and without its feedforward, at t_k = k·Ts (for the report's plot).
+  std::vector<double> tracking_time, tracking_error_feedforward, tracking_error_feedback_only;
   double cost = 0.0;                      ///< its cost (worst case when robust)
   Score nominal_score;                    ///< its score on the nominal plant
   int evaluations = 0;                    ///< cost evaluations performed

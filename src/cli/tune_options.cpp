@@ -1,5 +1,6 @@
 #include "tune_options.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -10,6 +11,7 @@
 #include "motortune/error.hpp"
 #include "motortune/feedforward.hpp"
 #include "motortune/io/gain_export.hpp"
+#include "motortune/io/signal_spec.hpp"
 #include "motortune/io/tune_json.hpp"
 #include "motortune/presets.hpp"
 
@@ -88,6 +90,12 @@ void add_tune_flags(CLI::App& cmd_ref, TuneFlags& flags, bool log_flags_too) {
        "sensor quantization [counts per output unit] (default: the model's; 0 = none)"},
       {"--max-input-noise", &TuneSpec::max_input_noise,
        "limit on the controller output's noise sigma at standstill [input units] (default 4 % of u_max)"},
+      {"--max-tracking-error", &TuneSpec::max_tracking_error,
+       "with --reference: limit on max |r - y| while the profile moves [output units] (default none)"},
+      {"--velocity-limit", &TuneSpec::velocity_limit,
+       "--structure cascade: velocity set-point limit [output units/s] (default none)"},
+      {"--output-ramp", &TuneSpec::output_ramp,
+       "--structure cascade / --loop velocity: output slew limit [input units/s] (default 0 = none)"},
   };
   flags.numbers.reserve(std::size(defs));
   for (const Def& d : defs) {
@@ -106,6 +114,21 @@ void add_tune_flags(CLI::App& cmd_ref, TuneFlags& flags, bool log_flags_too) {
       "(delay in controller samples, lag in s; default K=20%,tau=20%,delay=1,lag=Ts), or none");
   flags.anti_windup_option =
       cmd->add_option("--anti-windup", flags.anti_windup, "none | clamping | back-calculation (default clamping)");
+  flags.structure_option = cmd->add_option(
+      "--structure", flags.structure,
+      "pid | cascade: a 2-DOF PID, or position P -> velocity PI (ODrive, SimpleFOC) tuned in its own "
+      "parameters with its velocity filter (default pid)");
+  flags.loop_option = cmd->add_option(
+      "--loop", flags.loop,
+      "position | velocity: velocity tunes a PI(D) on the velocity estimated from the angle against a "
+      "velocity step of --step [output units/s] (default position)");
+  flags.reference_option = cmd->add_option(
+      "--reference", flags.reference,
+      "a move to track instead of a step, with feedforward: trapezoid:distance=D,velocity=V,acceleration=A "
+      "or s-curve:distance=D,velocity=V,acceleration=A,jerk=J");
+  flags.feedforward_option = cmd->add_option(
+      "--feedforward", flags.feedforward,
+      "on | off: with --reference, add kS sign(v) + kV v + kA a (+ kG) from the model before the clamp (default on)");
   flags.disturbance_option = cmd->add_option("--disturbance", flags.disturbance,
                                              "load-disturbance step TIME,AMPLITUDE [s, input units] (second run)")
                                  ->delimiter(',')
@@ -132,6 +155,41 @@ void add_tune_flags(CLI::App& cmd_ref, TuneFlags& flags, bool log_flags_too) {
   cmd->add_option("--robust", flags.robust,
                   "tune the worst case over N plants drawn from the model's stddev and correlation");
 }
+
+namespace {
+
+void apply_structure_flags(const TuneFlags& flags, TuneSpec& spec) {
+  if (flags.structure_option->count() > 0) {
+    if (flags.structure == "pid") spec.structure = TuneSpec::Structure::kPid;
+    else if (flags.structure == "cascade") spec.structure = TuneSpec::Structure::kCascade;
+    else throw InvalidArgument("--structure must be pid or cascade, got '" + flags.structure + "'");
+  }
+  if (flags.loop_option->count() > 0) {
+    if (flags.loop == "position") spec.loop = TuneSpec::Loop::kPosition;
+    else if (flags.loop == "velocity") spec.loop = TuneSpec::Loop::kVelocity;
+    else throw InvalidArgument("--loop must be position or velocity, got '" + flags.loop + "'");
+  }
+  if (flags.reference_option->count() > 0) {
+    try {
+      spec.reference = io::parse_motion_profile(flags.reference);
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(std::string("--reference: ") + e.what());
+    }
+  }
+  if (flags.feedforward_option->count() > 0) {
+    if (flags.feedforward == "on") spec.feedforward = true;
+    else if (flags.feedforward == "off") spec.feedforward = false;
+    else throw InvalidArgument("--feedforward must be on or off, got '" + flags.feedforward + "'");
+  }
+  if (spec.loop == TuneSpec::Loop::kVelocity && spec.structure == TuneSpec::Structure::kCascade)
+    throw InvalidArgument("--loop velocity tunes the velocity PID alone: it takes --structure pid, not cascade");
+  if (spec.loop == TuneSpec::Loop::kVelocity && spec.reference.kind != MotionProfile::Kind::kNone)
+    throw InvalidArgument("--reference is a position move: it needs --loop position");
+  if (std::isfinite(spec.max_tracking_error) && spec.reference.kind == MotionProfile::Kind::kNone)
+    throw InvalidArgument("--max-tracking-error needs --reference (a move to track)");
+}
+
+}  // namespace
 
 TuneSpec build_spec(const TuneFlags& flags, bool read_spec_file) {
   TuneSpec spec;
@@ -169,6 +227,7 @@ TuneSpec build_spec(const TuneFlags& flags, bool read_spec_file) {
   }
   if (flags.anti_windup_option->count() > 0 && !parse_anti_windup(flags.anti_windup, spec.anti_windup))
     throw InvalidArgument("--anti-windup must be none, clamping or back-calculation, got '" + flags.anti_windup + "'");
+  apply_structure_flags(flags, spec);
   if (flags.disturbance_option->count() > 0) {
     if (flags.disturbance.size() != 2) throw InvalidArgument("--disturbance takes TIME,AMPLITUDE");
     spec.disturbance_time = flags.disturbance[0];
@@ -282,6 +341,24 @@ void print_tune_summary(std::ostream& out, const std::string& model_path, const 
   out << "tuned (" << (r.satisfied ? "spec met" : "spec NOT met: best compromise") << "): kp " << number(r.gains.kp, 6)
       << "  ki " << number(r.gains.ki, 6) << "  kd " << number(r.gains.kd, 6) << "  Tf " << number(r.gains.Tf, 6)
       << " s  Ts " << number(r.gains.Ts) << " s\n";
+  if (r.spec.structure == TuneSpec::Structure::kCascade)
+    out << "cascade: position_p " << number(r.cascade.position_p, 6) << " 1/s  velocity_p "
+        << number(r.cascade.velocity_p, 6) << "  velocity_i " << number(r.cascade.velocity_i, 6)
+        << "  velocity_filter_tf " << number(r.cascade.velocity_filter_tf, 6)
+        << " s (the kp ki kd above: its 2-DOF PID equivalent, set-point weight " << number(r.gains.setpoint_weight, 4)
+        << ")\n";
+  if (r.spec.loop == TuneSpec::Loop::kVelocity)
+    out << "velocity loop: kp, ki, kd act on the velocity error; Tf is the velocity low-pass\n";
+  if (r.spec.reference.kind != MotionProfile::Kind::kNone && !r.tracking_error_feedforward.empty()) {
+    const MotionPlan plan(r.spec.reference);
+    double with = 0.0, without = 0.0;
+    for (std::size_t k = 0; k < r.tracking_time.size() && r.tracking_time[k] <= plan.duration() + 1e-9; ++k) {
+      with = std::max(with, std::fabs(r.tracking_error_feedforward[k]));
+      without = std::max(without, std::fabs(r.tracking_error_feedback_only[k]));
+    }
+    out << "tracking " << to_string(r.spec.reference.kind) << " (" << number(plan.duration()) << " s): max |r - y| "
+        << number(with) << " with feedforward, " << number(without) << " without (nominal model, noise-free)\n";
+  }
   out << "cost " << number(r.cost, 6) << " (objective " << number(r.nominal_score.objective, 6) << ") after "
       << r.evaluations << " evaluations; " << r.optimizer_message << "\n";
   if (const std::string end = io::search_termination(r); end != "converged")

@@ -37,6 +37,13 @@ struct TuneFlags {
   std::string uncertainty;
   CLI::Option* uncertainty_option = nullptr;
   std::string target;  ///< --target NAME (presets.hpp): the spec's controller fields before --spec and the flags
+  // Structure, loop and profile tracking (#13): --structure pid|cascade, --loop position|velocity,
+  // --reference trapezoid:…|s-curve:…, --feedforward on|off.
+  std::string structure, loop, reference, feedforward;
+  CLI::Option* structure_option = nullptr;
+  CLI::Option* loop_option = nullptr;
+  CLI::Option* reference_option = nullptr;
+  CLI::Option* feedforward_option = nullptr;
 };
 
 /// Registers the spec and search flags on `cmd`. `flags` must outlive the parse. With `log_flags_too`

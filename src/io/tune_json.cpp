@@ -282,6 +282,7 @@ json tune_metrics_to_json(const TuneMetrics& m) {
                        {"rail_fraction", number_or_null(m.hold_rail_fraction)}};
   else
     j["standstill"] = nullptr;
+  if (!std::isnan(m.tracking_error)) j["tracking_error"] = m.tracking_error;
   if (m.disturbance_run) {
     j["disturbance"] = {{"peak", number_or_null(m.disturbance_peak)},
                         {"recovery_time", number_or_null(m.recovery_time)},
@@ -413,6 +414,56 @@ std::string search_termination(const TuneResult& r) {
   return "other";
 }
 
+namespace {
+
+// Largest |e| of a tracking-error series while the profile moves (t ≤ duration).
+double largest_error(const std::vector<double>& time, const std::vector<double>& error, double duration) {
+  double largest = 0.0;
+  for (std::size_t k = 0; k < error.size() && k < time.size(); ++k)
+    if (time[k] <= duration + 1e-9) largest = std::max(largest, std::fabs(error[k]));
+  return largest;
+}
+
+}  // namespace
+
+json cascade_to_json(const CascadeGains& c) {
+  return {{"position_p", c.position_p},         {"velocity_p", c.velocity_p},
+          {"velocity_i", c.velocity_i},         {"velocity_d", c.velocity_d},
+          {"output_ramp", c.output_ramp},       {"velocity_filter_tf", c.velocity_filter_tf},
+          {"velocity_limit", number_or_null(c.velocity_limit)},
+          {"output_limit", number_or_null(c.output_limit)},
+          {"Ts", c.Ts},                         {"integral", to_string(c.integral)}};
+}
+
+void add_structure_json(const TuneResult& r, const TuneSpec& spec, json& j) {
+  j["structure"] = spec.structure == TuneSpec::Structure::kCascade ? "cascade" : "pid";
+  j["loop"] = spec.loop == TuneSpec::Loop::kVelocity ? "velocity" : "position";
+  if (spec.structure == TuneSpec::Structure::kCascade || spec.loop == TuneSpec::Loop::kVelocity)
+    j["cascade"] = cascade_to_json(r.cascade);
+  if (spec.reference.kind == MotionProfile::Kind::kNone) return;
+  const MotionProfile& p = spec.reference;
+  const MotionPlan plan(p);
+  json reference = {{"kind", to_string(p.kind)}, {"distance", p.distance}, {"velocity", p.velocity},
+                    {"acceleration", p.acceleration}, {"duration", plan.duration()},
+                    {"max_tracking_error", number_or_null(spec.max_tracking_error)}};
+  if (p.kind == MotionProfile::Kind::kSCurve) reference["jerk"] = p.jerk;
+  j["reference"] = reference;
+  // The feedforward the tuning simulated (u_ff = kG + kS·sign v + kV·v + kA·a, before the clamp), and
+  // the tuned controller's tracking error with and without it on the nominal model, noise-free.
+  j["tracking"] = {
+      {"feedforward", spec.feedforward},
+      {"convention", "u = PID + kG + kS*sign(v_ref) + kV*v_ref + kA*a_ref, added before the output clamp"},
+      {"kS", spec.ff_static},
+      {"kV", spec.ff_velocity},
+      {"kA", spec.ff_acceleration},
+      {"kG", spec.ff_offset},
+      {"max_error_feedforward", largest_error(r.tracking_time, r.tracking_error_feedforward, plan.duration())},
+      {"max_error_feedback_only", largest_error(r.tracking_time, r.tracking_error_feedback_only, plan.duration())},
+      {"time", r.tracking_time},
+      {"error_feedforward", r.tracking_error_feedforward},
+      {"error_feedback_only", r.tracking_error_feedback_only}};
+}
+
 json tune_result_to_json(const TuneResult& r, const TuneSpec& spec, const TuneOptions& options, bool correlated) {
   json j = gains_to_json(r.gains);
   j["satisfied"] = r.satisfied;
@@ -470,6 +521,7 @@ json tune_result_to_json(const TuneResult& r, const TuneSpec& spec, const TuneOp
   j["notes"] = r.bound_notes;
   if (r.robust_plants > 0)
     j["robust"] = {{"plants", r.robust_plants}, {"fraction_satisfied", r.robust_fraction}, {"correlated", correlated}};
+  add_structure_json(r, spec, j);
   return j;
 }
 

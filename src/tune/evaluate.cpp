@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "motortune/error.hpp"
 #include "motortune/simulation.hpp"
@@ -57,7 +58,7 @@ struct Item {
   double violation;
   bool met;
 };
-constexpr int kMaxItems = 12;
+constexpr int kMaxItems = 13;
 
 // Relative miss of an upper limit; a missing figure (NaN) is scored as `fallback`.
 Item upper_limit(const char* name, const char* unit, double limit, double achieved, double fallback,
@@ -109,6 +110,9 @@ int collect(const TuneSpec& spec, const TuneMetrics& m, const LoopMargins* margi
   if (m.noise_figures && spec.max_rail_fraction < 1.0)
     items[count++] = upper_limit("rail_fraction", "-", spec.max_rail_fraction, m.hold_rail_fraction, 1.0,
                                  std::max(spec.max_rail_fraction, 0.01));
+  if (std::isfinite(spec.max_tracking_error) && m.tracking_run)
+    items[count++] = upper_limit("tracking_error", "out", spec.max_tracking_error, m.tracking_error, step,
+                                 spec.max_tracking_error);
   if (m.disturbance_run) {
     if (std::isfinite(spec.max_disturbance_peak))
       items[count++] = upper_limit("disturbance_peak", "out", spec.max_disturbance_peak, m.disturbance_peak,
@@ -132,10 +136,77 @@ int collect(const TuneSpec& spec, const TuneMetrics& m, const LoopMargins* margi
   return count;
 }
 
+// The control laws a candidate runs as. start() gives a fresh controller for one run, callable as
+// law(k, y) → u_k; `zero_reference` (the noise-gain run) regulates to 0 without feedforward.
+struct Tables {
+  const double* reference = nullptr;  // r_k (nullptr: the constant)
+  const double* velocity = nullptr;   // v_ref,k
+  const double* feedforward = nullptr;  // u_ff,k
+  double constant = 0.0;
+};
+
+struct PidLaw {
+  PidGains gains;
+  Tables tables;
+  struct Run {
+    PidController controller;
+    Tables t;
+    double operator()(std::size_t k, double y) {
+      if (t.reference == nullptr) [[likely]] return controller.update(t.constant, y);
+      if (t.feedforward == nullptr) return controller.update(t.reference[k], y);
+      return controller.update(t.reference[k], y, t.feedforward[k]);
+    }
+  };
+  Run start(bool zero_reference) const {
+    Tables t = tables;
+    if (zero_reference) t = Tables{};
+    return Run{PidController(gains), t};
+  }
+};
+
+struct CascadeLaw {
+  CascadeGains gains;
+  Tables tables;
+  bool velocity_loop = false;  // the velocity PID alone on a velocity set point
+  struct Run {
+    CascadeController controller;
+    Tables t;
+    bool velocity_loop;
+    double operator()(std::size_t k, double y) {
+      if (velocity_loop) return controller.update_velocity(t.constant, y);
+      if (t.reference == nullptr) return controller.update(t.constant, y);
+      if (t.feedforward == nullptr) return controller.update(t.reference[k], y, t.velocity[k]);
+      return controller.update(t.reference[k], y, t.velocity[k], t.feedforward[k]);
+    }
+  };
+  Run start(bool zero_reference) const {
+    Tables t = tables;
+    if (zero_reference) t = Tables{};
+    return Run{CascadeController(gains), t, velocity_loop};
+  }
+};
+
+bool profile_run(const TuneSpec& spec) { return spec.reference.kind != MotionProfile::Kind::kNone; }
+
+double move_duration(const TuneSpec& spec) {
+  return profile_run(spec) && motion_profile_problem(spec.reference).empty() ? MotionPlan(spec.reference).duration()
+                                                                           : 0.0;
+}
+
 }  // namespace
 
 TuneSpec resolve_spec(const TuneSpec& spec, const PlantModel& plant) {
   TuneSpec s = spec;
+  if (profile_run(s)) {
+    s.step = s.reference.distance;
+    if (std::isnan(s.max_settling_time)) s.max_settling_time = 2.0 * plant.tau + 10.0 * plant.delay;
+    if (std::isnan(s.max_steady_state_error))
+      s.max_steady_state_error = std::min(0.01 * std::fabs(s.step), 0.5 * s.max_tracking_error);
+    if (std::isnan(s.ff_static)) s.ff_static = plant.coulomb;
+    if (std::isnan(s.ff_velocity)) s.ff_velocity = 1.0 / plant.K;
+    if (std::isnan(s.ff_acceleration)) s.ff_acceleration = plant.tau / plant.K;
+    if (std::isnan(s.ff_offset)) s.ff_offset = plant.offset;
+  }
   if (std::isnan(s.max_settling_time)) s.max_settling_time = 5.0 * plant.tau + 10.0 * plant.delay;
   s.max_steady_state_error = effective_steady_state_error(s);
   s.horizon = effective_horizon(s);
@@ -183,6 +254,7 @@ std::vector<PlantModel> uncertainty_set(const PlantModel& plant, const TuneSpec&
   corner.realizations = 1;
   corner.noise = true;
   corner.horizon_fraction = kCornerHorizonFraction;
+  corner.judge_tracking = false;
   for (const double k : {1.0 - spec.gain_uncertainty, 1.0 + spec.gain_uncertainty})
     for (const double t : {1.0 - spec.tau_uncertainty, 1.0 + spec.tau_uncertainty}) {
       PlantModel p = plant;
@@ -196,7 +268,8 @@ std::vector<PlantModel> uncertainty_set(const PlantModel& plant, const TuneSpec&
 
 double effective_horizon(const TuneSpec& spec) {
   if (spec.horizon > 0.0) return spec.horizon;
-  return std::isfinite(spec.max_settling_time) ? 10.0 * spec.max_settling_time : 2.0;
+  // A profile run: the move, then the usual hold after it.
+  return move_duration(spec) + (std::isfinite(spec.max_settling_time) ? 10.0 * spec.max_settling_time : 2.0);
 }
 
 double effective_steady_state_error(const TuneSpec& spec) {
@@ -267,6 +340,21 @@ void validate_spec(const TuneSpec& s) {
           "actuator_lag must be finite and >= 0");
   require(std::isfinite(s.measurement_refresh) && s.measurement_refresh >= 0.0,
           "measurement_refresh must be finite and >= 0 (0 = a fresh value every sample)");
+  require(!(s.loop == TuneSpec::Loop::kVelocity && s.structure == TuneSpec::Structure::kCascade),
+          "loop velocity tunes the velocity PID alone: structure must be pid (the cascade is a position loop)");
+  require(!(s.loop == TuneSpec::Loop::kVelocity && std::isfinite(s.disturbance_time)),
+          "the disturbance run is judged on the position loop only (loop velocity: no disturbance)");
+  require(!(s.loop == TuneSpec::Loop::kVelocity && profile_run(s)),
+          "a reference profile is a position move: loop must be position");
+  require(!std::isnan(s.velocity_limit) && s.velocity_limit > 0.0, "velocity_limit must be > 0");
+  require(std::isfinite(s.output_ramp) && s.output_ramp >= 0.0, "output_ramp must be finite and >= 0 (0 = none)");
+  const std::string profile = motion_profile_problem(s.reference);
+  require(profile.empty(), "reference: " + profile);
+  require(!std::isnan(s.max_tracking_error) && s.max_tracking_error > 0.0, "max_tracking_error must be > 0");
+  require(std::isfinite(s.max_tracking_error) ? profile_run(s) : true,
+          "max_tracking_error needs a reference profile (--reference trapezoid:...)");
+  for (const double ff : {s.ff_static, s.ff_velocity, s.ff_acceleration, s.ff_offset})
+    require(std::isnan(ff) || std::isfinite(ff), "feedforward gains must be finite (or automatic)");
 }
 
 CandidateEvaluator::CandidateEvaluator(const PlantModel& plant, const TuneSpec& spec, const EvaluationPath& path)
@@ -308,18 +396,67 @@ CandidateEvaluator::CandidateEvaluator(const PlantModel& plant, const TuneSpec& 
     time_[k] = static_cast<double>(k) * spec_.sample_time;
     half_step_[k] = k == 0 ? 0.0 : 0.5 * (time_[k] - time_[k - 1]);
   }
+  reference_.assign(samples_, spec_.step);
+  if (profile_run(spec_)) {
+    // The profile and its feedforward, from the spec's (nominal) feedforward gains: the controller
+    // knows the identified model, not the plant of this member of the uncertainty set.
+    const MotionPlan plan(spec_.reference);
+    reference_velocity_.resize(samples_);
+    if (spec_.feedforward) feedforward_.resize(samples_);
+    for (std::size_t k = 0; k < samples_; ++k) {
+      const ProfilePoint q = plan.at(time_[k]);
+      reference_[k] = q.position;
+      reference_velocity_[k] = q.velocity;
+      if (!spec_.feedforward) continue;
+      const double sign = q.velocity > 0.0 ? 1.0 : (q.velocity < 0.0 ? -1.0 : 0.0);
+      feedforward_[k] = spec_.ff_offset + spec_.ff_static * sign + spec_.ff_velocity * q.velocity +
+                        spec_.ff_acceleration * q.acceleration;
+    }
+    move_samples_ = std::min(samples_, sample_count(plan.duration(), spec_.sample_time));
+  }
 }
 
 TuneMetrics CandidateEvaluator::evaluate(const PidGains& gains) {
-  TuneMetrics m;
   if (pid_gains_problem(gains)[0] != '\0' || gains.Ts != spec_.sample_time) {
+    TuneMetrics m;
     m.unstable = true;
     return m;
   }
+  Tables tables;
+  tables.constant = spec_.step;
+  if (profile_run(spec_)) {
+    tables.reference = reference_.data();
+    tables.velocity = reference_velocity_.data();
+    tables.feedforward = feedforward_.empty() ? nullptr : feedforward_.data();
+  }
+  if (spec_.loop == TuneSpec::Loop::kVelocity)
+    return evaluate_law(CascadeLaw{velocity_loop_controller(spec_, gains), tables, true}, gains.u_max);
+  return evaluate_law(PidLaw{gains, tables}, gains.u_max);
+}
+
+TuneMetrics CandidateEvaluator::evaluate(const CascadeGains& gains) {
+  if (cascade_gains_problem(gains)[0] != '\0' || gains.Ts != spec_.sample_time) {
+    TuneMetrics m;
+    m.unstable = true;
+    return m;
+  }
+  Tables tables;
+  tables.constant = spec_.step;
+  if (profile_run(spec_)) {
+    tables.reference = reference_.data();
+    tables.velocity = reference_velocity_.data();
+    tables.feedforward = feedforward_.empty() ? nullptr : feedforward_.data();
+  }
+  return evaluate_law(CascadeLaw{gains, tables, false}, gains.output_limit);
+}
+
+template <typename Law>
+TuneMetrics CandidateEvaluator::evaluate_law(const Law& law, double u_max) {
+  TuneMetrics m;
   // Each realization is judged on its own; the worst figure of each kind counts.
   for (int i = 0; i < realizations_; ++i) {
     TuneMetrics one;
-    if (!run_step(gains, one, i)) {
+    if (!run_step(law, u_max, one, i)) {
       m.unstable = true;
       return m;
     }
@@ -353,12 +490,13 @@ TuneMetrics CandidateEvaluator::evaluate(const PidGains& gains) {
     worst(m.hold_input_stddev, one.hold_input_stddev);
     worst(m.hold_total_variation, one.hold_total_variation);
     worst(m.hold_rail_fraction, one.hold_rail_fraction);
+    worst(m.tracking_error, one.tracking_error);
   }
   if (path_.noise_figures) {
     m.noise_figures = true;
-    m.input_noise = effective_measurement_noise(spec_, plant_) * noise_gain(gains);
+    m.input_noise = effective_measurement_noise(spec_, plant_) * noise_gain(law);
   }
-  if (disturbance_samples_ > 0 && !run_disturbance(gains, m)) m.unstable = true;
+  if (disturbance_samples_ > 0 && !run_disturbance(law, m)) m.unstable = true;
   return m;
 }
 
@@ -368,7 +506,8 @@ std::size_t CandidateEvaluator::refresh_samples() const {
   return n >= 2.0 && n < 1e6 ? static_cast<std::size_t>(n) : 1;
 }
 
-double CandidateEvaluator::noise_gain(const PidGains& gains) {
+template <typename Law>
+double CandidateEvaluator::noise_gain(const Law& law) {
   // Impulse response from the measurement to u of the linear loop (no friction, offset, limit or
   // quantization) through the same path; its energy is ‖·‖₂². The impulse comes at k = 1: at k = 0 the
   // controller takes s_{−1} := s_0 and would hide the derivative's response to it.
@@ -376,13 +515,20 @@ double CandidateEvaluator::noise_gain(const PidGains& gains) {
   linear.coulomb = linear.static_friction = linear.offset = 0.0;
   linear.u_max = TuneSpec::kInf;
   linear.counts_per_unit = 0.0;
-  PidGains g = gains;
-  g.u_max = TuneSpec::kInf;
+  // The law without its output limit (the linear loop).
+  Law unlimited = law;
+  if constexpr (std::is_same_v<Law, PidLaw>) unlimited.gains.u_max = TuneSpec::kInf;
+  else {
+    unlimited.gains.output_limit = TuneSpec::kInf;
+    unlimited.gains.velocity_limit = TuneSpec::kInf;
+    unlimited.gains.output_ramp = 0.0;
+  }
+  const double Ts = spec_.sample_time;
   SimulationOptions options;
   options.duration = effective_horizon(spec_);
-  SampledPlant plant(linear, g.Ts, options);
-  PidController controller(g);
-  const double alpha = path_.actuator_lag > 0.0 ? 1.0 - std::exp(-g.Ts / path_.actuator_lag) : 1.0;
+  SampledPlant plant(linear, Ts, options);
+  auto controller = unlimited.start(true);
+  const double alpha = path_.actuator_lag > 0.0 ? 1.0 - std::exp(-Ts / path_.actuator_lag) : 1.0;
   double lagged = 0.0, energy = 0.0;
   // Half the horizon (5 settling limits by default): a loop that meets its settling limit has long
   // forgotten the impulse by then, and one that does not is rejected by its step figures anyway.
@@ -397,7 +543,7 @@ double CandidateEvaluator::noise_gain(const PidGains& gains) {
       if (k % refresh == 0) seen = measured;
       measured = seen;
     }
-    const double u = controller.update(0.0, measured);
+    const double u = controller(k, measured);
     energy += u * u;
     if (!(energy < 1e300)) return TuneMetrics::kNaN;
     lagged += alpha * (u - lagged);
@@ -407,44 +553,55 @@ double CandidateEvaluator::noise_gain(const PidGains& gains) {
   return std::sqrt(energy);
 }
 
-bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m, int realization) {
+template <typename Law>
+bool CandidateEvaluator::run_step(const Law& law, double u_max, TuneMetrics& m, int realization) {
+  const bool velocity_loop = spec_.loop == TuneSpec::Loop::kVelocity;
   SimulationOptions options;
   options.duration = effective_horizon(spec_);
   // The sensor (noise, then quantization) is applied below to the true angle, as SampledPlant would.
   PlantModel motor = plant_;
   motor.counts_per_unit = 0.0;
-  SampledPlant plant(motor, gains.Ts, options);
+  const double Ts = spec_.sample_time;
+  SampledPlant plant(motor, Ts, options);
   const double counts = plant_.counts_per_unit;
   const double* const noise =
       noise_.empty() ? nullptr : noise_.data() + static_cast<std::size_t>(realization) * samples_;
   const std::size_t refresh = refresh_samples();
   double seen = 0.0;  // the sensor's last delivered value
-  PidController controller(gains);
-  const double alpha = path_.actuator_lag > 0.0 ? 1.0 - std::exp(-gains.Ts / path_.actuator_lag) : 1.0;
+  auto controller = law.start(false);
+  const double alpha = path_.actuator_lag > 0.0 ? 1.0 - std::exp(-Ts / path_.actuator_lag) : 1.0;
   double lagged = 0.0;
   const double r = spec_.step;
-  const double Ts = gains.Ts;
   const std::size_t n = samples_;
   const std::size_t final_start = n - final_count(n);
   const std::size_t hold_start = n / 2;
   const double bound = kDivergence * (std::fabs(r) + 1.0);
-  const double u_limit = gains.u_max;
+  const double u_limit = u_max;
   const double threshold = effective_hunting_threshold(spec_);
   double* const y_of = output_.data();
 
   // The simulation only stores θ_k and u_k; every figure is read off them afterwards, so the loop
   // around the plant's dependency chain stays short.
   double* const u_of = input_.data();
+  // Velocity loop: the figures are on the motor's velocity over each sample, (θ_k − θ_{k−1})/Ts.
+  double previous_position = 0.0;
+  const double position_bound = velocity_loop ? bound * (effective_horizon(spec_) + 1.0) : bound;
   const std::size_t simulated = plant.run(n, [&](std::size_t k, double, double position) {
-    if (!(std::fabs(position) <= bound)) return TuneMetrics::kNaN;  // diverged (also catches NaN): stop
-    y_of[k] = position;
+    if (!(std::fabs(position) <= position_bound)) return TuneMetrics::kNaN;  // diverged (also catches NaN): stop
+    if (velocity_loop) {
+      y_of[k] = k == 0 ? 0.0 : (position - previous_position) / Ts;
+      previous_position = position;
+      if (!(std::fabs(y_of[k]) <= bound)) return TuneMetrics::kNaN;
+    } else {
+      y_of[k] = position;
+    }
     double y = noise != nullptr ? position + noise[k] : position;
     if (counts > 0.0) y = SampledPlant::nearest_integer(y * counts) / counts;
     if (refresh > 1) {
       if (k % refresh == 0) seen = y;
       y = seen;
     }
-    const double u = controller.update(r, y);
+    const double u = controller(k, y);
     if (!std::isfinite(u)) return TuneMetrics::kNaN;
     u_of[k] = u;
     if (alpha == 1.0) return u;
@@ -495,9 +652,10 @@ bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m, int rea
   double iae = 0.0, itae = 0.0, abs_e_prev = 0.0, t_abs_e_prev = 0.0;
   std::size_t peak_k = 0;
   double extreme = sign * y_init;
+  const double* const reference = reference_.data();
   for (std::size_t k = 0; k < n; ++k) {
     const double y = y_of[k];
-    const double abs_e = std::fabs(r - y);
+    const double abs_e = std::fabs(reference[k] - y);
     const double t_abs_e = time[k] * abs_e;
     iae += half_step[k] * (abs_e_prev + abs_e);
     itae += half_step[k] * (t_abs_e_prev + t_abs_e);
@@ -538,9 +696,18 @@ bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m, int rea
   m.max_abs_input = max_u;
   m.saturated_fraction = std::isfinite(u_limit) ? static_cast<double>(saturated) / static_cast<double>(n)
                                                 : TuneMetrics::kNaN;  // no limit: undefined, as metrics.hpp
+  // A velocity loop keeps moving: friction cannot make it stick and slip, and the ripple of a
+  // velocity estimated from counts is judged by the noise figures instead.
+  if (velocity_loop) reversals = 0, max_swing = 0.0;
   m.hold_reversals = reversals;
   m.hold_swing = max_swing;
   m.hunting = reversals >= 2;
+  if (move_samples_ > 0 && path_.judge_tracking) {
+    m.tracking_run = true;
+    double largest = 0.0;
+    for (std::size_t k = 0; k < move_samples_; ++k) largest = std::max(largest, std::fabs(reference[k] - y_of[k]));
+    m.tracking_error = largest;
+  }
   if (!(std::fabs(delta) > 1e-9 * std::max(1.0, std::fabs(r)))) return true;  // never rises: NaN figures
 
   // First crossing of a level: the first sample at or beyond it, interpolated with the one before.
@@ -560,10 +727,13 @@ bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m, int rea
   m.peak_time = static_cast<double>(peak_k) * Ts;
   m.overshoot_percent = 100.0 * std::max(0.0, (m.peak - y_final) * sign) / std::fabs(delta);
 
-  // Last exit from the band: the last sample outside it, interpolated on the edge it left by.
-  const double band = spec_.settling_band * std::fabs(delta);
-  const double high = y_final + band;
-  const double low = y_final - band;
+  // Last exit from the band: the last sample outside it, interpolated on the edge it left by. A profile
+  // run: the band ±max_steady_state_error around the distance, timed from the move's end.
+  const bool profile = move_samples_ > 0;
+  const double band = profile ? spec_.max_steady_state_error : spec_.settling_band * std::fabs(delta);
+  const double centre = profile ? r : y_final;
+  const double high = centre + band;
+  const double low = centre - band;
   std::size_t last = n;
   while (last > 0 && y_of[last - 1] <= high && y_of[last - 1] >= low) --last;
   if (last == 0) {
@@ -577,18 +747,25 @@ bool CandidateEvaluator::run_step(const PidGains& gains, TuneMetrics& m, int rea
     const double edge = y_of[j] > high ? high : low;
     m.settling_time = crossing(static_cast<double>(j) * Ts, y_of[j], y_of[j + 1], Ts, edge);
   }
+  if (profile && std::isfinite(m.settling_time))
+    m.settling_time = std::max(0.0, m.settling_time - time[move_samples_ - 1]);
   return true;
 }
 
-bool CandidateEvaluator::run_disturbance(const PidGains& gains, TuneMetrics& m) {
+template <typename Law>
+bool CandidateEvaluator::run_disturbance(const Law& law, TuneMetrics& m) {
   SimulationOptions options;
   options.duration = spec_.disturbance_time + effective_horizon(spec_);
   options.disturbance.time = spec_.disturbance_time;
   options.disturbance.amplitude = spec_.disturbance_amplitude;
-  SampledPlant plant(plant_, gains.Ts, options);
-  PidController controller(gains);
+  const double Ts = spec_.sample_time;
+  SampledPlant plant(plant_, Ts, options);
+  // A step (no profile): the load recovery of the loop at rest at the set point.
+  Law stepped = law;
+  stepped.tables = Tables{};
+  stepped.tables.constant = spec_.step;
+  auto controller = stepped.start(false);
   const double r = spec_.step;
-  const double Ts = gains.Ts;
   const double T = spec_.disturbance_time;
   const double bound = kDivergence * (std::fabs(r) + 1.0);
   const double band = spec_.settling_band * std::fabs(r);
@@ -598,7 +775,7 @@ bool CandidateEvaluator::run_disturbance(const PidGains& gains, TuneMetrics& m) 
   bool any_out = false;
   const std::size_t simulated = plant.run(disturbance_samples_, [&](std::size_t k, double y) {
     if (!(std::fabs(y) <= bound)) return TuneMetrics::kNaN;
-    const double u = controller.update(r, y);
+    const double u = controller(k, y);
     if (!std::isfinite(u)) return TuneMetrics::kNaN;
     const double t = static_cast<double>(k) * Ts;
     const double abs_e = std::fabs(r - y);
@@ -640,6 +817,45 @@ PidGains make_controller(const TuneSpec& spec, const PlantModel& plant, double k
   g.u_max = effective_u_max(spec, plant);
   g.anti_windup = spec.anti_windup;
   g.derivative_on = spec.derivative_on;
+  // Tracking a profile, the derivative acts on the error (WPILib's PIDController): on the measurement
+  // it would brake the move by kd·v_ref, against the feedforward.
+  if (profile_run(spec)) g.derivative_on = DerivativeOn::kError;
+  return g;
+}
+
+CascadeGains make_cascade(const TuneSpec& spec, const PlantModel& plant, double position_p, double velocity_i,
+                          double velocity_p, double velocity_filter_tf) {
+  CascadeGains c;
+  c.position_p = position_p;
+  c.velocity_i = velocity_i;
+  c.velocity_p = velocity_p;
+  c.velocity_filter_tf = velocity_filter_tf;
+  c.Ts = spec.sample_time;
+  c.output_limit = effective_u_max(spec, plant);
+  c.velocity_limit = spec.velocity_limit;
+  c.output_ramp = spec.output_ramp;
+  c.integral = spec.cascade_integral;
+  return c;
+}
+
+CascadeGains velocity_loop_controller(const TuneSpec& spec, const PidGains& gains) {
+  CascadeGains c;
+  c.velocity_p = gains.kp;
+  c.velocity_i = gains.ki;
+  c.velocity_d = gains.kd;
+  c.velocity_filter_tf = gains.Tf;
+  c.Ts = gains.Ts;
+  c.output_limit = gains.u_max;
+  c.output_ramp = spec.output_ramp;
+  c.integral = spec.cascade_integral;
+  return c;
+}
+
+PidGains velocity_loop_margin_equivalent(const PidGains& gains) {
+  PidGains g = gains;
+  g.kp = gains.ki;
+  g.ki = 0.0;
+  g.kd = gains.kp;
   return g;
 }
 

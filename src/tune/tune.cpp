@@ -17,12 +17,15 @@ namespace {
 
 constexpr int kMaxDimensions = 4;
 constexpr double kMaxWorkSamples = 5e9;  // ≈ 40 s at ~8 ns per closed-loop sample
+constexpr double kPi = 3.14159265358979323846;
 
 std::string volts(double x);
 using Point = std::array<double, kMaxDimensions>;
 
 struct Problem {
   const TuneSpec* spec = nullptr;
+  bool cascade = false;                        // x = log10(position_p, velocity_i, velocity_p[, Tf])
+  bool velocity_loop = false;                  // x = log10(kp, ki, kd[, Tf]) of the velocity PID
   PlantModel nominal;
   std::vector<CandidateEvaluator> evaluators;  // nominal plant first, the uncertainty set, then --robust
   std::vector<std::size_t> order;              // evaluation order: the short corner runs first
@@ -45,20 +48,35 @@ PidGains gains_at(const Problem& p, const double* x) {
                          std::pow(10.0, x[2]), Tf);
 }
 
+CascadeGains cascade_at(const Problem& p, const double* x) {
+  const double Tf = p.dimensions == 4 ? std::pow(10.0, x[3]) : p.spec->Tf;
+  return make_cascade(*p.spec, p.nominal, std::pow(10.0, x[0]), std::pow(10.0, x[1]), std::pow(10.0, x[2]), Tf);
+}
+
+// The PID whose linear loop stands for the candidate's in the margins.
+PidGains margin_gains_at(const Problem& p, const double* x) {
+  if (p.cascade) return cascade_to_pid(cascade_at(p, x));
+  if (p.velocity_loop) return velocity_loop_margin_equivalent(gains_at(p, x));
+  return gains_at(p, x);
+}
+
+TuneMetrics evaluate_at(const Problem& p, CandidateEvaluator& evaluator, const double* x) {
+  return p.cascade ? evaluator.evaluate(cascade_at(p, x)) : evaluator.evaluate(gains_at(p, x));
+}
+
 // Worst-case cost over the plants; records the evaluation. Never throws.
 double evaluate(Problem& p, const double* x) noexcept {
   double worst = 0.0;
   bool all_met = true;
   try {
-    const PidGains gains = gains_at(p, x);
     // The margins are those of the nominal linear loop with every delay of the path (spec_margins).
     LoopMargins margins;
-    if (p.margins) margins = spec_margins(p.nominal, gains, *p.spec);
+    if (p.margins) margins = spec_margins(p.nominal, margin_gains_at(p, x), *p.spec);
     // Cheapest plants first (p.order). Once the worst so far exceeds the best feasible cost, the
     // candidate can improve neither best: the rest is skipped and that partial worst — a lower bound
     // of its cost, above both bests — is what the optimizer sees. Deterministic like the full cost.
     for (const std::size_t i : p.order) {
-      const TuneMetrics m = p.evaluators[i].evaluate(gains);
+      const TuneMetrics m = evaluate_at(p, p.evaluators[i], x);
       const Score s = score(*p.spec, m, p.margins ? &margins : nullptr);
       if (s.cost > worst) worst = s.cost;
       all_met = all_met && s.satisfied;
@@ -157,9 +175,255 @@ std::string polish(nlopt_algorithm algorithm, Problem& p, const double* lower, c
   return result_name(nlopt_optimize(opt.get(), x.data(), &f));
 }
 
-}  // namespace
+// Search bounds of each structure (see TuneOptions), in log10 units: below, a reference design of
+// bandwidth ω0; above, what the actuator and the sensor allow, so that the search never stops at a box
+// edge of its own making.
+void set_bounds(const PlantModel& plant, const TuneSpec& spec, const TuneOptions& options, const Problem& p,
+                TuneResult& result) {
+  const double omega0 = std::isfinite(spec.max_settling_time) ? 5.0 / spec.max_settling_time : 1.0 / plant.tau;
+  GainRange automatic[3];
+  if (p.velocity_loop) {
+    // The velocity plant K/(τs + 1): the PI kp0 = τω0/K, ki0 = ω0/K cancels its lag at crossover ω0.
+    // The derivative (acceleration feedback) ranges from off to τ·kp0; the velocity estimate's noise
+    // bounds the gains in effect through the noise requirements.
+    const double kp0 = plant.tau * omega0 / plant.K;
+    const double ki0 = omega0 / plant.K;
+    automatic[0] = {kp0 / 100.0, 100.0 * kp0};
+    automatic[1] = {ki0 / 1e4, 100.0 * ki0};
+    automatic[2] = {kp0 * spec.sample_time / 1e3, kp0 * plant.tau};
+  } else {
+    const double kp0 = plant.tau * omega0 * omega0 / plant.K;
+    const double kd0 = 1.6 * omega0 * plant.tau / plant.K;
+    const double ki0 = kp0 * omega0 / 4.0;
+    const GainUpperBounds ceiling = gain_upper_bounds(plant, spec);
+    automatic[0] = {kp0 / 100.0, std::max(ceiling.kp, kp0)};
+    automatic[1] = {ki0 / 1e4, std::max(ceiling.ki, ki0)};
+    automatic[2] = {kd0 / 100.0, std::max(ceiling.kd, kd0)};
+    if (p.cascade) {
+      // position_p from ω0/100 to the Nyquist rate; velocity_i from off to the kp ceiling (kp ≥ Kvi);
+      // velocity_p as kd (kd = Kv).
+      automatic[0] = {omega0 / 100.0, std::max(kPi / spec.sample_time, omega0)};
+      automatic[1] = {ki0 / (1e4 * std::max(kPi / spec.sample_time, omega0)), std::max(ceiling.kp, kp0)};
+    }
+  }
+  const GainRange* given[3] = {&options.kp, &options.ki, &options.kd};
+  const char* names[3] = {"kp", "ki", "kd"};
+  for (int i = 0; i < 3; ++i) {
+    const double lo = given[i]->min > 0.0 ? given[i]->min : automatic[i].min;
+    const double hi = given[i]->max > 0.0 ? given[i]->max : automatic[i].max;
+    if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi))
+      throw InvalidArgument(std::string("bounds of ") + names[i] + ": min must be < max (both finite, > 0)");
+    result.lower[i] = std::log10(lo);
+    result.upper[i] = std::log10(hi);
+  }
+  result.lower[3] = std::log10(spec.sample_time);
+  result.upper[3] = std::log10(std::max(2.0 * plant.tau, 2.0 * spec.sample_time));
+}
 
-TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOptions& options) {
+// The search point of a PID design (a baseline or seed), clamped into the bounds; false when the
+// structure has no such point (a PID without a cascade equivalent).
+bool point_of(const Problem& p, const PidGains& g, double Tf, const TuneResult& r, Point& x) {
+  double values[3] = {g.kp, g.ki, g.kd};
+  if (p.cascade) {
+    CascadeGains c;
+    if (!nearest_cascade(g, c)) return false;
+    values[0] = c.position_p;
+    values[1] = c.velocity_i;
+    values[2] = c.velocity_p;
+  }
+  for (int i = 0; i < 3; ++i)
+    x[i] = values[i] > 0.0 ? std::clamp(std::log10(values[i]), r.lower[i], r.upper[i]) : r.lower[i];
+  if (p.dimensions == 4) x[3] = Tf > 0.0 ? std::clamp(std::log10(Tf), r.lower[3], r.upper[3]) : r.lower[3];
+  return true;
+}
+
+// The velocity loop's seeds: lag-cancelling PIs at crossovers {0.5, 1, 2, 3, 5}·ω0, the velocity
+// filter at a tenth of the crossover period.
+std::vector<PidGains> velocity_loop_seeds(const PlantModel& plant, const TuneSpec& spec) {
+  const double omega0 = std::isfinite(spec.max_settling_time) ? 5.0 / spec.max_settling_time : 1.0 / plant.tau;
+  std::vector<PidGains> seeds;
+  for (const double f : {0.5, 1.0, 2.0, 3.0, 5.0}) {
+    const double wc = f * omega0;
+    seeds.push_back(make_controller(spec, plant, plant.tau * wc / plant.K, wc / plant.K, 0.0,
+                                    std::max(spec.sample_time, 0.1 / wc)));
+  }
+  return seeds;
+}
+
+// Baselines and seeds, evaluated before the global stage (clamped into the bounds) so the polish can
+// start from the best of them and the result is never worse than one inside the bounds.
+void evaluate_starting_points(Problem& p, const PlantModel& plant, const TuneSpec& spec, const TuneOptions& options,
+                              const Point& start, TuneResult& result) {
+  // The lab's designs are position PIDs: a velocity loop has none.
+  if (options.baselines && !p.velocity_loop) {
+    result.baselines = score_baselines(plant, spec);
+    for (const Baseline& b : result.baselines) {
+      Point x = start;
+      if (b.applicable && point_of(p, b.gains, spec.Tf, result, x)) evaluate(p, x.data());
+    }
+  }
+  // Loop-shaped seeds: feasible or nearly so in most specs, so that a small budget starts near the
+  // frontier between speed and noise instead of searching the whole box for it.
+  std::vector<PidGains> seeds = options.seeds;
+  for (const PidGains& g : p.velocity_loop ? velocity_loop_seeds(plant, spec) : loop_shaped_designs(plant, spec))
+    seeds.push_back(g);
+  for (const PidGains& g : seeds) {
+    if (p.evaluations >= options.max_evaluations / 2) break;  // a tiny budget: the search needs the rest
+    Point x = start;
+    if (point_of(p, g, g.Tf, result, x)) evaluate(p, x.data());
+  }
+}
+
+std::string run_global(Problem& p, nlopt_algorithm global, nlopt_algorithm local, bool use_local,
+                       const TuneOptions& options, const double* lower, const double* upper, const Point& start) {
+  const int budget = options.max_evaluations;
+  const int global_budget =
+      use_local ? std::max(10, static_cast<int>(options.global_fraction * budget)) - p.evaluations : budget - p.evaluations;
+  Opt opt = make_opt(global, p, lower, upper);
+  nlopt_set_min_objective(opt.get(), trampoline, &p);
+  nlopt_set_maxeval(opt.get(), std::max(global_budget, 1));
+  Opt inner;
+  if (global == NLOPT_G_MLSL_LDS) {
+    inner = make_opt(use_local ? local : NLOPT_LN_SBPLX, p, lower, upper);
+    nlopt_set_xtol_abs1(inner.get(), 1e-3);
+    nlopt_set_maxeval(inner.get(), std::max(20, global_budget / 10));
+    nlopt_set_local_optimizer(opt.get(), inner.get());
+  }
+  Point x = start;
+  double f = 0.0;
+  return std::string("global ") + options.algorithm + ": " + result_name(nlopt_optimize(opt.get(), x.data(), &f));
+}
+
+// Multi-start polish: the cost has several basins (integral action against friction, saturation),
+// so the best global candidates that lie apart (≥ kStartSeparation decades in some gain) are each
+// polished; then a restart with a small simplex from the overall best, because Sbplx/Nelder–Mead
+// can stall on the kinks of the exact penalty.
+std::string run_polish(Problem& p, nlopt_algorithm local, bool use_global, const TuneOptions& options,
+                       const double* lower, const double* upper, const Point& start) {
+  constexpr int kStarts = 3;
+  constexpr double kStartSeparation = 0.5;  // [decades]
+  const int budget = options.max_evaluations;
+  std::vector<std::pair<double, Point>> ranked = p.visited;
+  std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Point> starts;
+  if (!use_global && p.evaluations == 0) starts.push_back(start);
+  for (const auto& candidate : ranked) {
+    if (static_cast<int>(starts.size()) >= kStarts) break;
+    bool apart = true;
+    for (const Point& s0 : starts) {
+      double distance = 0.0;
+      for (unsigned i = 0; i < p.dimensions; ++i) distance = std::max(distance, std::fabs(candidate.second[i] - s0[i]));
+      apart = apart && distance >= kStartSeparation;
+    }
+    if (apart) starts.push_back(candidate.second);
+  }
+  if (starts.empty()) starts.push_back(start);
+  // The best point with the integral action switched off (ki, or the cascade's velocity_i, at its lower
+  // bound): against Coulomb friction a PD with high kp often beats a PID, and that corner is where
+  // DIRECT samples least.
+  Point pd = starts.front();
+  pd[1] = lower[1];
+  starts.push_back(pd);
+  const double first_step = use_global ? 0.1 : 0.5;  // [decades]
+  const int polish_budget = (budget - p.evaluations) * 4 / 5;
+  std::string message = "local ";
+  message += options.local_algorithm;
+  message += " from ";
+  message += std::to_string(starts.size());
+  message += " starts:";
+  for (std::size_t i = 0; i < starts.size(); ++i) {
+    const int share = polish_budget / static_cast<int>(starts.size());
+    // Appended piecewise: `" " + std::string` trips a false -Wrestrict in GCC 12.
+    message += ' ';
+    message += polish(local, p, lower, upper, starts[i], first_step, share);
+    message += ',';
+  }
+  const Point again = p.best_feasible_cost < TuneSpec::kInf ? p.best_feasible_x : p.best_x;
+  message += " restart: ";
+  message += polish(local, p, lower, upper, again, 0.02, budget - p.evaluations);
+  return message;
+}
+
+// A result on a bound is reported: there the box, not the requirements, chose it. The integral gain
+// at its lower bound is the integral switched off, a design choice rather than a limit.
+void note_bounds(const Problem& p, const Point& chosen, TuneResult& result) {
+  constexpr double kOnBound = 0.01;  // [decades] within 2.3 % of the bound: where a budgeted polish stops
+  const char* pid_names[4] = {"kp", "ki", "kd", "Tf"};
+  const char* cascade_names[4] = {"position_p", "velocity_i", "velocity_p", "velocity_filter_tf"};
+  const char* const* names = p.cascade ? cascade_names : pid_names;
+  for (unsigned i = 0; i < p.dimensions; ++i) {
+    if (chosen[i] >= result.upper[i] - kOnBound)
+      result.bound_notes.push_back(std::string(names[i]) + " is at the upper bound of its search range (" +
+                                   std::to_string(std::pow(10.0, result.upper[i])) + ")");
+    else if (chosen[i] <= result.lower[i] + kOnBound && i != 1)
+      result.bound_notes.push_back(std::string(names[i]) + " is at the lower bound of its search range (" +
+                                   std::to_string(std::pow(10.0, result.lower[i])) + ")");
+  }
+}
+
+// Profile runs: the tracking error of the tuned controller on the nominal model, noise-free, with and
+// without its feedforward (the report plots both).
+void record_tracking(const Problem& p, const PlantModel& plant, const TuneSpec& spec, const Point& chosen,
+                     TuneResult& result) {
+  if (spec.reference.kind == MotionProfile::Kind::kNone) return;
+  TuneSpec quiet = spec;
+  quiet.noise_stddev = 0.0;
+  quiet.unmodelled = false;
+  for (const bool on : {true, false}) {
+    quiet.feedforward = on;
+    Problem q;  // the candidate's mapping only: no evaluators
+    q.spec = &quiet;
+    q.nominal = p.nominal;
+    q.cascade = p.cascade;
+    q.velocity_loop = p.velocity_loop;
+    q.dimensions = p.dimensions;
+    CandidateEvaluator evaluator(plant, quiet, EvaluationPath{});
+    evaluate_at(q, evaluator, chosen.data());
+    std::vector<double>& error = on ? result.tracking_error_feedforward : result.tracking_error_feedback_only;
+    error.resize(evaluator.last_output().size());
+    for (std::size_t k = 0; k < error.size(); ++k) error[k] = evaluator.reference()[k] - evaluator.last_output()[k];
+    if (on) {
+      result.tracking_time.resize(error.size());
+      for (std::size_t k = 0; k < error.size(); ++k) result.tracking_time[k] = static_cast<double>(k) * spec.sample_time;
+    }
+  }
+}
+
+// The chosen candidate's figures on every plant: nominal, the uncertainty set, the --robust plants.
+void judge_result(Problem& p, const PlantModel& plant, const TuneSpec& spec, const std::vector<PlantModel>& set,
+                  const std::vector<EvaluationPath>& paths, const Point& chosen, TuneResult& result) {
+  result.metrics = evaluate_at(p, p.evaluators.front(), chosen.data());
+  try {
+    result.margins = spec_margins(plant, margin_gains_at(p, chosen.data()), spec);
+  } catch (const Error&) {
+    result.margins = LoopMargins{};
+  }
+  result.nominal_score = score(spec, result.metrics, &result.margins);
+  result.requirements = check_requirements(spec, result.metrics, result.margins);
+  // The uncertainty set: each plant's figures, and the worst requirement on it.
+  for (std::size_t i = 1; i < set.size(); ++i) {
+    SetMember member;
+    member.plant = p.evaluators[i].plant();
+    member.path = paths[i];
+    member.name = i == 1 ? "model + delay + lag" : std::string("K ") + (set[i].K < plant.K ? "-" : "+") + ", tau " +
+                                                    (set[i].tau < plant.tau ? "-" : "+") + " + delay + lag";
+    member.metrics = evaluate_at(p, p.evaluators[i], chosen.data());
+    member.requirements = check_requirements(spec, member.metrics, result.margins);
+    member.satisfied = score(spec, member.metrics, &result.margins).satisfied;
+    result.uncertainty_set.push_back(std::move(member));
+  }
+  if (result.robust_plants > 0) {
+    int met = 0;
+    for (std::size_t i = set.size(); i < p.evaluators.size(); ++i) {
+      const TuneMetrics m = evaluate_at(p, p.evaluators[i], chosen.data());
+      if (score(spec, m, &result.margins).satisfied) ++met;
+    }
+    result.robust_fraction = static_cast<double>(met) / static_cast<double>(result.robust_plants);
+  }
+}
+
+void check_tune_inputs(const PlantModel& plant, const TuneSpec& spec_in, const TuneOptions& options,
+                       nlopt_algorithm& global, nlopt_algorithm& local) {
   const std::string problem_text = plant_model_problem(plant);
   if (!problem_text.empty()) throw InvalidArgument("plant model: " + problem_text);
   if (!(plant.K > 0.0))
@@ -170,9 +434,6 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
         "u_max: the controller output limit is not known (neither the model's plant.u_max nor the spec's "
         "u_max); gains tuned for an unlimited actuator saturate on a real one: give the supply limit, "
         "e.g. --u-max 12");
-  // Resolved once on the nominal plant: every robust plant is judged against the same limits.
-  const TuneSpec spec = resolve_spec(spec_in, plant);
-  nlopt_algorithm global = NLOPT_GN_DIRECT_L, local = NLOPT_LN_SBPLX;
   const bool use_global = options.algorithm != "none";
   const bool use_local = options.local_algorithm != "none";
   if (use_global && !global_algorithm(options.algorithm, global))
@@ -185,15 +446,12 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
   if (options.max_evaluations < 10) throw InvalidArgument("max_evaluations must be >= 10");
   if (!(options.global_fraction > 0.0 && options.global_fraction <= 1.0))
     throw InvalidArgument("global_fraction must be in (0, 1]");
+}
 
-  Problem p;
-  p.options = &options;
-  p.spec = &spec;
-  p.nominal = plant;
-  p.margins = needs_margins(spec);
-  p.dimensions = spec.tune_filter ? 4u : 3u;
-  std::vector<EvaluationPath> paths;
-  const std::vector<PlantModel> set = uncertainty_set(plant, spec, paths);
+// The evaluators: the nominal plant, the uncertainty set, then the --robust plants, ordered for the
+// early exit (the short corner runs first).
+void set_up_evaluators(Problem& p, const PlantModel& plant, const TuneSpec& spec, const TuneOptions& options,
+                       const std::vector<PlantModel>& set, const std::vector<EvaluationPath>& paths) {
   // One work budget over every simulated run, checked before the evaluators allocate.
   if (const double work = tune_work(plant, spec, options); work > kMaxWorkSamples)
     throw InvalidArgument("the tuning would simulate " + volts(work) + " samples (per evaluation x max_evaluations), "
@@ -210,189 +468,68 @@ TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpti
   });
   p.history.reserve(static_cast<std::size_t>(options.max_evaluations) + 64);
   p.visited.reserve(static_cast<std::size_t>(options.max_evaluations) + 64);
+}
 
-  // Bounds (see TuneOptions): below, a reference design of bandwidth ω0; above, what the actuator and
-  // the sensor allow, so that the search never stops at a box edge of its own making.
-  const double omega0 = std::isfinite(spec.max_settling_time) ? 5.0 / spec.max_settling_time : 1.0 / plant.tau;
-  const double kp0 = plant.tau * omega0 * omega0 / plant.K;
-  const double kd0 = 1.6 * omega0 * plant.tau / plant.K;
-  const double ki0 = kp0 * omega0 / 4.0;
-  const GainUpperBounds ceiling = gain_upper_bounds(plant, spec);
-  const GainRange automatic[3] = {{kp0 / 100.0, std::max(ceiling.kp, kp0)},
-                                  {ki0 / 1e4, std::max(ceiling.ki, ki0)},
-                                  {kd0 / 100.0, std::max(ceiling.kd, kd0)}};
-  const GainRange* given[3] = {&options.kp, &options.ki, &options.kd};
-  const char* names[3] = {"kp", "ki", "kd"};
+}  // namespace
+
+TuneResult tune(const PlantModel& plant, const TuneSpec& spec_in, const TuneOptions& options) {
+  nlopt_algorithm global = NLOPT_GN_DIRECT_L, local = NLOPT_LN_SBPLX;
+  check_tune_inputs(plant, spec_in, options, global, local);
+  const bool use_global = options.algorithm != "none";
+  const bool use_local = options.local_algorithm != "none";
+  // Resolved once on the nominal plant: every robust plant is judged against the same limits.
+  const TuneSpec spec = resolve_spec(spec_in, plant);
+  Problem p;
+  p.options = &options;
+  p.spec = &spec;
+  p.nominal = plant;
+  p.cascade = spec.structure == TuneSpec::Structure::kCascade;
+  p.velocity_loop = spec.loop == TuneSpec::Loop::kVelocity;
+  p.margins = needs_margins(spec);
+  p.dimensions = spec.tune_filter ? 4u : 3u;
+  std::vector<EvaluationPath> paths;
+  const std::vector<PlantModel> set = uncertainty_set(plant, spec, paths);
+  set_up_evaluators(p, plant, spec, options, set, paths);
+
   TuneResult result;
   result.spec = spec;
-  for (int i = 0; i < 3; ++i) {
-    const double lo = given[i]->min > 0.0 ? given[i]->min : automatic[i].min;
-    const double hi = given[i]->max > 0.0 ? given[i]->max : automatic[i].max;
-    if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi))
-      throw InvalidArgument(std::string("bounds of ") + names[i] + ": min must be < max (both finite, > 0)");
-    result.lower[i] = std::log10(lo);
-    result.upper[i] = std::log10(hi);
-  }
-  result.lower[3] = std::log10(spec.sample_time);
-  result.upper[3] = std::log10(std::max(2.0 * plant.tau, 2.0 * spec.sample_time));
+  set_bounds(plant, spec, options, p, result);
   const double* lower = result.lower;
   const double* upper = result.upper;
-
   nlopt_srand(options.seed);
-  const int budget = options.max_evaluations;
   Point start{};
   for (unsigned i = 0; i < p.dimensions; ++i) start[i] = 0.5 * (lower[i] + upper[i]);
-
-  // Baselines: scored for the output, and evaluated as candidates (clamped into the bounds) so the
-  // polish can start from the best of them and the result is never worse than one inside the bounds.
-  if (options.baselines) {
-    result.baselines = score_baselines(plant, spec);
-    for (const Baseline& b : result.baselines) {
-      if (!b.applicable) continue;
-      Point x = start;
-      const double g[3] = {b.gains.kp, b.gains.ki, b.gains.kd};
-      for (int i = 0; i < 3; ++i) x[i] = std::clamp(g[i] > 0.0 ? std::log10(g[i]) : lower[i], lower[i], upper[i]);
-      if (p.dimensions == 4)
-        x[3] = std::clamp(spec.Tf > 0.0 ? std::log10(spec.Tf) : lower[3], lower[3], upper[3]);
-      evaluate(p, x.data());
-    }
-  }
-
-  // Loop-shaped seeds: feasible or nearly so in most specs, so that a small budget starts near the
-  // frontier between speed and noise instead of searching the whole box for it.
-  std::vector<PidGains> seeds = options.seeds;
-  for (const PidGains& g : loop_shaped_designs(plant, spec)) seeds.push_back(g);
-  for (const PidGains& g : seeds) {
-    if (p.evaluations >= options.max_evaluations / 2) break;  // a tiny budget: the search needs the rest
-    Point x = start;
-    const double values[3] = {g.kp, g.ki, g.kd};
-    for (int i = 0; i < 3; ++i) x[i] = values[i] > 0.0 ? std::clamp(std::log10(values[i]), lower[i], upper[i]) : lower[i];
-    if (p.dimensions == 4) x[3] = g.Tf > 0.0 ? std::clamp(std::log10(g.Tf), lower[3], upper[3]) : lower[3];
-    evaluate(p, x.data());
-  }
+  evaluate_starting_points(p, plant, spec, options, start, result);
 
   std::string message;
-  if (use_global) {
-    const int global_budget =
-        use_local ? std::max(10, static_cast<int>(options.global_fraction * budget)) - p.evaluations : budget - p.evaluations;
-    Opt opt = make_opt(global, p, lower, upper);
-    nlopt_set_min_objective(opt.get(), trampoline, &p);
-    nlopt_set_maxeval(opt.get(), std::max(global_budget, 1));
-    Opt inner;
-    if (global == NLOPT_G_MLSL_LDS) {
-      inner = make_opt(use_local ? local : NLOPT_LN_SBPLX, p, lower, upper);
-      nlopt_set_xtol_abs1(inner.get(), 1e-3);
-      nlopt_set_maxeval(inner.get(), std::max(20, global_budget / 10));
-      nlopt_set_local_optimizer(opt.get(), inner.get());
-    }
-    Point x = start;
-    double f = 0.0;
-    message = std::string("global ") + options.algorithm + ": " + result_name(nlopt_optimize(opt.get(), x.data(), &f));
-  }
+  if (use_global) message = run_global(p, global, local, use_local, options, lower, upper, start);
   if (use_local) {
-    // Multi-start polish: the cost has several basins (integral action against friction, saturation),
-    // so the best global candidates that lie apart (≥ kStartSeparation decades in some gain) are each
-    // polished; then a restart with a small simplex from the overall best, because Sbplx/Nelder–Mead
-    // can stall on the kinks of the exact penalty.
-    constexpr int kStarts = 3;
-    constexpr double kStartSeparation = 0.5;  // [decades]
-    std::vector<std::pair<double, Point>> ranked = p.visited;
-    std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    std::vector<Point> starts;
-    if (!use_global && p.evaluations == 0) starts.push_back(start);
-    for (const auto& candidate : ranked) {
-      if (static_cast<int>(starts.size()) >= kStarts) break;
-      bool apart = true;
-      for (const Point& s0 : starts) {
-        double distance = 0.0;
-        for (unsigned i = 0; i < p.dimensions; ++i) distance = std::max(distance, std::fabs(candidate.second[i] - s0[i]));
-        apart = apart && distance >= kStartSeparation;
-      }
-      if (apart) starts.push_back(candidate.second);
-    }
-    if (starts.empty()) starts.push_back(start);
-    // The best point with the integral action switched off (ki at its lower bound): against Coulomb
-    // friction a PD with high kp often beats a PID, and that corner is where DIRECT samples least.
-    if (!starts.empty()) {
-      Point pd = starts.front();
-      pd[1] = lower[1];
-      starts.push_back(pd);
-    }
-    const double first_step = use_global ? 0.1 : 0.5;  // [decades]
-    const int polish_budget = (budget - p.evaluations) * 4 / 5;
     if (!message.empty()) message += "; ";
-    message += "local ";
-    message += options.local_algorithm;
-    message += " from ";
-    message += std::to_string(starts.size());
-    message += " starts:";
-    for (std::size_t i = 0; i < starts.size(); ++i) {
-      const int share = polish_budget / static_cast<int>(starts.size());
-      // Appended piecewise: `" " + std::string` trips a false -Wrestrict in GCC 12.
-      message += ' ';
-      message += polish(local, p, lower, upper, starts[i], first_step, share);
-      message += ',';
-    }
-    const Point again = p.best_feasible_cost < TuneSpec::kInf ? p.best_feasible_x : p.best_x;
-    message += " restart: ";
-    message += polish(local, p, lower, upper, again, 0.02, budget - p.evaluations);
+    message += run_polish(p, local, use_global, options, lower, upper, start);
   }
 
   const bool feasible = p.best_feasible_cost < TuneSpec::kInf;
   const Point chosen = feasible ? p.best_feasible_x : p.best_x;
-  // A result on a bound is reported: there the box, not the requirements, chose it. ki at its lower
-  // bound is the integral switched off, a design choice rather than a limit.
-  {
-    constexpr double kOnBound = 0.01;  // [decades] within 2.3 % of the bound: where a budgeted polish stops
-    const char* gain_names[4] = {"kp", "ki", "kd", "Tf"};
-    for (unsigned i = 0; i < p.dimensions; ++i) {
-      if (chosen[i] >= upper[i] - kOnBound)
-        result.bound_notes.push_back(std::string(gain_names[i]) + " is at the upper bound of its search range (" +
-                                     std::to_string(std::pow(10.0, upper[i])) + ")");
-      else if (chosen[i] <= lower[i] + kOnBound && i != 1)
-        result.bound_notes.push_back(std::string(gain_names[i]) + " is at the lower bound of its search range (" +
-                                     std::to_string(std::pow(10.0, lower[i])) + ")");
-    }
+  note_bounds(p, chosen, result);
+  if (p.cascade) {
+    result.cascade = cascade_at(p, chosen.data());
+    result.gains = cascade_to_pid(result.cascade);
+    result.gains.anti_windup = spec.anti_windup;
+  } else {
+    result.gains = gains_at(p, chosen.data());
+    if (p.velocity_loop) result.cascade = velocity_loop_controller(spec, result.gains);
   }
-  result.gains = gains_at(p, chosen.data());
   result.cost = feasible ? p.best_feasible_cost : p.best_cost;
   result.satisfied = feasible;
   result.status = feasible ? TuneStatus::kSatisfied : TuneStatus::kInfeasible;
   result.evaluations = p.evaluations;
   result.history = std::move(p.history);
   result.optimizer_message = message;
-  result.metrics = p.evaluators.front().evaluate(result.gains);
-  try {
-    result.margins = spec_margins(plant, result.gains, spec);
-  } catch (const Error&) {
-    result.margins = LoopMargins{};
-  }
-  result.nominal_score = score(spec, result.metrics, &result.margins);
-  result.requirements = check_requirements(spec, result.metrics, result.margins);
-  // The uncertainty set: each plant's figures, and the worst requirement on it.
-  for (std::size_t i = 1; i < set.size(); ++i) {
-    SetMember member;
-    member.plant = p.evaluators[i].plant();
-    member.path = paths[i];
-    member.name = i == 1 ? "model + delay + lag" : std::string("K ") + (set[i].K < plant.K ? "-" : "+") + ", tau " +
-                                                    (set[i].tau < plant.tau ? "-" : "+") + " + delay + lag";
-    member.metrics = p.evaluators[i].evaluate(result.gains);
-    member.requirements = check_requirements(spec, member.metrics, result.margins);
-    member.satisfied = score(spec, member.metrics, &result.margins).satisfied;
-    result.uncertainty_set.push_back(std::move(member));
-  }
   result.robust_plants = static_cast<int>(options.robust_plants.size());
-  if (result.robust_plants > 0) {
-    int met = 0;
-    for (std::size_t i = set.size(); i < p.evaluators.size(); ++i) {
-      const TuneMetrics m = p.evaluators[i].evaluate(result.gains);
-      if (score(spec, m, &result.margins).satisfied) ++met;
-    }
-    result.robust_fraction = static_cast<double>(met) / static_cast<double>(result.robust_plants);
-  }
+  judge_result(p, plant, spec, set, paths, chosen, result);
+  record_tracking(p, plant, spec, chosen, result);
   return result;
 }
-
 
 namespace {
 

@@ -67,6 +67,16 @@ void apply_uncertainty_spec(const std::string& text, TuneSpec& spec);
 /// roundoff, …). Written to gains.json as "search": {"termination", "converged"}.
 std::string search_termination(const TuneResult& result);
 
+/// A cascade as gains.json writes it: {"position_p", "velocity_p", "velocity_i", "velocity_d",
+/// "output_ramp", "velocity_filter_tf", "velocity_limit", "output_limit" (null = none), "Ts", "integral"}.
+nlohmann::json cascade_to_json(const CascadeGains& cascade);
+/// gains.json's "structure" ("pid" | "cascade"), "loop" ("position" | "velocity"), "cascade" (structure
+/// cascade or loop velocity: the controller as it runs), and with a reference profile "reference"
+/// {kind, distance, velocity, acceleration[, jerk], duration, max_tracking_error} and "tracking"
+/// {feedforward, convention, kS, kV, kA, kG, max_error_feedforward, max_error_feedback_only, time[],
+/// error_feedforward[], error_feedback_only[]} (the tuned controller on the nominal model, noise-free).
+void add_structure_json(const TuneResult& result, const TuneSpec& spec, nlohmann::json& doc);
+
 /// The whole gains.json document of a tuning run.
 nlohmann::json tune_result_to_json(const TuneResult& result, const TuneSpec& spec, const TuneOptions& options,
                                    bool correlated = false);
