@@ -76,6 +76,8 @@ void run(TuneArgs& a, Context& context) {
   if (!a.export_format.empty()) (void)io::export_gains(PidGains{}, format, export_context);
 
   const TuneResult result = tune(plant, spec, a.flags.options);
+  // A tuned cascade is exported as it was tuned, not re-mapped from its PID equivalent.
+  if (result.spec.structure == TuneSpec::Structure::kCascade) export_context.cascade = result.cascade;
   const TuneFollowUp follow = follow_up(plant, spec, a.flags, result);
   std::string gains_text;
   if (!a.output_path.empty()) {
