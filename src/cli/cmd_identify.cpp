@@ -1,4 +1,5 @@
 // motortune identify — fit the plant to logged runs and write model.json.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -15,6 +16,8 @@
 #include "motortune/io/files.hpp"
 #include "motortune/io/identify_json.hpp"
 #include "motortune/io/json_files.hpp"
+#include "motortune/io/sampling.hpp"
+#include "motortune/io/scale_expr.hpp"
 
 namespace motortune::cli {
 namespace {
@@ -56,6 +59,23 @@ void run(const IdentifyArgs& a, const Context& context) {
     validation = evaluate_fit(result.plant, held_out, validation_options, &validation_traces);
   }
   print_identify_summary(std::cout, result, held_out.empty() ? nullptr : &validation);
+  {
+    // The sampling told as it is (median, range), and hints when a constant is absurd in the units.
+    std::vector<const std::vector<double>*> times;
+    io::FitSanityInput sanity;
+    for (const Experiment& e : experiments) {
+      times.push_back(&e.time);
+      if (!e.time.empty()) sanity.duration = std::max(sanity.duration, e.time.back() - e.time.front());
+    }
+    const io::SamplingSummary sampling = io::describe_sampling(times);
+    std::cout << "sampling: " << sampling.description << "\n";
+    sanity.K = result.plant.K;
+    sanity.tau = result.plant.tau;
+    sanity.median_dt = sampling.median;
+    sanity.time_scale = io::parse_scale_expression(a.log.time_scale, "--time-scale");
+    sanity.output_unit = a.flags.output_unit;
+    for (const std::string& hint : io::sanity_hints(sanity)) std::cout << "hint: " << hint << "\n";
+  }
   const MeasurementModel measurement = identify_measurement(experiments, result, a.flags.measurement);
   print_measurement_summary(std::cout, measurement, identify_units(a.flags));
   io::OutputSet outputs;

@@ -207,9 +207,12 @@ void append_experiments(const LogOptions& o, const std::string& path, const io::
         throw DataError(e.source + ": --input-signal time=auto: the output never moves from its first value, "
                         "so there is no onset of motion to place the step at; give time=SECONDS");
     }
-    const Signal signal = io::parse_signal_spec(resolved_signal_spec(o.input_signal, onset));
+    // The signal's clock starts at the run's first sample (a micros() log starts at power-up): a
+    // step at time=1 is one second into the log.
+    const double t0 = e.time.empty() ? 0.0 : e.time.front();
+    const Signal signal = io::parse_signal_spec(resolved_signal_spec(o.input_signal, onset - t0));
     e.input.reserve(e.time.size());
-    for (double t : e.time) e.input.push_back(signal.at(t) * input_scale);
+    for (double t : e.time) e.input.push_back(signal.at(t - t0) * input_scale);
   }
 }
 

@@ -13,7 +13,8 @@
 //   --long T,K,V            long-format CSV (timestamp,key,value): --input and --output name keys
 //   --output-file FILE      the output column is in this second CSV (its own --time column): joined
 //   --input-signal SPEC     no input column: the input is this signal (simulate's language), e.g.
-//                           step:amplitude=6,time=1 (time=auto: the onset of motion in the output)
+//                           step:amplitude=6,time=1 (time=auto: the onset of motion in the output);
+//                           its clock starts at each run's first sample
 // Scales are arithmetic: 2*pi/400, 1e-6, 12/255 (io/scale_expr.hpp).
 // The file's format is told from its first bytes: "WPILOG" is a WPILib data log (--input/--output
 // name entries, µs timestamps read as seconds), a JSON object with SysId keys is a legacy SysId file

@@ -15,8 +15,9 @@ constexpr double kOnsetQuanta = 8.0;          // first displacement used: ≥ 8 
 
 std::string format_time(double seconds) {
   char buffer[48];
-  if (seconds >= 1.0) std::snprintf(buffer, sizeof buffer, "%.3g s", seconds);
-  else if (seconds >= 1e-3) std::snprintf(buffer, sizeof buffer, "%.3g ms", seconds * 1e3);
+  // Thresholds just below the unit, so that 0.99999999 ms (a rounded 1 ms interval) reads "1 ms".
+  if (seconds >= 0.9995) std::snprintf(buffer, sizeof buffer, "%.3g s", seconds);
+  else if (seconds >= 0.9995e-3) std::snprintf(buffer, sizeof buffer, "%.3g ms", seconds * 1e3);
   else std::snprintf(buffer, sizeof buffer, "%.3g µs", seconds * 1e6);
   return buffer;
 }
@@ -61,14 +62,15 @@ SamplingSummary describe_sampling(const std::vector<const std::vector<double>*>&
   s.p05 = quantile(dt, 0.05);
   s.p95 = quantile(dt, 0.95);
   s.uniform = s.p05 >= (1.0 - kUniformTolerance) * s.median && s.p95 <= (1.0 + kUniformTolerance) * s.median;
-  const std::size_t bins = s.max > s.min ? kHistogramBins : 1;
+  constexpr double kSameInterval = 1e-9;  // relative: intervals equal up to the rounding of t_k
+  const std::size_t bins = s.max > s.min * (1.0 + kSameInterval) ? kHistogramBins : 1;
   s.edges.resize(bins + 1);
   s.counts.assign(bins, 0);
   const double log_lo = std::log(s.min), log_hi = std::log(s.max);
   for (std::size_t b = 0; b <= bins; ++b)
     s.edges[b] = b == bins ? s.max : std::exp(log_lo + (log_hi - log_lo) * static_cast<double>(b) / static_cast<double>(bins));
   for (double d : dt) {
-    std::size_t b = bins == 1 ? 0
+    const std::size_t b = bins == 1 ? 0
                               : static_cast<std::size_t>((std::log(d) - log_lo) / (log_hi - log_lo) *
                                                          static_cast<double>(bins));
     ++s.counts[std::min(b, bins - 1)];

@@ -17,8 +17,14 @@ bool looks_like_sysid_json(std::string_view text) {
   const std::size_t first = text.find_first_not_of(" \t\r\n");
   if (first == std::string_view::npos || text[first] != '{') return false;
   const std::string_view head = text.substr(0, 4096);
-  return head.find("\"sysid\"") != std::string_view::npos || head.find("\"slow-forward\"") != std::string_view::npos ||
-         head.find("\"fast-forward\"") != std::string_view::npos;
+  if (head.find("\"sysid\"") != std::string_view::npos) return true;
+  for (const char* test : kTests) {
+    std::string key(1, '"');
+    key += test;
+    key += '"';
+    if (head.find(key) != std::string_view::npos) return true;
+  }
+  return false;
 }
 
 SysIdData parse_sysid_json(std::string_view text, const std::string& source, const std::string& side) {

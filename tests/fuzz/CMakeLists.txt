@@ -7,8 +7,11 @@
 #   fuzz_spec_json    spec.json (tune --spec) + validate/resolve
 #   fuzz_signal_spec  simulate --input/--reference
 #   fuzz_cli          option parsing and validation of every command (parse-only run_cli)
+#   fuzz_wpilog       WPILog reader + join on time
+#   fuzz_sysid_json   legacy SysId JSON reader + long-format CSV reader
+#   fuzz_scale_expr   scale arithmetic (--time-scale, --input-scale, --output-scale)
 # Corpora: corpus/<target>/; crashes found and fixed: regressions/<target>/. Run: scripts/fuzz.sh.
-set(motortune_fuzz_targets csv model_json gains_json spec_json signal_spec cli)
+set(motortune_fuzz_targets csv model_json gains_json spec_json signal_spec cli wpilog sysid_json scale_expr)
 # What each target links beyond its own file: only the layers it exercises, so that each builds early.
 set(motortune_fuzz_libs_csv motortune_cli_lib)  # the command-line layer without main()
 set(motortune_fuzz_libs_cli motortune_cli_lib)
@@ -16,6 +19,9 @@ set(motortune_fuzz_libs_model_json motortune_io motortune_tune)  # sample_plants
 set(motortune_fuzz_libs_spec_json motortune_io motortune_tune)   # validate_spec, resolve_spec
 set(motortune_fuzz_libs_gains_json motortune_io)
 set(motortune_fuzz_libs_signal_spec motortune_io)
+set(motortune_fuzz_libs_wpilog motortune_io)
+set(motortune_fuzz_libs_sysid_json motortune_io)
+set(motortune_fuzz_libs_scale_expr motortune_io)
 
 if(MOTORTUNE_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

@@ -22,7 +22,8 @@ struct SamplingSummary {
   double p05 = 0.0;            ///< 5th percentile [s]
   double p95 = 0.0;            ///< 95th percentile [s]
   bool uniform = false;        ///< 5th..95th percentiles within ±5 % of the median
-  /// Histogram on log-spaced bins from min to max (kHistogramBins bins; one bin when min == max):
+  /// Histogram on log-spaced bins from min to max (kHistogramBins bins; one bin when min and max agree
+  /// to 1e-9 relative, the rounding of uniform t_k):
   /// edges has bins + 1 entries [s], counts one per bin (the last bin includes max).
   std::vector<double> edges;
   std::vector<std::size_t> counts;
