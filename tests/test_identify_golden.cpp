@@ -1,0 +1,211 @@
+// "Same figures" check of identify() (issue 14 acceptance: every bundled and shared dataset gives the
+// same figures before and after the split of identification into stages).
+//
+// The pinned values were recorded from the code before the split (commit 2845a4a, the single-file
+// src/identify/identify.cpp), Release build, gcc 12, x86-64: run this program with
+// MOTORTUNE_GOLDEN_PRINT=1 to print the current figures in the table's own syntax.
+//
+// Tolerance: 1e-6 relative. The refactoring keeps every floating-point operation and its order, so
+// the figures are expected to agree to the last bit; 1e-6 leaves room for a harmless re-association
+// (a sum taken in another order moves a converged fit by ~1e-10 relative) and is still far below
+// any change of behaviour: the smallest deliberate change of a stage (a tolerance, a sub-step count,
+// the delay preference) moved these figures by 1e-4 relative or more.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "motortune/identify.hpp"
+#include "motortune/io/csv.hpp"
+
+namespace motortune {
+namespace {
+
+constexpr double kRelativeTolerance = 1e-6;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+const std::string kBundled = std::string(MOTORTUNE_SOURCE_DIR) + "/datasets/";
+const std::string kShared = std::string(MOTORTUNE_SHARED_DATASETS) + "/";
+
+struct Golden {
+  const char* name;
+  double K, tau, coulomb, static_friction, offset;
+  int delay_samples;
+  double rmse;
+  std::vector<double> stddev;  // IdentifyResult::stddev, in its order (NaN: unavailable)
+};
+
+struct Case {
+  const char* name;
+  const char* needs;  // file that must exist (shared datasets may be absent)
+  std::function<std::vector<Experiment>()> experiments;
+  IdentifyOptions options;
+};
+
+// One experiment per distinct label of the text column (all rows when `labels` is {""}).
+std::vector<Experiment> read(const std::string& path, const std::vector<std::string>& columns,
+                             const std::string& label_column, const std::vector<std::string>& labels,
+                             double time_scale = 1.0, double input_scale = 1.0, double output_scale = 1.0) {
+  const io::CsvData data = io::read_csv(path, {columns, label_column});
+  std::vector<Experiment> out;
+  for (const std::string& label : labels) {
+    Experiment e;
+    e.source = data.source + (label.empty() ? "" : " [" + label + "]");
+    for (std::size_t i = 0; i < data.rows(); ++i) {
+      if (!data.text.empty() && data.text[i] != label) continue;
+      e.time.push_back(data.numeric[0][i] * time_scale);
+      e.input.push_back(data.numeric[1][i] * input_scale);
+      e.output.push_back(data.numeric[2][i] * output_scale);
+    }
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+// gkeiel logs: no time column (500 Hz), input % PWM (channel 4), angle in degrees (channel 2).
+std::vector<Experiment> gkeiel(const std::string& file) {
+  const io::CsvData data = io::read_csv(kShared + "gkeiel-dc-motor-position/" + file, {{"Channel 4", "Channel 2"}, ""});
+  Experiment e;
+  e.source = data.source;
+  for (std::size_t i = 0; i < data.rows(); ++i) {
+    e.time.push_back(0.002 * static_cast<double>(i));
+    e.input.push_back(data.numeric[0][i]);
+    e.output.push_back(data.numeric[1][i] * kPi / 180.0);
+  }
+  return {e};
+}
+
+IdentifyOptions with_friction(FrictionModel friction) {
+  IdentifyOptions o;
+  o.friction = friction;
+  return o;
+}
+
+IdentifyOptions rob421_options() {
+  IdentifyOptions o;
+  o.output_kind = OutputKind::kVelocity;
+  o.window_end = 60.0;
+  return o;
+}
+
+std::vector<Case> cases() {
+  auto bundled = [](const char* file) {
+    return [file] { return read(kBundled + file, {"time", "input", "output"}, "", {""}); };
+  };
+  auto rob421 = [](const char* column) {
+    return [column] {
+      return read(kShared + "rob421-drive-pwm-steps/steps.csv", {"t_us", "pwm_cmd", column}, "", {""}, 1e-6,
+                  12.0 / 255.0);
+    };
+  };
+  const char* staircase = "open_loop_staircase.csv";
+  std::vector<Case> c = {
+      {"open_loop_staircase", staircase, bundled(staircase), {}},
+      {"open_loop_staircase none", staircase, bundled(staircase), with_friction(FrictionModel::kNone)},
+      {"open_loop_staircase stiction", staircase, bundled(staircase), with_friction(FrictionModel::kStiction)},
+      {"open_loop_staircase asymmetric", staircase, bundled(staircase), with_friction(FrictionModel::kAsymmetric)},
+      {"pd_z08_wn10", "pd_z08_wn10.csv", bundled("pd_z08_wn10.csv"), {}},
+      {"pd_z06_wn15", "pd_z06_wn15.csv", bundled("pd_z06_wn15.csv"), {}},
+      {"pid_p0_1", "pid_p0_1.csv", bundled("pid_p0_1.csv"), {}},
+      {"pid_p0_2", "pid_p0_2.csv", bundled("pid_p0_2.csv"), {}},
+      {"root_locus", "root_locus.csv", bundled("root_locus.csv"), {}},
+      {"disturbance_pd", "disturbance_pd.csv", bundled("disturbance_pd.csv"), {}},
+      {"disturbance_pid", "disturbance_pid.csv", bundled("disturbance_pid.csv"), {}},
+      {"frc four runs", "frc-sysidopt-simple/sysid_data.csv",
+       [] {
+         return read(kShared + "frc-sysidopt-simple/sysid_data.csv", {"t_s", "voltage_V", "position_rad"}, "test",
+                     {"slow-forward", "slow-backward", "fast-forward", "fast-backward"});
+       },
+       {}},
+      {"rob421 vel1", "rob421-drive-pwm-steps/steps.csv", rob421("vel1_in_per_s"), rob421_options()},
+      {"rob421 vel2", "rob421-drive-pwm-steps/steps.csv", rob421("vel2_in_per_s"), rob421_options()},
+      {"rob421 vel3", "rob421-drive-pwm-steps/steps.csv", rob421("vel3_in_per_s"), rob421_options()},
+      {"gkeiel pid step", "gkeiel-dc-motor-position/pid_step_data.csv", [] { return gkeiel("pid_step_data.csv"); }, {}},
+      {"gkeiel relay", "gkeiel-dc-motor-position/relay_data.csv", [] { return gkeiel("relay_data.csv"); }, {}},
+  };
+  return c;
+}
+
+// Recorded at 2845a4a (see the file comment).
+const std::vector<Golden>& golden() {
+  static const std::vector<Golden> table = {
+      {"open_loop_staircase", 4.8997283776536475, 0.084993439365934231, 0.29979464713054726, 0.29979464713054726, 2.9003888962151531e-05, 0, 0.0026594100536422196, {0.00026340775779542418, 7.2327816354904871e-06, 0.00021443556537187856, 0.0001056572392266309}},
+      {"open_loop_staircase none", 4.61208762160995, 0.081353610772863211, 0, 0, 0.0075630063407502064, 0, 0.038099980884903094, {0.0020374420310766807, 9.0344592988413013e-05, 0.0016511128694999282}},
+      {"open_loop_staircase stiction", 4.8997278710298104, 0.08499216512490676, 0.29979513697468962, 0.31169895111106155, 2.1432404700897855e-05, 0, 0.0026594580994829175, {0.00026368748935171483, 7.341505204629446e-06, 0.00021514939087238224, 0.074948784243672406, 0.00010869484902064193}},
+      {"open_loop_staircase asymmetric", 4.8997283832558356, 0.084993439436301874, 0.29979465259958382, 0.29979465259958382, 2.9005518359465077e-05, 0, 0.0026594100536419664, {0.00026340775817731217, 7.232781643512909e-06, 0.00025231325648542892, 0.00022501144028942312}},
+      {"pd_z08_wn10", 4.898174009640142, 0.08498059354862382, 0.023471205697493287, 0.023471205697493287, 0.27648402260195615, 0, 0.0007228540474264073, {0.0081358237540983414, 0.00028471406720732774, kNaN, kNaN}},
+      {"pd_z06_wn15", 4.9007126570143251, 0.085428510598988788, 0.34918531566292549, 0.34918531566292549, -0.048621647436370027, 0, 0.00051507397627046595, {0.0080562046412749576, 0.00023574505875428671, kNaN, kNaN}},
+      {"pid_p0_1", 4.9206740286735915, 0.085515355263729234, 0.30302965678832283, 0.30302965678832283, 0.0030755028374203977, 0, 0.0014677363327135582, {0.020398607367006421, 0.00060124912160166417, 0.0027929394736652033, 0.0027657105292763291}},
+      {"pid_p0_2", 4.8994702592593935, 0.086025505762951648, 0.3014758276631101, 0.3014758276631101, 0.00045694016445366019, 0, 0.0014931982805108455, {0.01848930138905135, 0.00055001938696109089, 0.0027897453639703553, 0.0027210952186254183}},
+      {"root_locus", 4.7026085801964896, 0.084610587157150002, 0.30179650915568168, 0.30179650915568168, 0.0038090873853655837, 5, 0.0011895508108516249, {0.0075328734283387619, 0.00030589002995843999, 0.0008626744561980391, 0.00073004243433115771}},
+      {"disturbance_pd", 83627.600510296528, 5943.3350260319576, 1.1681975684552464, 1.1681975684552464, 1.1221294896930218, 8, 0.0042352521635367589, {32291198.614309188, 2294811.7732154727, 0.025183928043351723, 0.025087671833097278}},
+      {"disturbance_pid", 11.55838851245251, 0.86089677100197315, 1.0693767096196698, 1.0693767096196698, 0.7852135134496977, 5, 0.0053886915764096406, {7.1221692718185974, 0.7812352351274463, 0.0038799002488993572, 0.0038236724380050404}},
+      {"frc four runs", 9.1424123818546743, 0.064189965688056225, 0.72765144898320733, 0.72765144898320733, 0.036218077994920397, 0, 0.1934134486232858, {0.046355131512547991, 0.002265661997936378, 0.019392684682226664, 0.011149910410127107}},
+      {"rob421 vel1", 15.481479836798284, 0.11834424060579395, 0.61401987403406366, 0.61401987403406366, -0.0023210479079487476, 1, 0.56230808085900241, {2.2477281235543511, 0.036380108694332405, 0.0014330578083110027, 0.00073887610633206887}},
+      {"rob421 vel2", 17.168485783795397, 0.14946917961970954, 0.46036060191705908, 0.46036060191705908, -0.0067948056324347245, 0, 0.67600430241484877, {2.6839284077422434, 0.050856701947866262, 0.0014292213557524688, 0.00078651477449774164}},
+      {"rob421 vel3", 17.093703322872621, 0.13799803003051048, 0.38249518040389074, 0.38249518040389074, -0.012911281665123906, 0, 0.84882295363041294, {3.4739991185627908, 0.029727833256948694, 0.0019334368797491322, 0.001000185616450907}},
+      {"gkeiel pid step", 0.027087475184382457, 0.10798658470197731, 11.113891405867689, 11.113891405867689, 0.84870269999404324, 0, 0.01969885124466136, {0.00041802004108127007, 0.0052601479809554702, 0.46308367987502452, 0.35710152525519229}},
+      {"gkeiel relay", 0.28399363423620572, 0.007015406669866984, 65.045164834913749, 65.045164834913749, -0.099619049757961542, 0, 0.024334880119886222, {0.0376385377091632, 0.00027394986220742178, 4.6148429466218177, 0.045081658799147079}},
+  };
+  return table;
+}
+
+bool close(double actual, double expected) {
+  if (std::isnan(expected)) return std::isnan(actual);
+  if (expected == 0.0) return actual == 0.0;
+  return std::fabs(actual - expected) <= kRelativeTolerance * std::fabs(expected);
+}
+
+void print_row(const char* name, const IdentifyResult& r) {
+  std::printf("      {\"%s\", %.17g, %.17g, %.17g, %.17g, %.17g, %d, %.17g, {", name, r.plant.K, r.plant.tau,
+              r.plant.coulomb, r.plant.static_friction, r.plant.offset, r.delay_samples, r.fit.rmse);
+  for (std::size_t i = 0; i < r.stddev.size(); ++i) {
+    if (std::isnan(r.stddev[i])) std::printf("%skNaN", i ? ", " : "");
+    else std::printf("%s%.17g", i ? ", " : "", r.stddev[i]);
+  }
+  std::printf("}},\n");
+}
+
+TEST(IdentifyGolden, EveryDatasetGivesThePinnedFigures) {
+  const bool print = std::getenv("MOTORTUNE_GOLDEN_PRINT") != nullptr;
+  std::size_t run = 0, skipped = 0;
+  for (const Case& c : cases()) {
+    const bool shared = std::string(c.needs).find('/') != std::string::npos;
+    if (!std::filesystem::exists((shared ? kShared : kBundled) + c.needs)) {
+      ++skipped;
+      continue;
+    }
+    const IdentifyResult r = identify(c.experiments(), c.options);
+    ++run;
+    if (print) {
+      print_row(c.name, r);
+      continue;
+    }
+    const Golden* g = nullptr;
+    for (const Golden& row : golden())
+      if (std::string(row.name) == c.name) g = &row;
+    ASSERT_NE(g, nullptr) << c.name << ": no pinned figures";
+    SCOPED_TRACE(c.name);
+    EXPECT_PRED2(close, r.plant.K, g->K);
+    EXPECT_PRED2(close, r.plant.tau, g->tau);
+    EXPECT_PRED2(close, r.plant.coulomb, g->coulomb);
+    EXPECT_PRED2(close, r.plant.static_friction, g->static_friction);
+    EXPECT_PRED2(close, r.plant.offset, g->offset);
+    EXPECT_EQ(r.delay_samples, g->delay_samples);
+    EXPECT_PRED2(close, r.fit.rmse, g->rmse);
+    ASSERT_EQ(r.stddev.size(), g->stddev.size());
+    for (std::size_t i = 0; i < r.stddev.size(); ++i) EXPECT_PRED2(close, r.stddev[i], g->stddev[i]) << r.names[i];
+  }
+  if (skipped > 0 && run > 0 && !print)
+    std::printf("  %zu case(s) skipped: shared datasets absent from %s\n", skipped, kShared.c_str());
+  if (run == 0) GTEST_SKIP() << "no dataset found (bundled in " << kBundled << ", shared in " << kShared << ")";
+}
+
+}  // namespace
+}  // namespace motortune
