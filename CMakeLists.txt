@@ -40,10 +40,19 @@ add_library(motortune_io STATIC ${io_sources})
 target_link_libraries(motortune_io PUBLIC motortune_core nlohmann_json::nlohmann_json
                       PRIVATE motortune_warnings)
 
-# Layer 3a — identification: the only code that includes Ceres (kept to few translation units,
-# because Ceres headers compile slowly).
-add_library(motortune_identify STATIC ${identify_sources})
-target_link_libraries(motortune_identify PUBLIC motortune_core PRIVATE Ceres::ceres motortune_warnings)
+# Layer 3a — identification, one file per stage (src/identify). Only the shooting fit includes Ceres:
+# shooting_fit.cpp and the cost functions' instantiations, one per friction model in generated/ so
+# that they compile in parallel. They form an object library of their own, the only target that
+# compiles with Ceres; the stages link Ceres only (LINK_ONLY), and ctest's CeresConfinement check
+# (cmake/check_ceres_confinement.cmake) fails on an #include <ceres/...> anywhere else.
+set(identify_ceres_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/identify/shooting_fit.cpp)
+file(GLOB identify_generated_sources CONFIGURE_DEPENDS src/identify/generated/*.cpp)
+list(REMOVE_ITEM identify_sources ${identify_ceres_sources})
+add_library(motortune_shooting OBJECT ${identify_ceres_sources} ${identify_generated_sources})
+target_link_libraries(motortune_shooting PRIVATE motortune_core Ceres::ceres motortune_warnings)
+add_library(motortune_identify STATIC ${identify_sources} $<TARGET_OBJECTS:motortune_shooting>)
+target_link_libraries(motortune_identify PUBLIC motortune_core
+                      PRIVATE motortune_warnings $<LINK_ONLY:Ceres::ceres>)
 
 # Layer 3b — tuning: the only code that includes NLopt.
 add_library(motortune_tune STATIC ${tune_sources})
@@ -123,6 +132,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/motortune-config.cmake
 if(MOTORTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_test(NAME CeresConfinement COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+           -P ${PROJECT_SOURCE_DIR}/cmake/check_ceres_confinement.cmake)
 endif()
 # libFuzzer targets (clang; scripts/fuzz.sh). Off: tests/ replays their corpora as ordinary tests.
 option(MOTORTUNE_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)

@@ -39,6 +39,7 @@
 
 #include "motortune/error.hpp"
 #include "motortune/io/csv.hpp"
+#include "motortune/io/identify_json.hpp"
 #include "motortune/io/json_files.hpp"
 #include "motortune/io/wpilog.hpp"
 #include "motortune/simulation.hpp"
@@ -1188,21 +1189,23 @@ TEST_F(NumericalGuards, IdentifyFlagsParametersThatTheLogCannotSeparate) {
   // amplitude shows only K·(3 − Vc − offset), a flat valley of exact fits; the fit ends at its edge
   // Vc = 0, where the Jacobian cannot see the valley beyond the bound, and says so; the motor never
   // reversing is warned about in every case.)
-  std::string warnings;
-  for (const auto& w : model["warnings"]) warnings += w.get<std::string>() + "\n";
+  IdentifyResult typed;  // (the typed warnings read back, asserted by kind)
+  typed.warnings = io::warnings_from_json(model, "model.json");
+  const std::string warnings = model["warnings"].dump(2);
   const nlohmann::json& stddev = model["stddev"];
   ASSERT_TRUE(stddev.contains("coulomb")) << model.dump(2);
   ASSERT_TRUE(stddev.contains("offset")) << model.dump(2);
-  EXPECT_NE(warnings.find("never reverses"), std::string::npos) << warnings;
+  EXPECT_TRUE(typed.has_warning(WarningKind::kNoReversal)) << warnings;
   if (stddev["coulomb"].is_null() || stddev["offset"].is_null()) {
-    EXPECT_TRUE(warnings.find("covariance") != std::string::npos ||
-                warnings.find("coulomb and offset cannot be told apart") != std::string::npos)
+    EXPECT_TRUE(typed.has_warning(WarningKind::kCovarianceUnavailable) ||
+                (typed.has_warning(WarningKind::kUnresolvedParameters, "coulomb") &&
+                 typed.has_warning(WarningKind::kUnresolvedParameters, "offset")))
         << warnings;
     EXPECT_NE(run.out.find("warning: "), std::string::npos) << run.out;
-  } else if (warnings.find("coulomb is at its bound 0") != std::string::npos) {
+  } else if (typed.has_warning(WarningKind::kParameterAtBound, "coulomb")) {
     EXPECT_NE(run.out.find("warning: coulomb is at its bound 0"), std::string::npos) << run.out;
   } else {
-    EXPECT_NE(warnings.find("correlation("), std::string::npos) << warnings;
+    EXPECT_TRUE(typed.has_warning(WarningKind::kHighCorrelation)) << warnings;
     EXPECT_NE(run.out.find("warning: |correlation("), std::string::npos) << run.out;
   }
   EXPECT_EQ(testing::slurp(path("model.json")).find("nan"), std::string::npos);

@@ -107,7 +107,7 @@ TEST(Identify, OpenLoopStaircaseRoundTrip) {
     const IdentifyResult r = identify({to_experiment(staircase_log(truth, seed), "staircase")}, {});
     expect_round_trip(r, truth);
     EXPECT_GT(r.fit.nrmse_fit_percent, 99.0);
-    EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+    EXPECT_TRUE(r.warnings.empty()) << r.warnings.front().message;
   }
 }
 
@@ -204,11 +204,7 @@ TEST(Identify, StictionModelSeesBreakAwayAboveCoulomb) {
   EXPECT_NEAR(r.plant.coulomb, truth.coulomb, kCoulombTolerance * truth.coulomb);
   EXPECT_NEAR(r.plant.offset, truth.offset, kOffsetTolerance);
   EXPECT_GT(r.plant.static_friction, r.plant.coulomb + 0.1);
-  bool undetermined = false;
-  for (const std::string& w : r.warnings)
-    undetermined = undetermined || (w.find("static (") != std::string::npos &&
-                                    w.find("is determined by this log only to within") != std::string::npos);
-  EXPECT_TRUE(undetermined);
+  EXPECT_TRUE(r.has_warning(WarningKind::kStaticUndetermined, "static"));
   EXPECT_LE(std::fabs(r.plant.static_friction - truth.static_friction), 2.0 * r.stddev[3]);  // honest: within 2σ
 }
 
@@ -268,13 +264,9 @@ TEST(Identify, OneDirectionWarnsAboutFrictionExcitation) {
   const Trajectory tr =
       simulate_open_loop(truth, make_staircase({2.0, 4.0, 1.0, 6.0, 3.0}, 0.5), 0.001, noisy(15, 2.5));
   const IdentifyResult r = identify({to_experiment(tr, "forward")}, {});
-  bool excitation = false, inseparable = false;
-  for (const std::string& w : r.warnings) {
-    excitation = excitation || w.find("too little excitation") != std::string::npos;
-    inseparable = inseparable || w.find("coulomb and offset cannot be told apart") != std::string::npos;
-  }
-  EXPECT_TRUE(excitation);
-  EXPECT_TRUE(inseparable);
+  EXPECT_TRUE(r.has_warning(WarningKind::kNoReversal));
+  EXPECT_TRUE(r.has_warning(WarningKind::kUnresolvedParameters, "coulomb"));
+  EXPECT_TRUE(r.has_warning(WarningKind::kUnresolvedParameters, "offset"));
   // Only their sum is determined (the drive while moving is u − Vc − offset): it is fitted, and K and
   // τ, which the staircase resolves, keep their stddev; the pair's are null.
   ASSERT_EQ(r.names.size(), 4u);
@@ -490,13 +482,13 @@ Experiment bundled(const std::string& name) {
 }
 
 // A result that says the log does not determine K and τ (the acceptable outcome when it cannot).
+// (Typed: a warning of one of these kinds that concerns K, whatever its sentence says.)
 bool flags_gain_and_time_constant(const IdentifyResult& r) {
-  for (const std::string& w : r.warnings) {
-    if (w.find("covariance could not be computed") != std::string::npos ||
-        w.find("halves of the log disagree") != std::string::npos ||
-        w.find("longer than the shooting horizon") != std::string::npos ||
-        w.find("correlation(K, tau)") != std::string::npos)
-      return true;
+  for (const Warning& w : r.warnings) {
+    if (w.kind == WarningKind::kCovarianceUnavailable) return true;
+    if (w.kind == WarningKind::kHalvesDisagree && (w.concerns("K") || w.concerns("tau"))) return true;
+    if (w.kind == WarningKind::kTauBeyondHorizon) return true;
+    if (w.kind == WarningKind::kHighCorrelation && w.concerns("K") && w.concerns("tau")) return true;
   }
   return false;
 }

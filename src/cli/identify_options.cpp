@@ -116,7 +116,7 @@ void print_identify_summary(std::ostream& out, const IdentifyResult& r, const Fi
   if (validation)
     out << "validation: " << format("%.2f", validation->nrmse_fit_percent) << " % (rmse "
               << format("%.4g", validation->rmse) << ", " << validation->samples << " samples)\n";
-  for (const std::string& w : r.warnings) out << "warning: " << w << "\n";
+  for (const Warning& w : r.warnings) out << "warning: " << w.message << "\n";
 }
 
 }  // namespace motortune::cli

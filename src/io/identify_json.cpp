@@ -1,7 +1,9 @@
 #include "motortune/io/identify_json.hpp"
 
 #include <cmath>
+#include <limits>
 
+#include "motortune/error.hpp"
 #include "motortune/io/csv.hpp"
 
 namespace motortune::io {
@@ -61,7 +63,55 @@ nlohmann::json identify_result_to_json(const IdentifyResult& r, const Units& uni
   }
   out["identification"] = id;
   if (validation) out["validation"] = fit_figures_to_json(*validation);
-  out["warnings"] = r.warnings;
+  nlohmann::json warnings = nlohmann::json::array();
+  for (const Warning& w : r.warnings) warnings.push_back(warning_to_json(w));
+  out["warnings"] = warnings;
+  return out;
+}
+
+nlohmann::json warning_to_json(const Warning& w) {
+  nlohmann::json parameters = nlohmann::json::object();
+  for (const auto& [name, value] : w.parameters) parameters[name] = number_or_null(value);
+  return {{"kind", to_string(w.kind)}, {"subjects", w.subjects}, {"parameters", parameters}, {"message", w.message}};
+}
+
+std::vector<Warning> warnings_from_json(const nlohmann::json& document, const std::string& source) {
+  std::vector<Warning> out;
+  if (!document.is_object() || !document.contains("warnings")) return out;
+  const nlohmann::json& list = document["warnings"];
+  if (!list.is_array()) throw DataError(source + ": \"warnings\" must be an array");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const nlohmann::json& entry = list[i];
+    const std::string where = source + ": warnings[" + std::to_string(i) + "]";
+    Warning w;
+    if (entry.is_string()) {  // (a file from before the typed warnings)
+      w.message = entry.get<std::string>();
+      out.push_back(std::move(w));
+      continue;
+    }
+    if (!entry.is_object() || !entry.contains("kind") || !entry["kind"].is_string() || !entry.contains("message") ||
+        !entry["message"].is_string())
+      throw DataError(where + ": expected a string or an object with \"kind\" and \"message\" strings");
+    if (!parse_warning_kind(entry["kind"].get<std::string>(), w.kind))
+      throw DataError(where + ": unknown kind \"" + entry["kind"].get<std::string>() + "\"");
+    w.message = entry["message"].get<std::string>();
+    if (entry.contains("subjects")) {
+      if (!entry["subjects"].is_array()) throw DataError(where + ": \"subjects\" must be an array of names");
+      for (const nlohmann::json& s : entry["subjects"]) {
+        if (!s.is_string()) throw DataError(where + ": \"subjects\" must be an array of names");
+        w.subjects.push_back(s.get<std::string>());
+      }
+    }
+    if (entry.contains("parameters")) {
+      if (!entry["parameters"].is_object()) throw DataError(where + ": \"parameters\" must be an object");
+      for (const auto& [name, value] : entry["parameters"].items()) {
+        if (value.is_null()) w.parameters[name] = std::numeric_limits<double>::quiet_NaN();
+        else if (value.is_number()) w.parameters[name] = value.get<double>();
+        else throw DataError(where + ": parameter \"" + name + "\" must be a number");
+      }
+    }
+    out.push_back(std::move(w));
+  }
   return out;
 }
 

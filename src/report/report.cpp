@@ -284,7 +284,12 @@ void model_section(Html& h, const ReportInputs& in, const io::Units& u) {
   }
   if (md.contains("warnings") && md["warnings"].is_array() && !md["warnings"].empty()) {
     h.raw("<ul class=\"warnings\">");
-    for (const auto& w : md["warnings"]) h.raw("<li>⚠ " + escape(w.is_string() ? w.get<std::string>() : w.dump()) + "</li>");
+    for (const auto& w : md["warnings"]) {
+      // Typed warnings {"kind", …, "message"}; plain strings in files from before them.
+      const bool typed = w.is_object() && w.contains("message") && w["message"].is_string();
+      h.raw("<li>⚠ " + escape(w.is_string() ? w.get<std::string>() : typed ? w["message"].get<std::string>() : w.dump()) +
+            "</li>");
+    }
     h.raw("</ul>\n");
   }
   FitFigures figures;

@@ -10,7 +10,10 @@
 //   "identification"      {"friction", "output_kind", "delay_samples", "sample_time", "epsilon",
 //                         "sources": [...], optional "coulomb_positive"/"coulomb_negative"};
 //   "validation"          optional, the same figures as "fit" on a held-out log;
-//   "warnings"            [...] advice strings.
+//   "warnings"            [{"kind": "halves_disagree", "subjects": ["K", "tau"],
+//                           "parameters": {"K_first": 4.1, …}, "message": "…"}, …] (typed warnings,
+//                         identify_types.hpp; files before the typed warnings hold plain strings, read
+//                         back as kind "other").
 // fit-data CSV: source index, time, measured, simulated, residual (= measured − simulated).
 #pragma once
 
@@ -20,7 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "motortune/identify.hpp"
+#include "motortune/identify_types.hpp"
 #include "motortune/io/json_files.hpp"
 
 namespace motortune::io {
@@ -31,6 +34,14 @@ nlohmann::json fit_figures_to_json(const FitFigures& figures);
 nlohmann::json identify_result_to_json(const IdentifyResult& result, const Units& units,
                                        const std::vector<std::string>& sources,
                                        const FitFigures* validation = nullptr);
+
+/// One warning as {"kind", "subjects", "parameters", "message"}.
+nlohmann::json warning_to_json(const Warning& warning);
+
+/// The "warnings" array of a model.json document, typed; a plain string (older files) is kind "other"
+/// with that message. Throws DataError "SOURCE: warnings[i]: …" for an entry of neither form, an unknown
+/// kind or a parameter that is not a number. A document without "warnings" has none.
+std::vector<Warning> warnings_from_json(const nlohmann::json& document, const std::string& source);
 
 /// CSV with header experiment,time,measured,simulated,residual (experiment: 1-based index).
 std::string fit_traces_to_csv(const std::vector<FitTrace>& traces);

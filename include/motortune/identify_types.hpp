@@ -1,0 +1,197 @@
+// motortune — the vocabulary of identification: what goes in (experiments, options) and what comes
+// out (the fitted model, its uncertainty, fit figures, typed warnings). Plain value types with no
+// algorithm behind them, so that file formats and the report can use them without the Ceres layer
+// (the algorithms: identify.hpp; the method: docs/identify.md).
+//
+// Units: the log's own after scaling — input [in] (default V), output [out] (default rad, or rad/s
+// for velocity logs), time [s].
+#pragma once
+
+#include <cstddef>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "motortune/plant.hpp"
+
+namespace motortune {
+
+enum class FrictionModel { kNone, kCoulomb, kStiction, kAsymmetric };
+enum class OutputKind { kPosition, kVelocity };
+
+/// "none" | "coulomb" | "stiction" | "asymmetric"; "position" | "velocity". Parsers return false for
+/// an unknown name.
+inline const char* to_string(FrictionModel model) {
+  switch (model) {
+    case FrictionModel::kNone: return "none";
+    case FrictionModel::kCoulomb: return "coulomb";
+    case FrictionModel::kStiction: return "stiction";
+    case FrictionModel::kAsymmetric: return "asymmetric";
+  }
+  return "coulomb";
+}
+inline const char* to_string(OutputKind kind) { return kind == OutputKind::kVelocity ? "velocity" : "position"; }
+inline bool parse_friction_model(const std::string& name, FrictionModel& model) {
+  for (FrictionModel m : {FrictionModel::kNone, FrictionModel::kCoulomb, FrictionModel::kStiction,
+                          FrictionModel::kAsymmetric}) {
+    if (name == to_string(m)) {
+      model = m;
+      return true;
+    }
+  }
+  return false;
+}
+inline bool parse_output_kind(const std::string& name, OutputKind& kind) {
+  if (name == "position") kind = OutputKind::kPosition;
+  else if (name == "velocity") kind = OutputKind::kVelocity;
+  else return false;
+  return true;
+}
+
+/// One experiment: a contiguous run with its own initial state.
+struct Experiment {
+  std::string source;               ///< name used in messages, e.g. "run.csv" or "run.csv [test=fast]"
+  std::vector<double> time;         ///< t_k, strictly increasing [s]
+  std::vector<double> input;        ///< u_k, held until t_{k+1} [in]
+  std::vector<double> output;       ///< y_k: θ [out] or ω [out/s] per OutputKind
+  std::vector<std::size_t> line;    ///< 1-based file line of each sample (empty: messages use the index)
+  std::size_t time_column = 0;      ///< 1-based column of t in the file (0: generated / unknown)
+  std::size_t input_column = 0;     ///< 1-based column of u (0: unknown)
+  std::size_t output_column = 0;    ///< 1-based column of y (0: unknown)
+};
+
+struct IdentifyOptions {
+  FrictionModel friction = FrictionModel::kCoulomb;  ///< friction terms to fit
+  OutputKind output_kind = OutputKind::kPosition;    ///< what the output column measures
+  bool fit_offset = true;            ///< fit the input offset (ignored for asymmetric friction)
+  int max_delay_samples = 10;        ///< delay search range 0..max [samples]; the search is a hill climb
+  int delay_samples = -1;            ///< fixed delay [samples]; −1 = search
+  double horizon = 0.0;              ///< shooting segment length [s]; 0 = automatic (≈ 5 τ, 0.2..1 s)
+  double huber_scale = 0.0;          ///< Huber loss scale [out]; 0 = plain least squares
+  double window_start = -std::numeric_limits<double>::infinity();  ///< fit only t ≥ this [s]
+  double window_end = std::numeric_limits<double>::infinity();     ///< fit only t ≤ this [s]
+  int max_iterations = 100;          ///< Levenberg–Marquardt iterations per fit
+  double epsilon = 0.0;              ///< friction regularization velocity [out/s]; 0 = automatic
+  double u_max = std::numeric_limits<double>::infinity();  ///< copied into the result's plant [in]
+};
+
+enum class IdentifyStatus {
+  kConverged,      ///< the optimizer met a convergence tolerance
+  kNoConvergence,  ///< iteration limit reached; the result is the best point found
+  kFailed,         ///< the optimizer failed (numerical failure); parameters are the best point before it
+};
+inline const char* to_string(IdentifyStatus status) {
+  switch (status) {
+    case IdentifyStatus::kConverged: return "converged";
+    case IdentifyStatus::kNoConvergence: return "no_convergence";
+    case IdentifyStatus::kFailed: return "failed";
+  }
+  return "failed";
+}
+
+/// What a warning is about. Programs (tests, the report) decide on the kind, people read the message.
+enum class WarningKind {
+  kOther,                  ///< none of the below (also: a plain-string warning read from an old file)
+  kCovarianceUnavailable,  ///< no covariance at all (the Jacobian shows no parameter)
+  kUnresolvedParameters,   ///< `subjects` cannot be told apart (rank-deficient Jacobian); their σ null
+  kHalvesDisagree,         ///< the split-half refits differ (`subjects`; parameters "<name>_first/_second")
+  kTauBeyondHorizon,       ///< τ longer than the shooting horizon (parameters "tau", "horizon")
+  kHighCorrelation,        ///< |correlation| of the two `subjects` above the limit ("correlation", "limit")
+  kParameterAtBound,       ///< the subject sits at its bound ("value", "bound")
+  kNoReversal,             ///< the motor never reverses: Coulomb friction and offset act alike
+  kNoConvergence,          ///< the optimizer did not converge (status no_convergence or failed)
+  kStaticUndetermined,     ///< static friction fits as well over a range ("from", "to"; σ widened)
+};
+
+/// "other" | "covariance_unavailable" | "unresolved_parameters" | "halves_disagree" |
+/// "tau_beyond_horizon" | "high_correlation" | "parameter_at_bound" | "no_reversal" | "no_convergence"
+/// | "static_undetermined" (model.json's spelling); the parser returns false for an unknown name.
+inline const char* to_string(WarningKind kind) {
+  switch (kind) {
+    case WarningKind::kOther: return "other";
+    case WarningKind::kCovarianceUnavailable: return "covariance_unavailable";
+    case WarningKind::kUnresolvedParameters: return "unresolved_parameters";
+    case WarningKind::kHalvesDisagree: return "halves_disagree";
+    case WarningKind::kTauBeyondHorizon: return "tau_beyond_horizon";
+    case WarningKind::kHighCorrelation: return "high_correlation";
+    case WarningKind::kParameterAtBound: return "parameter_at_bound";
+    case WarningKind::kNoReversal: return "no_reversal";
+    case WarningKind::kNoConvergence: return "no_convergence";
+    case WarningKind::kStaticUndetermined: return "static_undetermined";
+  }
+  return "other";
+}
+inline bool parse_warning_kind(const std::string& name, WarningKind& kind) {
+  for (int i = 0; i <= static_cast<int>(WarningKind::kStaticUndetermined); ++i) {
+    if (name == to_string(static_cast<WarningKind>(i))) {
+      kind = static_cast<WarningKind>(i);
+      return true;
+    }
+  }
+  return false;
+}
+
+/// Advice about a result: its kind, the fitted parameters it concerns (model.json names: "K", "tau",
+/// "coulomb", …), the figures behind it (named per kind, in the parameters' units) and a sentence.
+struct Warning {
+  WarningKind kind = WarningKind::kOther;
+  std::vector<std::string> subjects;          ///< parameters concerned (may be empty)
+  std::map<std::string, double> parameters;   ///< figures behind the warning, by name
+  std::string message;                        ///< for people: what it means and what to do
+  bool concerns(const std::string& name) const {
+    for (const std::string& s : subjects)
+      if (s == name) return true;
+    return false;
+  }
+};
+
+/// Fit figures of one set of experiments.
+struct FitFigures {
+  double rmse = 0.0;               ///< sqrt(mean (y − ŷ)²) [out]
+  double nrmse_fit_percent = 0.0;  ///< 100 (1 − ‖y − ŷ‖/‖y − ȳ‖) [%]
+  std::size_t samples = 0;         ///< samples compared
+  std::size_t segments = 0;        ///< shooting segments
+  double horizon = 0.0;            ///< shooting segment length [s]
+};
+
+/// Measured and simulated output of one experiment (for --fit-data).
+struct FitTrace {
+  std::string source;
+  std::vector<double> time;       ///< [s]
+  std::vector<double> measured;   ///< y [out]
+  std::vector<double> simulated;  ///< ŷ, exact model, restarted at each segment [out]
+};
+
+struct IdentifyResult {
+  IdentifyStatus status = IdentifyStatus::kFailed;
+  std::string termination;              ///< optimizer's message (Ceres termination)
+  int iterations = 0;                   ///< optimizer iterations, all delay candidates together
+  PlantModel plant;                     ///< the fitted model (counts_per_unit 0, u_max from options)
+  FrictionModel friction = FrictionModel::kCoulomb;
+  OutputKind output_kind = OutputKind::kPosition;
+  double coulomb_positive = 0.0;        ///< asymmetric only: Vc+ [in]
+  double coulomb_negative = 0.0;        ///< asymmetric only: Vc− [in]
+  int delay_samples = 0;                ///< fitted delay [samples]
+  double sample_time = 0.0;             ///< median sampling interval [s]
+  double epsilon = 0.0;                 ///< friction regularization used [out/s]
+  /// Fitted parameters in order, names as in model.json: "K", "tau", "coulomb", "static", "offset",
+  /// or "coulomb_positive", "coulomb_negative".
+  std::vector<std::string> names;
+  std::vector<double> values;                    ///< parameter values, same order
+  std::vector<double> stddev;                    ///< standard deviations (NaN: not available)
+  std::vector<std::vector<double>> correlation;  ///< correlation matrix (NaN when unavailable)
+  double residual_stddev = 0.0;         ///< σ of the final fit's residuals [out]
+  FitFigures fit;                       ///< exact-model figures on the fitted data
+  std::vector<Warning> warnings;        ///< advice for the user (identifiability, bounds, excitation)
+  std::vector<FitTrace> traces;         ///< per experiment
+
+  /// Whether a warning of this kind (about `subject`, when given) was raised.
+  bool has_warning(WarningKind kind, const std::string& subject = "") const {
+    for (const Warning& w : warnings)
+      if (w.kind == kind && (subject.empty() || w.concerns(subject))) return true;
+    return false;
+  }
+};
+
+}  // namespace motortune

@@ -1,0 +1,8 @@
+// The shooting fit's cost functions for friction model "none" (segment_cost.hpp): one instantiation per
+// translation unit, so that the four compile in parallel.
+#include "../segment_cost.hpp"
+
+namespace motortune::identification {
+template void add_segment_costs<FrictionModel::kNone>(ceres::Problem&, const ShootingProblem&, const SubstepPlan&,
+                                                    double*, std::vector<double>&);
+}  // namespace motortune::identification
