@@ -203,7 +203,10 @@ TEST(Identify, StictionModelSeesBreakAwayAboveCoulomb) {
   EXPECT_NEAR(r.plant.tau, truth.tau, kGainTolerance * truth.tau);
   EXPECT_NEAR(r.plant.coulomb, truth.coulomb, kCoulombTolerance * truth.coulomb);
   EXPECT_NEAR(r.plant.offset, truth.offset, kOffsetTolerance);
-  EXPECT_GT(r.plant.static_friction, r.plant.coulomb + 0.1);
+  // (Whether Vs comes out above Vc depends on which fits this log better, the smooth stiction model or
+  // the exact Coulomb model it contains: stiction never fits worse than Coulomb, issue 12. Either way
+  // the log does not determine Vs, and the result must say so.)
+  EXPECT_GE(r.plant.static_friction, r.plant.coulomb);
   EXPECT_TRUE(r.has_warning(WarningKind::kStaticUndetermined, "static"));
   EXPECT_LE(std::fabs(r.plant.static_friction - truth.static_friction), 2.0 * r.stddev[3]);  // honest: within 2σ
 }
@@ -544,13 +547,23 @@ TEST(IdentifyDatasets, BundledLogsFitOrSayWhyNot) {
     if (c.must_fit) {
       EXPECT_TRUE(fits) << c.file << ": K " << r.plant.K << ", tau " << r.plant.tau;
     } else {
+      // (Formerly any of four warning sentences let K 2.4× the truth pass on disturbance_pid.csv. Now:
+      // a typed warning that concerns K or τ, σ that covers the truth below, and the fit the warning
+      // advises — a window where the model holds, before the unlogged load step at 3 s — must fit.)
       EXPECT_TRUE(fits || flagged) << c.file << ": K " << r.plant.K << ", tau " << r.plant.tau << " without a warning";
+      IdentifyOptions before_load;
+      before_load.window_end = 2.9;  // [s]
+      const IdentifyResult w = identify({e}, before_load);
+      EXPECT_NEAR(w.plant.K, kBundledK, c.gain_tolerance * kBundledK) << c.file << " before the load step";
+      EXPECT_NEAR(w.plant.tau, kBundledTau, c.tau_tolerance * kBundledTau) << c.file << " before the load step";
     }
     // Where the answer is off, the reported uncertainty must not claim otherwise: the truth within
     // 3 stddev, or no stddev at all.
     if (!fits) {
       for (const auto& [index, truth] : {std::pair<int, double>{0, kBundledK}, {1, kBundledTau}}) {
         const double sd = r.stddev[static_cast<std::size_t>(index)];
+        // (No escape through a null σ: only where the covariance itself is unavailable.)
+        if (!r.has_warning(WarningKind::kCovarianceUnavailable)) EXPECT_TRUE(std::isfinite(sd)) << c.file;
         if (std::isfinite(sd)) {
           EXPECT_LE(std::fabs(r.values[static_cast<std::size_t>(index)] - truth), 3.0 * sd) << c.file;
         }

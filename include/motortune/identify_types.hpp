@@ -67,7 +67,7 @@ struct IdentifyOptions {
   bool fit_offset = true;            ///< fit the input offset (ignored for asymmetric friction)
   int max_delay_samples = 10;        ///< delay search range 0..max [samples]; the search is a hill climb
   int delay_samples = -1;            ///< fixed delay [samples]; −1 = search
-  double horizon = 0.0;              ///< shooting segment length [s]; 0 = automatic (≈ 5 τ, 0.2..1 s)
+  double horizon = 0.0;              ///< shooting segment length [s]; 0 = automatic (5 τ of the guess, 0.2..1 s)
   double huber_scale = 0.0;          ///< Huber loss scale [out]; 0 = plain least squares
   double window_start = -std::numeric_limits<double>::infinity();  ///< fit only t ≥ this [s]
   double window_end = std::numeric_limits<double>::infinity();     ///< fit only t ≤ this [s]
@@ -79,7 +79,7 @@ struct IdentifyOptions {
 enum class IdentifyStatus {
   kConverged,      ///< the optimizer met a convergence tolerance
   kNoConvergence,  ///< iteration limit reached; the result is the best point found
-  kFailed,         ///< the optimizer failed (numerical failure); parameters are the best point before it
+  kFailed,         ///< the final fit failed (numerical failure); parameters are the coarse fit's (a warning says so)
 };
 inline const char* to_string(IdentifyStatus status) {
   switch (status) {
@@ -102,11 +102,17 @@ enum class WarningKind {
   kNoReversal,             ///< the motor never reverses: Coulomb friction and offset act alike
   kNoConvergence,          ///< the optimizer did not converge (status no_convergence or failed)
   kStaticUndetermined,     ///< static friction fits as well over a range ("from", "to"; σ widened)
+  kFinalFitFailed,         ///< the exact final fit failed: the values are the coarse smooth fit's
+  kDelayAtBound,           ///< the fitted delay sits at the search bound ("delay_samples", "bound")
+  kStaticAboveDrive,       ///< static friction above the largest drive the motor moved under ("static", "drive")
+  kSubsetFitsBetter,       ///< stiction fitted worse than Coulomb: the Coulomb fit is reported ("rmse_…")
 };
 
 /// "other" | "covariance_unavailable" | "unresolved_parameters" | "halves_disagree" |
 /// "tau_beyond_horizon" | "high_correlation" | "parameter_at_bound" | "no_reversal" | "no_convergence"
-/// | "static_undetermined" (model.json's spelling); the parser returns false for an unknown name.
+/// | "static_undetermined" | "final_fit_failed" | "delay_at_bound" | "static_above_drive" |
+/// "subset_fits_better" (model.json's
+/// spelling); the parser returns false for an unknown name.
 inline const char* to_string(WarningKind kind) {
   switch (kind) {
     case WarningKind::kOther: return "other";
@@ -119,11 +125,15 @@ inline const char* to_string(WarningKind kind) {
     case WarningKind::kNoReversal: return "no_reversal";
     case WarningKind::kNoConvergence: return "no_convergence";
     case WarningKind::kStaticUndetermined: return "static_undetermined";
+    case WarningKind::kFinalFitFailed: return "final_fit_failed";
+    case WarningKind::kDelayAtBound: return "delay_at_bound";
+    case WarningKind::kStaticAboveDrive: return "static_above_drive";
+    case WarningKind::kSubsetFitsBetter: return "subset_fits_better";
   }
   return "other";
 }
 inline bool parse_warning_kind(const std::string& name, WarningKind& kind) {
-  for (int i = 0; i <= static_cast<int>(WarningKind::kStaticUndetermined); ++i) {
+  for (int i = 0; i <= static_cast<int>(WarningKind::kSubsetFitsBetter); ++i) {
     if (name == to_string(static_cast<WarningKind>(i))) {
       kind = static_cast<WarningKind>(i);
       return true;

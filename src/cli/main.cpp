@@ -84,6 +84,8 @@ bool occupy_if_closed(int fd) {
 int main(int argc, char** argv) {
 #if defined(MOTORTUNE_HAVE_GLOG)
   FLAGS_minloglevel = google::GLOG_FATAL;  // solver chatter would interleave with the command's output
+  FLAGS_logtostderr = true;                // (no log files) and, initialized, glog never prints its
+  google::InitGoogleLogging(argv[0]);      // "Logging before InitGoogleLogging()" line
 #endif
   occupy_if_closed(STDIN_FILENO);
   const bool stdout_closed = occupy_if_closed(STDOUT_FILENO);

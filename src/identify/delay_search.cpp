@@ -73,8 +73,11 @@ std::vector<std::size_t> coarse_subset(const FitData& data, const std::vector<Se
     order.push_back({mean, j});
   }
   std::sort(order.begin(), order.end());
+  // (Never empty: a log of few long segments, e.g. one of 15,001 samples at --horizon 11, once gave
+  // none — and Ceres aborted on a parameter block without residuals.)
   std::vector<std::size_t> subset;
-  for (std::size_t i = stride / 2; i < order.size(); i += stride) subset.push_back(order[i].second);
+  for (std::size_t i = std::min(stride / 2, order.size() - 1); i < order.size(); i += stride)
+    subset.push_back(order[i].second);
   std::sort(subset.begin(), subset.end());
   return subset;
 }

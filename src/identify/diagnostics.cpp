@@ -69,6 +69,29 @@ void bound_warnings(const FinalFit& final, const InputRange& range, double veloc
                                       "Coulomb friction and offset act alike; record motion in both directions"));
 }
 
+// Static friction above every drive |u − offset| the motor moved under: it could not have broken away
+// (or kept moving, for Coulomb friction) there; the value is implausible.
+void static_above_drive(const FinalFit& final, double velocity_scale, IdentifyResult& result) {
+  const PlantModel& plant = result.plant;
+  if (final.problem.friction == FrictionModel::kNone || !(plant.static_friction > 0.0)) return;
+  const double moving = 0.05 * velocity_scale;
+  double drive = 0.0;
+  bool moved = false;
+  for (const Series& s : final.problem.data->series)
+    for (std::size_t k = 0; k < s.omega.size(); ++k)
+      if (std::fabs(s.omega[k]) > moving) {
+        moved = true;
+        drive = std::max(drive, std::fabs(s.input(k, final.problem.delay) - plant.offset));
+      }
+  if (!moved || !(plant.static_friction > drive)) return;
+  const std::string name = final.problem.friction == FrictionModel::kStiction ? "static" : "coulomb";
+  result.warnings.push_back(warning(
+      WarningKind::kStaticAboveDrive, {name}, {{"static", plant.static_friction}, {"drive", drive}},
+      name + " friction (" + format_number(plant.static_friction) + ") is above the largest drive the motor moved "
+          "under (" + format_number(drive) + "): the motor could not have broken away; the friction model does not "
+          "fit this log (try --friction coulomb or none, or check the input scale)"));
+}
+
 }  // namespace
 
 void covariance_warnings(const Uncertainty& u, IdentifyResult& result) {
@@ -89,7 +112,7 @@ void covariance_warnings(const Uncertainty& u, IdentifyResult& result) {
 }
 
 void fit_warnings(const FinalFit& final, const std::vector<HalfDisagreement>& halves, const InputRange& range,
-                  double velocity_scale, IdentifyResult& result) {
+                  const DelayRange& delays, double velocity_scale, IdentifyResult& result) {
   if (!halves.empty()) {
     std::string list;
     std::vector<std::string> subjects;
@@ -128,7 +151,21 @@ void fit_warnings(const FinalFit& final, const std::vector<HalfDisagreement>& ha
                                               ": this log hardly separates them; their individual values are unreliable"));
     }
   bound_warnings(final, range, velocity_scale, result);
-  if (result.status != IdentifyStatus::kConverged)
+  const int delay = final.problem.delay;
+  if (delays.max > delays.min && delay == delays.max)
+    result.warnings.push_back(warning(
+        WarningKind::kDelayAtBound, {"delay"}, {{"delay_samples", delay}, {"bound", delays.max}},
+        "the delay (" + std::to_string(delay) + " samples) is at the end of the search range (--max-delay " +
+            std::to_string(delays.max) + "): the true delay may be longer, and K and tau absorb the rest; "
+            "raise --max-delay"));
+  static_above_drive(final, velocity_scale, result);
+  if (final.failed)
+    result.warnings.push_back(warning(
+        WarningKind::kFinalFitFailed, {}, {},
+        "the final fit (exact model, all segments) failed (" + final.failure +
+            "): the values are the coarse fit's (smooth model at 3 epsilon), not a converged result; check the "
+            "log for non-physical stretches, or fit a window"));
+  else if (result.status != IdentifyStatus::kConverged)
     result.warnings.push_back(warning(WarningKind::kNoConvergence, {}, {}, "the optimizer did not converge: " + final.fit.message));
 }
 
@@ -138,7 +175,10 @@ void check_static_friction(IdentifyResult& result, const PlantModel& plant, cons
   for (std::size_t i = 0; i < result.names.size(); ++i)
     if (result.names[i] == "static") index = i;
   const double excess = plant.static_friction - plant.coulomb;
-  if (index == result.names.size() || !(excess > 0.0) || result.fit.samples == 0 || !(sigma2 > 0.0)) return;
+  // (Also at excess 0: a Coulomb fit in the stiction model's terms, model_choice.hpp.)
+  if (index == result.names.size() || !(excess >= 0.0) || !(plant.coulomb > 0.0) || result.fit.samples == 0 ||
+      !(sigma2 > 0.0))
+    return;
   const double n = static_cast<double>(result.fit.samples);
   const double sse = result.fit.rmse * result.fit.rmse * n;
   auto seen = [&](double vs) {

@@ -18,10 +18,11 @@ constexpr double kCorrelationWarning = 0.99;
 /// The covariance stage's warnings (no covariance; parameters not told apart).
 void covariance_warnings(const Uncertainty& uncertainty, IdentifyResult& result);
 
-/// Everything the fit itself shows: the halves, τ against the horizon, correlations, bounds,
-/// excitation, convergence.
+/// Everything the fit itself shows: the halves, τ against the horizon, correlations, bounds (the
+/// parameters', the delay's), static friction above the drive the motor moved under, excitation,
+/// convergence (a failed final fit: kFinalFitFailed).
 void fit_warnings(const FinalFit& final, const std::vector<HalfDisagreement>& halves, const InputRange& range,
-                  double velocity_scale, IdentifyResult& result);
+                  const DelayRange& delays, double velocity_scale, IdentifyResult& result);
 
 /// Static friction acts only through the stick test, at break-away: the exact model (at the fitted
 /// states) is probed over Vs from Vc up; where it fits as well over a range wider than ±2 stddev, the

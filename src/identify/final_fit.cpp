@@ -56,4 +56,14 @@ FinalFit final_fit(const ShootingProblem& problem, const CoarseFit& coarse, int 
   return out;
 }
 
+IdentifyStatus fit_status(const FinalFit& final) {
+  if (final.failed) return IdentifyStatus::kFailed;
+  switch (final.fit.termination) {
+    case FitTermination::kConvergence: return IdentifyStatus::kConverged;
+    case FitTermination::kNoConvergence: return IdentifyStatus::kNoConvergence;
+    case FitTermination::kFailure: break;
+  }
+  return IdentifyStatus::kFailed;
+}
+
 }  // namespace motortune::identification

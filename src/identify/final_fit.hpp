@@ -26,4 +26,8 @@ struct FinalFit {
 
 FinalFit final_fit(const ShootingProblem& problem, const CoarseFit& coarse, int max_iterations);
 
+/// The result's status: failed when the final fit failed (never the coarse fit's "converged"),
+/// else the final fit's termination.
+IdentifyStatus fit_status(const FinalFit& final);
+
 }  // namespace motortune::identification

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
 
 #include "motortune/error.hpp"
 #include "motortune/identify.hpp"
@@ -12,9 +13,11 @@
 namespace motortune {
 namespace identification {
 
-std::string format_number(double value) {
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.6g", value);
+std::string format_number(double value) { return format_significant(value, 6); }
+
+std::string format_significant(double value, int digits) {
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
   return buffer;
 }
 
@@ -68,6 +71,22 @@ void validate_options(const IdentifyOptions& o) {
   if (std::isnan(o.u_max) || o.u_max <= 0.0) throw InvalidArgument("u_max must be > 0");
 }
 
+bool snap_to_grid(std::vector<double>& t) {
+  const std::size_t n = t.size();
+  if (n < 3) return false;
+  const double mean = (t.back() - t.front()) / static_cast<double>(n - 1);
+  if (!(mean > 0.0)) return false;
+  for (std::size_t k = 1; k < n; ++k)
+    if (!(std::fabs((t[k] - t[k - 1]) - mean) <= kGridTolerance * mean)) return false;
+  // The grid's interval to 9 significant digits: the same for any formatting of the same instants
+  // (their rounding moves the mean interval by far less than that), and within 1e-9 of the truth.
+  const double scale = std::pow(10.0, 8.0 - std::floor(std::log10(mean)));
+  const double h = std::round(mean * scale) / scale;
+  const double t0 = t.front();
+  for (std::size_t k = 0; k < n; ++k) t[k] = t0 + static_cast<double>(k) * h;
+  return true;
+}
+
 FitData prepare(const std::vector<Experiment>& experiments, const IdentifyOptions& options) {
   FitData data;
   std::vector<double> intervals;
@@ -86,6 +105,7 @@ FitData prepare(const std::vector<Experiment>& experiments, const IdentifyOption
                       " samples inside the fit window; at least " + std::to_string(kMinSamples) +
                       " are needed");
     }
+    snap_to_grid(s.t);
     for (std::size_t k = 1; k < s.t.size(); ++k) intervals.push_back(s.t[k] - s.t[k - 1]);
     data.series.push_back(std::move(s));
   }

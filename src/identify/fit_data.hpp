@@ -53,8 +53,17 @@ struct FitData {
 /// Throws InvalidArgument naming the first option out of its domain.
 void validate_options(const IdentifyOptions& options);
 
-/// Checks (check_experiment) and windows the experiments; throws DataError when one has fewer than
-/// kMinSamples samples in the window. No segments yet.
+/// A time column within kGridTolerance of a uniform grid (every interval within that fraction of the
+/// mean interval) is that grid: t_k = t_0 + k·h, h the mean interval to 9 significant digits. So the
+/// formatting of the time stamps cannot move a result (the same 2 ms data written as %.3f decimals
+/// moved τ by 9 %: the rounding of the intervals decided where segments and sub-steps begin). Returns
+/// whether it snapped.
+constexpr double kGridTolerance = 1e-3;
+bool snap_to_grid(std::vector<double>& t);
+
+/// Checks (check_experiment) and windows the experiments, snaps a nearly uniform time column to its
+/// grid (snap_to_grid); throws DataError when one has fewer than kMinSamples samples in the window.
+/// No segments yet.
 FitData prepare(const std::vector<Experiment>& experiments, const IdentifyOptions& options);
 
 /// Cuts every series into segments of `horizon` seconds, also at gaps longer than kGapFactor median
@@ -77,6 +86,7 @@ void check_input_varies(const FitData& data, const InputRange& range, const Iden
 
 // Helpers shared by the stages.
 std::string format_number(double value);  ///< %.6g
+std::string format_significant(double value, int digits);  ///< %.*g
 double median(std::vector<double> v);
 double quantile_abs(const std::vector<double>& v, double q);
 std::string column_name(const char* what, std::size_t column);

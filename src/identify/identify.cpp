@@ -8,16 +8,20 @@
 //   6. covariance      linearized, marginal over the segment states             covariance.hpp
 //   7. consistency     split-half refits                                        consistency.hpp
 //   8. diagnostics     typed warnings, exact-model figures, static probe        diagnostics.hpp
+//   9. model choice    stiction never worse than Coulomb                        model_choice.hpp
 //
 // Ceres appears only behind shooting_fit.hpp (shooting_fit.cpp, generated/). The method and its
 // constants: docs/identify.md.
 #include "motortune/identify.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "diagnostics.hpp"
 #include "exact_model.hpp"
+#include "initial_guess.hpp"
+#include "model_choice.hpp"
 #include "motortune/error.hpp"
 
 namespace motortune {
@@ -60,21 +64,33 @@ ShootingProblem known_plant_problem(FitData& data, const PlantModel& plant, cons
 }  // namespace
 }  // namespace identification
 
-IdentifyResult identify(const std::vector<Experiment>& experiments, const IdentifyOptions& options_in) {
-  using namespace identification;
-  const QuietSolverLog quiet;
-  const IdentifyOptions options = normalized(options_in);
-  if (experiments.empty()) throw InvalidArgument("identify needs at least one experiment");
+namespace identification {
+namespace {
 
+// A fit's starting point taken from another model's solution (model choice), instead of the guess's.
+struct Start {
+  PlantParameters p;
+  int delay = 0;  // [samples]
+};
+
+// `as_stiction`: a Coulomb fit reported in the stiction model's terms (static = coulomb), its static
+// friction probed as a stiction fit's is (model choice).
+IdentifyResult identify_model(const std::vector<Experiment>& experiments, const IdentifyOptions& options,
+                              const Start* start, bool as_stiction = false) {
   // 1. Fit data: checked and windowed experiments, the input's range, provisional segments.
   FitData data = prepare(experiments, options);
   const InputRange range = input_range(data);
   check_input_varies(data, range, options);
   set_segments(data, guess_horizon(options, data.sample_time));
 
-  // 2. Initial guess; its velocity estimate is the data's from here on.
+  // 2. Initial guess (or the given start); its velocity estimate is the data's from here on.
   const DelayRange delays = delay_range(options);
-  const InitialGuess guess = initial_guess(data, options, delays);
+  InitialGuess guess = initial_guess(data, options, delays);
+  if (start) {
+    guess.p = start->p;
+    guess.delay = std::clamp(start->delay, delays.min, delays.max);
+    guess.cost = shooting_cost(data, guess.derivatives, guess.delay, guess.p, options.friction, options.output_kind);
+  }
   for (std::size_t i = 0; i < data.series.size(); ++i) data.series[i].omega = guess.derivatives.omega[i];
   const double velocity_scale = guess.derivatives.velocity_scale;
 
@@ -84,6 +100,7 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
   const CoarseFit coarse = search_delay(problem, guess, delays, options.max_iterations);
   const FinalFit final = final_fit(problem, coarse, options.max_iterations);
   const Fit& best = final.fit;
+  const int delay = final.problem.delay;
 
   IdentifyResult result;
   result.friction = options.friction;
@@ -91,13 +108,11 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
   result.sample_time = data.sample_time;
   result.epsilon = problem.reg.epsilon;
   result.iterations = final.iterations;
-  result.termination = best.message;
-  result.status = best.termination == FitTermination::kConvergence     ? IdentifyStatus::kConverged
-                  : best.termination == FitTermination::kNoConvergence ? IdentifyStatus::kNoConvergence
-                                                                       : IdentifyStatus::kFailed;
-  result.delay_samples = coarse.delay;
+  result.termination = final.failed ? "final fit failed: " + final.failure : best.message;
+  result.status = fit_status(final);
+  result.delay_samples = delay;
   result.plant = exact_plant(best.p, options.friction);
-  result.plant.delay = coarse.delay * data.sample_time;
+  result.plant.delay = delay * data.sample_time;
   result.plant.u_max = options.u_max;
   if (options.friction == FrictionModel::kAsymmetric) {
     result.coulomb_positive = best.p.coulomb_positive;
@@ -121,10 +136,46 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
                                                             velocity_scale, options.max_iterations, result.stddev);
 
   // 8. Diagnostics and the exact-model figures.
-  fit_warnings(final, halves, range, velocity_scale, result);
-  result.fit = exact_figures(result.plant, data, coarse.delay, best.omega0, options.output_kind, &result.traces);
+  fit_warnings(final, halves, range, delays, velocity_scale, result);
+  result.fit = exact_figures(result.plant, data, delay, best.omega0, options.output_kind, &result.traces);
+  if (as_stiction && options.friction == FrictionModel::kCoulomb) result = coulomb_as_stiction(result);
+  if (result.friction == FrictionModel::kStiction)
+    check_static_friction(result, result.plant, data, delay, best.omega0, options.output_kind, u.sigma2);
+  return result;
+}
+
+// 9. Model choice: stiction never fits worse than the Coulomb model it contains (model_choice.hpp).
+IdentifyResult not_worse_than_coulomb(const std::vector<Experiment>& experiments, const IdentifyOptions& options,
+                                      IdentifyResult stiction) {
+  IdentifyOptions coulomb_options = options;
+  coulomb_options.friction = FrictionModel::kCoulomb;
+  IdentifyResult coulomb = identify_model(experiments, coulomb_options, nullptr, true);
+  if (!fits_worse(stiction, coulomb)) return stiction;
+  const Start start{parameters_of(coulomb.plant, FrictionModel::kStiction), coulomb.delay_samples};  // (Vs = Vc)
+  IdentifyResult refit = identify_model(experiments, options, &start);
+  if (!fits_worse(refit, coulomb)) return refit;
+  IdentifyResult& r = coulomb;
+  r.warnings.push_back(Warning{
+      WarningKind::kSubsetFitsBetter, {"static"}, {{"rmse_stiction", std::min(stiction.fit.rmse, refit.fit.rmse)},
+                                                   {"rmse_coulomb", coulomb.fit.rmse}},
+      "the stiction model fitted worse than the Coulomb model it contains (rmse " +
+          format_number(std::min(stiction.fit.rmse, refit.fit.rmse)) + " vs " + format_number(coulomb.fit.rmse) +
+          ", also when started from the Coulomb solution): the Coulomb fit is reported (static = coulomb); this "
+          "log shows no static friction beyond Coulomb that the fit can use"});
+  return std::move(r);
+}
+
+}  // namespace
+}  // namespace identification
+
+IdentifyResult identify(const std::vector<Experiment>& experiments, const IdentifyOptions& options_in) {
+  using namespace identification;
+  const QuietSolverLog quiet;
+  const IdentifyOptions options = normalized(options_in);
+  if (experiments.empty()) throw InvalidArgument("identify needs at least one experiment");
+  IdentifyResult result = identify_model(experiments, options, nullptr);
   if (options.friction == FrictionModel::kStiction)
-    check_static_friction(result, result.plant, data, coarse.delay, best.omega0, options.output_kind, u.sigma2);
+    result = not_worse_than_coulomb(experiments, options, std::move(result));
   return result;
 }
 

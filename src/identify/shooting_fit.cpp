@@ -139,6 +139,11 @@ Fit solve(const ShootingProblem& problem, const PlantParameters& p0, const std::
   Fit fit;
   fit.p = p0;
   fit.omega0 = omega0;
+  // Ceres CHECKs (aborts) on a parameter block no residual uses: no segments is a failed fit instead.
+  if (problem.segments.empty()) {
+    fit.message = "no shooting segments to fit";
+    return fit;
+  }
   const ParameterLayout layout = layout_of(problem.friction);
   double block[5];
   to_block(fit.p, layout, block);
@@ -186,6 +191,7 @@ Fit solve(const ShootingProblem& problem, const PlantParameters& p0, const std::
 }
 
 std::vector<double> fit_states(const ShootingProblem& problem, const PlantParameters& p) {
+  if (problem.segments.empty()) return {};  // (see solve)
   double block[5];
   to_block(p, layout_of(problem.friction), block);
   std::vector<double> omega0 = initial_omega(problem);
@@ -200,6 +206,7 @@ std::vector<double> fit_states(const ShootingProblem& problem, const PlantParame
 
 bool evaluate_jacobian(const ShootingProblem& problem, const PlantParameters& p, const std::vector<double>& omega0_in,
                        SparseJacobian& out) {
+  if (problem.segments.empty()) return false;  // (see solve)
   double block[5];
   to_block(p, layout_of(problem.friction), block);
   std::vector<double> omega0 = omega0_in;
