@@ -2,7 +2,8 @@
 // same figures before and after the split of identification into stages).
 //
 // The pinned values were recorded from the code before the split (commit 2845a4a, the single-file
-// src/identify/identify.cpp), Release build, gcc 12, x86-64: run this program with
+// src/identify/identify.cpp), Release build, gcc 12, x86-64, and reproduced bit for bit by the split;
+// one row was re-recorded after a deliberate change (noted at the row). Run this program with
 // MOTORTUNE_GOLDEN_PRINT=1 to print the current figures in the table's own syntax.
 //
 // Tolerance: 1e-6 relative. The refactoring keeps every floating-point operation and its order, so
@@ -137,7 +138,11 @@ const std::vector<Golden>& golden() {
   static const std::vector<Golden> table = {
       {"open_loop_staircase", 4.8997283776536475, 0.084993439365934231, 0.29979464713054726, 0.29979464713054726, 2.9003888962151531e-05, 0, 0.0026594100536422196, {0.00026340775779542418, 7.2327816354904871e-06, 0.00021443556537187856, 0.0001056572392266309}},
       {"open_loop_staircase none", 4.61208762160995, 0.081353610772863211, 0, 0, 0.0075630063407502064, 0, 0.038099980884903094, {0.0020374420310766807, 9.0344592988413013e-05, 0.0016511128694999282}},
-      {"open_loop_staircase stiction", 4.8997278710298104, 0.08499216512490676, 0.29979513697468962, 0.31169895111106155, 2.1432404700897855e-05, 0, 0.0026594580994829175, {0.00026368748935171483, 7.341505204629446e-06, 0.00021514939087238224, 0.074948784243672406, 0.00010869484902064193}},
+      // Re-recorded after issue 12's model choice (stiction never fits worse than Coulomb): here the
+      // stiction fit's exact-model rmse was 0.00265946 against Coulomb's 0.00265941, so the Coulomb fit
+      // is reported in stiction terms (static = coulomb, its σ widened by the static probe). Every
+      // other row is unchanged by the issue-12 changes (the time snapping included).
+      {"open_loop_staircase stiction", 4.8997283776536475, 0.084993439365934231, 0.29979464713054726, 0.29979464713054726, 2.9003888962151531e-05, 0, 0.0026594100536422196, {0.00026340775779542418, 7.2327816354904871e-06, 0.00021443556537187856, 0.074948661782636816, 0.0001056572392266309}},
       {"open_loop_staircase asymmetric", 4.8997283832558356, 0.084993439436301874, 0.29979465259958382, 0.29979465259958382, 2.9005518359465077e-05, 0, 0.0026594100536419664, {0.00026340775817731217, 7.232781643512909e-06, 0.00025231325648542892, 0.00022501144028942312}},
       {"pd_z08_wn10", 4.898174009640142, 0.08498059354862382, 0.023471205697493287, 0.023471205697493287, 0.27648402260195615, 0, 0.0007228540474264073, {0.0081358237540983414, 0.00028471406720732774, kNaN, kNaN}},
       {"pd_z06_wn15", 4.9007126570143251, 0.085428510598988788, 0.34918531566292549, 0.34918531566292549, -0.048621647436370027, 0, 0.00051507397627046595, {0.0080562046412749576, 0.00023574505875428671, kNaN, kNaN}},
