@@ -190,7 +190,9 @@ void check_static_friction(IdentifyResult& result, const PlantModel& plant, cons
   // Probes at Vc + span·k/(2 kStaticProbes), k = 0 … 2 kStaticProbes, span = the larger of twice the
   // fitted excess and Vc itself (a fit just above Vc would otherwise probe a sliver); the run starts at
   // the probe nearest the fit.
-  const double span = std::max(2.0 * excess, plant.coulomb);
+  // (At excess 0 — a Coulomb fit in stiction terms — up to 3 Vc: nothing above Vc was fitted there, and
+  // a range that reaches the last probe is open-ended.)
+  const double span = std::max(2.0 * excess, excess > 0.0 ? plant.coulomb : 2.0 * plant.coulomb);
   auto at = [&](int k) { return plant.coulomb + span * static_cast<double>(k) / (2.0 * kStaticProbes); };
   const int nearest = std::clamp(static_cast<int>(std::lround(excess / span * 2.0 * kStaticProbes)), 0, 2 * kStaticProbes);
   int low = nearest, high = nearest;
