@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 #include <string>
 #include <vector>
 
@@ -97,11 +96,17 @@ TEST(LabReport, LinearPdLoopReproducesTheSecondOrderTheory) {
   const auto plant = lab_plant();
   constexpr double kOvershootTolerance = 0.5;  // [% points]: the 1 ms hold adds a little phase lag
   constexpr double kRiseTolerance = 0.002;     // two samples at 1 kHz
-  for (const auto& [zeta, wn] : {std::pair{0.8, 10.0}, std::pair{0.6, 15.0}}) {
-    const auto row = lab::pd_design(plant, zeta, wn);
-    // Closed form 100·exp(−πζ/√(1−ζ²)) (the lab report's formula).
-    EXPECT_NEAR(row.theory.overshoot_percent, 100.0 * std::exp(-std::numbers::pi * zeta / std::sqrt(1 - zeta * zeta)),
-                1e-12);
+  // Golden overshoots of the second-order step, 100·exp(−πζ/√(1−ζ²)) evaluated by hand (the
+  // textbook tables, e.g. Ogata, Modern Control Engineering, §5-3: ζ 0.6 → 9.48 %, ζ 0.8 → 1.52 %), so
+  // a wrong formula in lab::pd_design shows here rather than being compared with itself.
+  constexpr double kGoldenTolerance = 1e-3;  // [% points]: the golden values' last digit
+  struct Case {
+    double zeta, wn, overshoot;
+  };
+  for (const Case& c : {Case{0.8, 10.0, 1.5165}, Case{0.6, 15.0, 9.4780}}) {
+    const double zeta = c.zeta;
+    const auto row = lab::pd_design(plant, zeta, c.wn);
+    EXPECT_NEAR(row.theory.overshoot_percent, c.overshoot, kGoldenTolerance) << "zeta " << zeta;
     EXPECT_NEAR(row.linear.metrics.overshoot_percent, row.theory.overshoot_percent, kOvershootTolerance);
     EXPECT_NEAR(row.linear.metrics.rise_time, row.theory.rise_time_10_90, kRiseTolerance);
     // The 0→100 % rise time is later than the 10→90 % one for these ζ.

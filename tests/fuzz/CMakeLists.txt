@@ -47,6 +47,6 @@ elseif(MOTORTUNE_BUILD_TESTS)
     target_compile_definitions(fuzz_replay_${target} PRIVATE
       MOTORTUNE_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target}"
       MOTORTUNE_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target}")
-    add_test(NAME FuzzReplay.${target} COMMAND fuzz_replay_${target})
+    add_test(NAME FuzzCrashSmoke.${target} COMMAND fuzz_replay_${target})
   endforeach()
 endif()

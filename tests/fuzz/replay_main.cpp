@@ -1,5 +1,6 @@
-// Replays the corpus and the regression inputs of one fuzz target through its entry function, so
-// that every CI build (any compiler, no libFuzzer) runs them. Folders: MOTORTUNE_FUZZ_CORPUS and
+// A crash smoke test, not fuzzing: replays the corpus and the regression inputs of one fuzz target
+// through its entry function, so that every CI build (any compiler, no libFuzzer) runs them. It finds
+// only what makes a known input crash, abort or throw; new inputs come from scripts/fuzz.sh. Folders: MOTORTUNE_FUZZ_CORPUS and
 // MOTORTUNE_FUZZ_REGRESSIONS (compile definitions; a missing folder is skipped). A crash, an abort from
 // FUZZ_CHECK or an escaping exception fails the test program.
 #include <algorithm>
@@ -30,7 +31,7 @@ std::vector<fs::path> input_files() {
   return files;
 }
 
-TEST(FuzzReplay, CorpusAndRegressionsRunClean) {
+TEST(FuzzCrashSmoke, CorpusAndRegressionsDoNotCrash) {
   const std::vector<fs::path> files = input_files();
   ASSERT_FALSE(files.empty()) << "no inputs in " << MOTORTUNE_FUZZ_CORPUS;
   for (const fs::path& file : files) {
