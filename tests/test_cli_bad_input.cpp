@@ -788,6 +788,7 @@ std::vector<BadInputCase> simulate_cases() {
   usage("SignalZeroHold", open + "--sample-time 0.001 --input staircase:levels=1/2,hold=0", "hold");
   usage("SignalTextLevel", open + "--sample-time 0.001 --input staircase:levels=1/x,hold=0.1", "levels");
   usage("BadReferenceSpec", closed + "--reference chirp:amplitude=1", "chirp");
+  usage("UnknownReferenceKind", closed + "--reference ramp:x=1", "ramp");  // folded in from test_cli_simulate.cpp
   usage("UnknownOption", closed + "--plot", "--plot");
   usage("MissingOptionValue", closed + "--duration", "--duration");
   c.push_back({"Simulate_OutputInMissingFolder", "simulate --model @/model.json --gains @/gains.json -o @/no_such_dir/run.csv",
@@ -868,6 +869,7 @@ std::vector<BadInputCase> metrics_cases() {
   usage("UnknownOption", "--plot", "--plot");
   usage("MissingOptionValue", "--reference", "--reference");
   c.push_back({"Metrics_NoLog", "metrics --json", {}, kExitUsage, "log", {}, {}});
+  c.push_back({"Metrics_NoArguments", "metrics", {}, kExitUsage, "log", {}, {}});  // from test_cli_metrics.cpp
   c.push_back({"Metrics_UnknownInputColumn", run + "--input volts", {}, kExitDataError, "step\\.csv: unknown column 'volts'",
                {}, {}});
   c.push_back({"Metrics_NonNumericInput", "metrics @/bad.csv --input input",
@@ -918,6 +920,9 @@ std::vector<BadInputCase> design_cases() {
   usage("PdZeroWn", "pd --zeta 0.6 --wn 0", "wn");
   usage("PdInfiniteWn", "pd --zeta 0.6 --wn inf", "wn");
   usage("PdNotRealizable", "pd --zeta 0.1 --wn 1", "2·zeta·wn·tau > 1");
+  // Folded in from test_cli_design.cpp: the message gives the numbers; a missing --wn.
+  usage("PdNotRealizableGivesTheNumbers", "pd --zeta 0.5 --wn 5", "2·zeta·wn·tau > 1 \\(here 2·0\\.5·5·0\\.085 = 0\\.425\\)");
+  usage("PdMissingWn", "pd --zeta 0.6", "--wn");
   usage("ZeroK", "pd --zeta 0.6 --wn 15 --K 0", "--K");
   usage("NanK", "pd --zeta 0.6 --wn 15 --K nan", "--K");
   usage("NegativeTau", "pd --zeta 0.6 --wn 15 --tau -0.085", "--tau");

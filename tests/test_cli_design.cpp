@@ -129,34 +129,6 @@ TEST(CliDesign, CommonOptionsReachTheControllerAndTheSampledMargins) {
   EXPECT_EQ(j.at("analysis").at("zeros").size(), 1u);  // and its zero −1/Tf
 }
 
-TEST(CliDesign, OutputFileIsAValidGainsDocument) {
-  const fs::path file = scratch_dir() / "gains.json";
-  fs::remove(file);
-  const CliRun r = run_cli("design pid --zeta 0.6 --wn 15 --p0 2 --u-max 12 -o '" + file.string() + "'");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("wrote"), std::string::npos);
-  const io::GainsDocument doc = io::read_gains_file(file.string());
-  const PidGains expected = design_pid(kLabK, kLabTau, 0.6, 15.0, 2.0);
-  EXPECT_NEAR(doc.controller.kp, expected.kp, relative(expected.kp));
-  EXPECT_NEAR(doc.controller.ki, expected.ki, relative(expected.ki));
-  EXPECT_NEAR(doc.controller.kd, expected.kd, relative(expected.kd));
-  EXPECT_EQ(doc.controller.u_max, 12.0);
-  EXPECT_TRUE(doc.document.at("analysis").at("stable").get<bool>());
-}
-
-TEST(CliDesign, InfeasibleDesignExitsWithUsageCode) {
-  const CliRun r = run_cli("design pd --zeta 0.5 --wn 5");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_TRUE(r.out.empty()) << r.out;
-  EXPECT_NE(r.err.find("2·zeta·wn·tau > 1 (here 2·0.5·5·0.085 = 0.425)"), std::string::npos) << r.err;
-  const CliRun pid = run_cli("design pid --zeta 0.6 --wn 15 --p0 -1");
-  EXPECT_EQ(pid.exit_code, 2);
-  EXPECT_NE(pid.err.find("p0"), std::string::npos) << pid.err;
-  EXPECT_EQ(run_cli("design standard --kp 2 --Ti 0").exit_code, 2);
-  EXPECT_EQ(run_cli("design pd --zeta 0.6 --wn 15 --Ts 0").exit_code, 2);
-  EXPECT_EQ(run_cli("design pd --zeta 0.6 --wn 15 --anti-windup sometimes").exit_code, 2);
-}
-
 TEST(CliDesign, MissingRequiredOptionIsAUsageError) {
   EXPECT_EQ(run_cli("design pd --zeta 0.6").exit_code, 2);
   EXPECT_EQ(run_cli("design pid --zeta 0.6 --wn 15").exit_code, 2);

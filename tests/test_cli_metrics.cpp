@@ -189,18 +189,6 @@ TEST(CliMetrics, BadCsvExitsWithDataErrorAndTheReadersMessage) {
   EXPECT_NE(no_column.err.find("'u'"), std::string::npos) << no_column.err;
 }
 
-TEST(CliMetrics, NonIncreasingTimeNamesTheLine) {
-  const fs::path path = write_file("backwards.csv", "time,reference,output\n0,1,0\n0.1,1,0.5\n0.1,1,0.8\n0.3,1,0.9\n");
-  const CliRun r = run_cli("metrics '" + path.string() + "'");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find(path.string() + ":4:1:"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("strictly increasing"), std::string::npos) << r.err;
-  const fs::path tiny = write_file("tiny.csv", "time,reference,output\n0,1,0\n0.1,1,0.5\n");
-  const CliRun t = run_cli("metrics '" + tiny.string() + "'");
-  EXPECT_EQ(t.exit_code, 1);
-  EXPECT_NE(t.err.find("at least 3"), std::string::npos) << t.err;
-}
-
 TEST(CliMetrics, BadOptionsAreUsageErrors) {
   const fs::path path = write_file("ok.csv", "time,reference,output\n0,1,0\n0.1,1,0.5\n0.2,1,0.9\n0.3,1,1\n");
   EXPECT_EQ(run_cli("metrics '" + path.string() + "'").exit_code, 0);

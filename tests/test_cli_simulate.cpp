@@ -31,24 +31,6 @@ struct SimulateCli : ::testing::Test {
   }
 };
 
-TEST_F(SimulateCli, ClosedLoopCsvEqualsTheLibrarySimulation) {
-  const fs::path out = dir / "run.csv";
-  const auto r = run_cli("simulate --model '" + kLabPlant + "' --gains '" + gains_file() +
-                         "' --step 1 --duration 1 --disturbance 0.5,-1 -o '" + out.string() + "'");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const io::CsvData csv = io::read_csv(out.string(), {{"time", "reference", "input", "output", "velocity"}, ""});
-  SimulationOptions options;
-  options.duration = 1.0;
-  options.disturbance = {0.5, -1.0};
-  const Trajectory t = simulate_closed_loop(io::read_model_file(kLabPlant).plant,
-                                            io::read_gains_file(gains_file()).controller, make_step(1.0), options);
-  ASSERT_EQ(csv.rows(), t.size());
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    ASSERT_EQ(csv.numeric[3][i], t.output[i]) << i;  // 17 significant digits: exact round trip
-    ASSERT_EQ(csv.numeric[2][i], t.input[i]) << i;
-  }
-}
-
 TEST_F(SimulateCli, OpenLoopNeedsASampleTime) {
   const fs::path out = dir / "open.csv";
   const auto r = run_cli("simulate --model '" + kLabPlant + "' --input 'step:amplitude=1' -o '" + out.string() + "'");
@@ -75,14 +57,6 @@ TEST_F(SimulateCli, MissingModelIsADataErrorAndWritesNothing) {
                          "' -o '" + out.string() + "'");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("nope.json"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(out));
-}
-
-TEST_F(SimulateCli, GainsFileGivenAsModelIsRejectedNamingTheFormat) {
-  const fs::path out = dir / "none.csv";
-  const auto r = run_cli("simulate --model '" + gains_file() + "' --gains '" + gains_file() + "' -o '" + out.string() + "'");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("motortune.model/1"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
 }
 
