@@ -65,9 +65,9 @@ struct IdentifyOptions {
   FrictionModel friction = FrictionModel::kCoulomb;  ///< friction terms to fit
   OutputKind output_kind = OutputKind::kPosition;    ///< what the output column measures
   bool fit_offset = true;            ///< fit the input offset (ignored for asymmetric friction)
-  int max_delay_samples = 10;        ///< delay search range 0..max [samples]; the search is a hill climb
-  int delay_samples = -1;            ///< fixed delay [samples]; −1 = search
-  double horizon = 0.0;              ///< shooting segment length [s]; 0 = automatic (5 τ of the guess, 0.2..1 s)
+  int max_delay_samples = 10;        ///< delay search range 0..max [median row intervals]; the search is a hill climb
+  int delay_samples = -1;            ///< fixed delay [median row intervals]; −1 = search
+  double horizon = 0.0;              ///< shooting segment length [s]; 0 = automatic (≈ 5 τ, 0.2..1 s)
   double huber_scale = 0.0;          ///< Huber loss scale [out]; 0 = plain least squares
   double window_start = -std::numeric_limits<double>::infinity();  ///< fit only t ≥ this [s]
   double window_end = std::numeric_limits<double>::infinity();     ///< fit only t ≤ this [s]
@@ -106,13 +106,15 @@ enum class WarningKind {
   kDelayAtBound,           ///< the fitted delay sits at the search bound ("delay_samples", "bound")
   kStaticAboveDrive,       ///< static friction above the largest drive the motor moved under ("static", "drive")
   kSubsetFitsBetter,       ///< stiction fitted worse than Coulomb: the Coulomb fit is reported ("rmse_…")
+  kHeldSamples,            ///< the output repeats stale values: fitted on the fresh samples ("refresh_period", …)
+  kImplausibleUnits,       ///< a fitted constant is absurd in the stated units ("value"; a scale to try)
 };
 
 /// "other" | "covariance_unavailable" | "unresolved_parameters" | "halves_disagree" |
 /// "tau_beyond_horizon" | "high_correlation" | "parameter_at_bound" | "no_reversal" | "no_convergence"
 /// | "static_undetermined" | "final_fit_failed" | "delay_at_bound" | "static_above_drive" |
-/// "subset_fits_better" (model.json's
-/// spelling); the parser returns false for an unknown name.
+/// "subset_fits_better" | "held_samples" | "implausible_units" (model.json's spelling); the parser
+/// returns false for an unknown name.
 inline const char* to_string(WarningKind kind) {
   switch (kind) {
     case WarningKind::kOther: return "other";
@@ -129,11 +131,13 @@ inline const char* to_string(WarningKind kind) {
     case WarningKind::kDelayAtBound: return "delay_at_bound";
     case WarningKind::kStaticAboveDrive: return "static_above_drive";
     case WarningKind::kSubsetFitsBetter: return "subset_fits_better";
+    case WarningKind::kHeldSamples: return "held_samples";
+    case WarningKind::kImplausibleUnits: return "implausible_units";
   }
   return "other";
 }
 inline bool parse_warning_kind(const std::string& name, WarningKind& kind) {
-  for (int i = 0; i <= static_cast<int>(WarningKind::kSubsetFitsBetter); ++i) {
+  for (int i = 0; i <= static_cast<int>(WarningKind::kImplausibleUnits); ++i) {
     if (name == to_string(static_cast<WarningKind>(i))) {
       kind = static_cast<WarningKind>(i);
       return true;
@@ -165,6 +169,23 @@ struct FitFigures {
   double horizon = 0.0;            ///< shooting segment length [s]
 };
 
+/// How the log was sampled, as the fit saw it (model.json "sampling"): the row intervals of all
+/// experiments inside the fit window.
+struct SamplingSummary {
+  std::size_t rows = 0;             ///< rows inside the fit window
+  std::size_t fitted_samples = 0;   ///< samples fitted (fewer than rows when the output is held)
+  double median_interval = 0.0;     ///< median row interval [s]
+  double min_interval = 0.0;        ///< shortest row interval [s]
+  double max_interval = 0.0;        ///< longest row interval [s]
+  /// Histogram of the row intervals: bin i holds intervals in [edges[i], edges[i+1]) (the last bin
+  /// includes its upper edge); edges [s], log-spaced from min to max (one bin when uniform).
+  std::vector<double> histogram_edges;
+  std::vector<std::size_t> histogram_counts;
+  double gap_threshold = 0.0;       ///< an interval longer than this split a segment [s]
+  std::size_t gaps = 0;             ///< intervals that did
+  double refresh_period = std::numeric_limits<double>::quiet_NaN();  ///< held output [s]; NaN = fresh
+};
+
 /// Measured and simulated output of one experiment (for --fit-data).
 struct FitTrace {
   std::string source;
@@ -182,8 +203,10 @@ struct IdentifyResult {
   OutputKind output_kind = OutputKind::kPosition;
   double coulomb_positive = 0.0;        ///< asymmetric only: Vc+ [in]
   double coulomb_negative = 0.0;        ///< asymmetric only: Vc− [in]
-  int delay_samples = 0;                ///< fitted delay [samples]
+  int delay_samples = 0;                ///< fitted delay in steps of delay_step (plant.delay [s] is the delay)
+  double delay_step = 0.0;              ///< the delay search's step: the median row interval [s]
   double sample_time = 0.0;             ///< median sampling interval [s]
+  SamplingSummary sampling;             ///< the intervals as logged
   double epsilon = 0.0;                 ///< friction regularization used [out/s]
   /// Fitted parameters in order, names as in model.json: "K", "tau", "coulomb", "static", "offset",
   /// or "coulomb_positive", "coulomb_negative".

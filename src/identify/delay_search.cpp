@@ -21,6 +21,7 @@ constexpr int kProbeIterations = 3;          // warm iterations that judge a del
 // closed-loop logs spurious delays gained 0.08–2 % (quantized residuals, far from white), a real one
 // gains far more per sample on any log that resolves it.
 constexpr double kDelayPreference = 0.02;
+constexpr int kFractionLevels = 3;           // the fractional delay to 1/2^this of a step
 
 }  // namespace
 
@@ -87,8 +88,9 @@ namespace {
 // A probe of `delay` from the current best: a few warm iterations, then a full fit when `follow` says
 // the probe is worth converging.
 template <typename Follow>
-Fit probe(ShootingProblem& coarse, int delay, const Fit& from, int max_iterations, int& iterations, Follow follow) {
-  coarse.delay = delay;
+Fit probe(ShootingProblem& coarse, int index, double step, const Fit& from, int max_iterations, int& iterations,
+          Follow follow) {
+  coarse.delay = index * step;
   Fit candidate = solve(coarse, from.p, from.omega0, kProbeIterations, kCoarseTolerance, from.radius);
   iterations += candidate.iterations;
   if (candidate.termination == FitTermination::kNoConvergence && follow(candidate)) {
@@ -110,15 +112,16 @@ CoarseFit search_delay(const ShootingProblem& problem, const InitialGuess& guess
   for (std::size_t j : out.subset) coarse.segments.push_back(problem.segments[j]);
   coarse.reg.epsilon = kCoarseEpsilon * problem.reg.epsilon;
   coarse.reg.stribeck_velocity = stribeck_velocity(problem.friction, coarse.reg.epsilon);
+  const double step = delay_step(*problem.data);
   coarse.delay = guess.delay;
   Fit best = solve(coarse, guess.p, initial_omega(coarse), max_iterations, kCoarseTolerance);
-  int best_delay = guess.delay;
+  int best_delay = guess.delay_index;
   int iterations = best.iterations;
   // Hill climb, up and then down from the guess's delay, while the cost falls.
   for (int direction : {+1, -1}) {
     for (int d = best_delay + direction; d >= delays.min && d <= delays.max; d += direction) {
       // (Judged on the probe; a probe that lowers the cost but has not converged is then converged.)
-      Fit candidate = probe(coarse, d, best, max_iterations, iterations, [](const Fit&) { return false; });
+      Fit candidate = probe(coarse, d, step, best, max_iterations, iterations, [](const Fit&) { return false; });
       if (candidate.termination == FitTermination::kFailure || !(candidate.cost < best.cost)) break;
       if (candidate.termination == FitTermination::kNoConvergence) {
         Fit more = solve(coarse, candidate.p, candidate.omega0, max_iterations, kCoarseTolerance, candidate.radius);
@@ -139,20 +142,44 @@ CoarseFit search_delay(const ShootingProblem& problem, const InitialGuess& guess
   for (int d = best_delay - 1; d >= delays.min; --d) {
     // A few warm iterations usually suffice to show the cost is within reach; only otherwise
     // converge before rejecting.
-    Fit candidate = probe(coarse, d, best, max_iterations, iterations, [&](const Fit& f) { return !within_reach(f); });
+    Fit candidate = probe(coarse, d, step, best, max_iterations, iterations,
+                           [&](const Fit& f) { return !within_reach(f); });
     if (candidate.termination == FitTermination::kFailure || !within_reach(candidate)) break;
     best = std::move(candidate);
     best_delay = d;
     shorter = true;
   }
   if (shorter) {  // (an accepted probe ran a few iterations only)
-    coarse.delay = best_delay;
+    coarse.delay = best_delay * step;
     Fit more = solve(coarse, best.p, best.omega0, max_iterations, kCoarseTolerance, best.radius);
     iterations += more.iterations;
     if (more.termination != FitTermination::kFailure) best = std::move(more);
   }
+  // Fractional: halve the step around the whole-step delay (kFractionLevels times, down to 1/8 of a
+  // step), moving while a probe lowers the cost by more than kDelayPreference — a log that resolves a
+  // fraction of a row interval (a held sensor's refresh lag, a non-uniform log's delay) gains far
+  // more; on a uniform log with a whole-sample delay nothing moves.
+  double delay = best_delay * step;
+  if (delays.max > delays.min) {
+    for (int level = 1; level <= kFractionLevels; ++level) {
+      const double delta = step / static_cast<double>(1 << level);
+      for (double d : {delay - delta, delay + delta}) {
+        if (d < delays.min * step || d > delays.max * step) continue;
+        coarse.delay = d;
+        Fit candidate = solve(coarse, best.p, best.omega0, max_iterations, kCoarseTolerance, best.radius);
+        iterations += candidate.iterations;
+        if (candidate.termination == FitTermination::kFailure ||
+            !(candidate.cost < best.cost * (1.0 - kDelayPreference)))
+          continue;
+        best = std::move(candidate);
+        delay = d;
+        break;
+      }
+    }
+  }
   out.fit = std::move(best);
-  out.delay = best_delay;
+  out.delay_index = best_delay;
+  out.delay = delay;
   out.iterations = iterations;
   return out;
 }

@@ -5,7 +5,8 @@
 //   guess's delay, smooth model.
 // search_delay — In: that problem, the guess, the delay range. Out: CoarseFit — the smooth fit at 3ε
 //   (on a long log on a stratified subset of the segments) at the delay found, and that subset.
-//   Method: hill climb over whole samples from the guess's delay (probes of kProbeIterations warm
+//   Method: hill climb over whole steps of the median row interval (delay_step; seconds, not rows:
+//   on a non-uniform log a step is no whole number of intervals) from the guess's delay (probes of kProbeIterations warm
 //   iterations, followed only while they lower the cost), then the shortest delay whose cost is within
 //   kDelayPreference of the lowest (in closed loop the delay trades off against K and τ along a nearly
 //   flat valley; a real delay gains far more per sample).
@@ -31,7 +32,8 @@ std::vector<std::size_t> coarse_subset(const FitData& data, const std::vector<Se
 
 struct CoarseFit {
   Fit fit;                          ///< on the subset's segments
-  int delay = 0;                    ///< [samples]
+  double delay = 0.0;               ///< [s]
+  int delay_index = 0;              ///< the delay in steps of delay_step
   int iterations = 0;               ///< all probes and fits together
   std::vector<std::size_t> subset;  ///< indices into the problem's segments
 };

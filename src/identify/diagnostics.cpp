@@ -151,11 +151,11 @@ void fit_warnings(const FinalFit& final, const std::vector<HalfDisagreement>& ha
                                               ": this log hardly separates them; their individual values are unreliable"));
     }
   bound_warnings(final, range, velocity_scale, result);
-  const int delay = final.problem.delay;
-  if (delays.max > delays.min && delay == delays.max)
+  const int delay = result.delay_samples;  // (whole steps of the median row interval; set before)
+  if (delays.max > delays.min && delay >= delays.max)
     result.warnings.push_back(warning(
         WarningKind::kDelayAtBound, {"delay"}, {{"delay_samples", delay}, {"bound", delays.max}},
-        "the delay (" + std::to_string(delay) + " samples) is at the end of the search range (--max-delay " +
+        "the delay (" + std::to_string(delay) + " row intervals) is at the end of the search range (--max-delay " +
             std::to_string(delays.max) + "): the true delay may be longer, and K and tau absorb the rest; "
             "raise --max-delay"));
   static_above_drive(final, velocity_scale, result);
@@ -169,7 +169,7 @@ void fit_warnings(const FinalFit& final, const std::vector<HalfDisagreement>& ha
     result.warnings.push_back(warning(WarningKind::kNoConvergence, {}, {}, "the optimizer did not converge: " + final.fit.message));
 }
 
-void check_static_friction(IdentifyResult& result, const PlantModel& plant, const FitData& data, int delay,
+void check_static_friction(IdentifyResult& result, const PlantModel& plant, const FitData& data, double delay,
                            const std::vector<double>& omega0, OutputKind kind, double sigma2) {
   std::size_t index = result.names.size();
   for (std::size_t i = 0; i < result.names.size(); ++i)

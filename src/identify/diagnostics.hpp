@@ -27,7 +27,7 @@ void fit_warnings(const FinalFit& final, const std::vector<HalfDisagreement>& ha
 /// Static friction acts only through the stick test, at break-away: the exact model (at the fitted
 /// states) is probed over Vs from Vc up; where it fits as well over a range wider than ±2 stddev, the
 /// stddev is widened to a quarter of it and a kStaticUndetermined warning gives it.
-void check_static_friction(IdentifyResult& result, const PlantModel& plant, const FitData& data, int delay,
+void check_static_friction(IdentifyResult& result, const PlantModel& plant, const FitData& data, double delay,
                            const std::vector<double>& omega0, OutputKind kind, double sigma2);
 
 }  // namespace motortune::identification

@@ -6,15 +6,17 @@
 
 namespace motortune::identification {
 
-void simulate_exact(const PlantModel& m, const Series& s, const Segment& seg, int delay, double omega0,
+void simulate_exact(const PlantModel& m, const Series& s, const Segment& seg, double delay, double omega0,
                     OutputKind kind, double* out) {
   const KarnoppMotor motor(m);
   MotorState x;
   x.velocity = omega0;
   const std::size_t n = seg.size();
+  DelayedInput input(s, delay, s.t[seg.begin]);
   for (std::size_t k = seg.begin; k < seg.end; ++k) {
     out[k - seg.begin] = kind == OutputKind::kPosition ? x.position : x.velocity;
-    if (k + 1 < seg.end) x = motor.advance(x, s.input(k, delay) - m.offset, s.t[k + 1] - s.t[k]);
+    if (k + 1 < seg.end)
+      input.over(s.t[k], s.t[k + 1], [&](double u, double h) { x = motor.advance(x, u - m.offset, h); });
   }
   if (kind != OutputKind::kPosition) return;
   double theta0 = 0.0;
@@ -23,7 +25,7 @@ void simulate_exact(const PlantModel& m, const Series& s, const Segment& seg, in
   for (std::size_t k = 0; k < n; ++k) out[k] += theta0;
 }
 
-double segment_sse(const PlantModel& m, const Series& s, const Segment& seg, int delay, double omega0,
+double segment_sse(const PlantModel& m, const Series& s, const Segment& seg, double delay, double omega0,
                    OutputKind kind, std::vector<double>& yhat) {
   yhat.resize(seg.size());
   simulate_exact(m, s, seg, delay, omega0, kind, yhat.data());
@@ -33,13 +35,13 @@ double segment_sse(const PlantModel& m, const Series& s, const Segment& seg, int
   return sse;
 }
 
-bool starts_held(const Series& s, const Segment& seg, int delay, double rest_velocity, double offset,
+bool starts_held(const Series& s, const Segment& seg, double delay, double rest_velocity, double offset,
                  double static_friction) {
   return std::fabs(s.omega[seg.begin]) < rest_velocity &&
          std::fabs(s.input(seg.begin, delay) - offset) <= static_friction;
 }
 
-FitFigures exact_figures(const PlantModel& m, const FitData& data, int delay, const std::vector<double>& omega0,
+FitFigures exact_figures(const PlantModel& m, const FitData& data, double delay, const std::vector<double>& omega0,
                          OutputKind kind, std::vector<FitTrace>* traces) {
   FitFigures f;
   f.segments = data.segments.size();

@@ -32,7 +32,7 @@ FinalFit final_fit(const ShootingProblem& problem, const CoarseFit& coarse, int 
     for (std::size_t j = 0; j < out.problem.segments.size(); ++j) {
       const Segment& seg = out.problem.segments[j];
       const Series& s = data.series[seg.series];
-      const int delay = out.problem.delay;
+      const double delay = out.problem.delay;
       if (start.omega0[j] == 0.0 ||
           !starts_held(s, seg, delay, problem.rest_velocity, held.offset, held.static_friction))
         continue;

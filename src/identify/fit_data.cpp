@@ -9,6 +9,8 @@
 
 #include "motortune/error.hpp"
 #include "motortune/identify.hpp"
+#include "motortune/measurement.hpp"
+#include "motortune/measurement_model.hpp"
 
 namespace motortune {
 namespace identification {
@@ -87,6 +89,34 @@ bool snap_to_grid(std::vector<double>& t) {
   return true;
 }
 
+std::size_t Series::input_index(double time) const {
+  // (upper_bound: the first row after time + tolerance; the one before it is in force.)
+  const auto after = std::upper_bound(ti.begin(), ti.end(), time + tolerance);
+  return after == ti.begin() ? 0 : static_cast<std::size_t>(after - ti.begin()) - 1;
+}
+
+namespace {
+
+// The fresh samples of a held series (see fit_data.hpp): the rows where the value changed, and while
+// it stays one row per refresh period. `slack` [s]: half a row interval.
+void keep_fresh(Series& s, double period, double slack) {
+  std::vector<double> t, u, y;
+  double kept = -std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < s.t.size(); ++k) {
+    if (k == 0 || s.y[k] != s.y[k - 1] || s.t[k] - kept >= period - slack) {
+      t.push_back(s.t[k]);
+      u.push_back(s.u[k]);
+      y.push_back(s.y[k]);
+      kept = s.t[k];
+    }
+  }
+  s.t = std::move(t);
+  s.u = std::move(u);
+  s.y = std::move(y);
+}
+
+}  // namespace
+
 FitData prepare(const std::vector<Experiment>& experiments, const IdentifyOptions& options) {
   FitData data;
   std::vector<double> intervals;
@@ -107,15 +137,46 @@ FitData prepare(const std::vector<Experiment>& experiments, const IdentifyOption
     }
     snap_to_grid(s.t);
     for (std::size_t k = 1; k < s.t.size(); ++k) intervals.push_back(s.t[k] - s.t[k - 1]);
+    data.rows += s.t.size();
     data.series.push_back(std::move(s));
   }
   data.sample_time = median(intervals);
+  // Held samples: the same test as the measurement section's (all series as one sensor).
+  std::vector<double> pooled;
+  std::vector<const std::vector<double>*> outputs, times;
+  for (const Series& s : data.series) {
+    pooled.insert(pooled.end(), s.y.begin(), s.y.end());
+    outputs.push_back(&s.y);
+    times.push_back(&s.t);
+  }
+  const QuantumEstimate quantum = detect_quantum(pooled);
+  const double period = detect_refresh_period(outputs, times, quantum.found ? quantum.quantum : 0.0);
+  if (std::isfinite(period) && period > data.sample_time) data.refresh_period = period;
+  std::vector<double> fit_intervals;
+  for (Series& s : data.series) {
+    s.ti = s.t;
+    s.ui = s.u;
+    s.tolerance = kBreakTolerance * data.sample_time;
+    if (data.refresh_period > 0.0) keep_fresh(s, data.refresh_period, 0.5 * data.sample_time);
+    if (s.t.size() < kMinSamples) {
+      throw DataError(s.source->source + ": only " + std::to_string(s.t.size()) +
+                      " fresh samples of the held output inside the fit window; at least " +
+                      std::to_string(kMinSamples) + " are needed");
+    }
+    for (std::size_t k = 1; k < s.t.size(); ++k) fit_intervals.push_back(s.t[k] - s.t[k - 1]);
+  }
+  data.fit_interval = median(fit_intervals);
   return data;
 }
 
-std::vector<Segment> make_segments(const FitData& data, double horizon) {
+double gap_interval(const FitData& data, double tau) {
+  return std::max(kGapTau * tau, kGapFactor * data.fit_interval);
+}
+
+std::vector<Segment> make_segments(const FitData& data, double horizon, double tau, std::size_t* gaps) {
   std::vector<Segment> segments;
-  const double gap = kGapFactor * data.sample_time;
+  const double gap = gap_interval(data, tau);
+  if (gaps) *gaps = 0;
   for (std::size_t i = 0; i < data.series.size(); ++i) {
     const Series& s = data.series[i];
     std::size_t begin = 0;
@@ -129,6 +190,7 @@ std::vector<Segment> make_segments(const FitData& data, double horizon) {
     };
     for (std::size_t k = 1; k < s.t.size(); ++k) {
       if (s.t[k] - s.t[k - 1] > gap) {
+        if (gaps) ++*gaps;
         close(k);
       } else if (s.t[k] - s.t[begin] >= horizon && s.t.back() - s.t[k] >= 0.5 * horizon) {
         close(k);  // (no remnant shorter than half a horizon at the end)
@@ -142,8 +204,9 @@ std::vector<Segment> make_segments(const FitData& data, double horizon) {
   return segments;
 }
 
-void set_segments(FitData& data, double horizon) {
-  data.segments = make_segments(data, horizon);
+void set_segments(FitData& data, double horizon, double tau) {
+  data.segments = make_segments(data, horizon, tau, &data.gaps);
+  data.gap_threshold = gap_interval(data, tau);
   data.horizon = horizon;
 }
 
@@ -152,7 +215,7 @@ double InputRange::scale() const { return std::max(std::fabs(lo), std::fabs(hi))
 InputRange input_range(const FitData& data) {
   InputRange r{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
   for (const Series& s : data.series)
-    for (double u : s.u) r.lo = std::min(r.lo, u), r.hi = std::max(r.hi, u);
+    for (double u : s.ui) r.lo = std::min(r.lo, u), r.hi = std::max(r.hi, u);
   return r;
 }
 

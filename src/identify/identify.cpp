@@ -22,6 +22,7 @@
 #include "exact_model.hpp"
 #include "initial_guess.hpp"
 #include "model_choice.hpp"
+#include "sampling.hpp"
 #include "motortune/error.hpp"
 
 namespace motortune {
@@ -49,9 +50,9 @@ ShootingProblem known_plant_problem(FitData& data, const PlantModel& plant, cons
   InitialGuess known;
   known.derivatives = differences(data, options.output_kind, m);
   for (std::size_t i = 0; i < data.series.size(); ++i) data.series[i].omega = known.derivatives.omega[i];
-  set_segments(data, std::max(fit_horizon(options, plant.tau, Ts), 3.0 * Ts));
+  set_segments(data, std::max(fit_horizon(options, plant.tau, Ts), 3.0 * Ts), plant.tau);
   known.p.tau = plant.tau;
-  known.delay = static_cast<int>(std::lround(plant.delay / Ts));
+  known.delay = plant.delay;  // (seconds: a fractional delay is applied as such)
   IdentifyOptions position_free = options;
   position_free.output_kind = OutputKind::kVelocity;  // (no state prior: the plant is not fitted)
   ShootingProblem problem = shooting_problem(data, position_free, known);
@@ -70,7 +71,7 @@ namespace {
 // A fit's starting point taken from another model's solution (model choice), instead of the guess's.
 struct Start {
   PlantParameters p;
-  int delay = 0;  // [samples]
+  int delay_index = 0;  // [steps of delay_step]
 };
 
 // `as_stiction`: a Coulomb fit reported in the stiction model's terms (static = coulomb), its static
@@ -81,26 +82,29 @@ IdentifyResult identify_model(const std::vector<Experiment>& experiments, const 
   FitData data = prepare(experiments, options);
   const InputRange range = input_range(data);
   check_input_varies(data, range, options);
-  set_segments(data, guess_horizon(options, data.sample_time));
+  // (Before the guess τ is unknown: a fifth of the provisional horizon, as the final horizon is 5 τ.)
+  const double provisional = guess_horizon(options, data.sample_time);
+  set_segments(data, provisional, 0.2 * provisional);
 
   // 2. Initial guess (or the given start); its velocity estimate is the data's from here on.
   const DelayRange delays = delay_range(options);
   InitialGuess guess = initial_guess(data, options, delays);
   if (start) {
     guess.p = start->p;
-    guess.delay = std::clamp(start->delay, delays.min, delays.max);
+    guess.delay_index = std::clamp(start->delay_index, delays.min, delays.max);
+    guess.delay = guess.delay_index * delay_step(data);
     guess.cost = shooting_cost(data, guess.derivatives, guess.delay, guess.p, options.friction, options.output_kind);
   }
   for (std::size_t i = 0; i < data.series.size(); ++i) data.series[i].omega = guess.derivatives.omega[i];
   const double velocity_scale = guess.derivatives.velocity_scale;
 
   // 3. The problem on the final segments, 4. the delay on the coarse fit, 5. the final fit.
-  set_segments(data, std::max(fit_horizon(options, guess.p.tau, data.sample_time), 3.0 * data.sample_time));
+  set_segments(data, std::max(fit_horizon(options, guess.p.tau, data.sample_time), 3.0 * data.sample_time),
+               guess.p.tau);
   const ShootingProblem problem = shooting_problem(data, options, guess);
   const CoarseFit coarse = search_delay(problem, guess, delays, options.max_iterations);
   const FinalFit final = final_fit(problem, coarse, options.max_iterations);
   const Fit& best = final.fit;
-  const int delay = final.problem.delay;
 
   IdentifyResult result;
   result.friction = options.friction;
@@ -110,9 +114,10 @@ IdentifyResult identify_model(const std::vector<Experiment>& experiments, const 
   result.iterations = final.iterations;
   result.termination = final.failed ? "final fit failed: " + final.failure : best.message;
   result.status = fit_status(final);
-  result.delay_samples = delay;
+  result.delay_samples = coarse.delay_index;
+  result.delay_step = delay_step(data);
   result.plant = exact_plant(best.p, options.friction);
-  result.plant.delay = delay * data.sample_time;
+  result.plant.delay = coarse.delay;
   result.plant.u_max = options.u_max;
   if (options.friction == FrictionModel::kAsymmetric) {
     result.coulomb_positive = best.p.coulomb_positive;
@@ -137,10 +142,12 @@ IdentifyResult identify_model(const std::vector<Experiment>& experiments, const 
 
   // 8. Diagnostics and the exact-model figures.
   fit_warnings(final, halves, range, delays, velocity_scale, result);
-  result.fit = exact_figures(result.plant, data, delay, best.omega0, options.output_kind, &result.traces);
+  result.sampling = sampling_summary(data);
+  sampling_warnings(data, result);
+  result.fit = exact_figures(result.plant, data, coarse.delay, best.omega0, options.output_kind, &result.traces);
   if (as_stiction && options.friction == FrictionModel::kCoulomb) result = coulomb_as_stiction(result);
   if (result.friction == FrictionModel::kStiction)
-    check_static_friction(result, result.plant, data, delay, best.omega0, options.output_kind, u.sigma2);
+    check_static_friction(result, result.plant, data, coarse.delay, best.omega0, options.output_kind, u.sigma2);
   return result;
 }
 

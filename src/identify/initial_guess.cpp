@@ -56,7 +56,7 @@ Derivatives differences(const FitData& data, OutputKind kind, std::size_t m) {
 }
 
 bool linear_guess(const FitData& data, const Derivatives& der, const IdentifyOptions& options, std::size_t m,
-                  int delay, PlantParameters& p) {
+                  double delay, PlantParameters& p) {
   const bool use_sign = options.friction != FrictionModel::kNone;
   const bool use_bias = options.fit_offset || options.friction == FrictionModel::kAsymmetric;
   const int columns = 2 + (use_sign ? 1 : 0) + (use_bias ? 1 : 0);
@@ -118,7 +118,7 @@ void clamp_guess(PlantParameters& p, const IdentifyOptions& options, double Ts, 
   if (!options.fit_offset) p.offset = 0.0;
 }
 
-double shooting_cost(const FitData& data, const Derivatives& der, int delay, const PlantParameters& p,
+double shooting_cost(const FitData& data, const Derivatives& der, double delay, const PlantParameters& p,
                      FrictionModel friction, OutputKind kind) {
   if (!(p.K > 0.0) || !(p.tau > 0.0) || !all_finite(p)) return std::numeric_limits<double>::infinity();
   const PlantModel m = exact_plant(p, friction);
@@ -133,6 +133,8 @@ DelayRange delay_range(const IdentifyOptions& options) {
   if (options.delay_samples >= 0) return {options.delay_samples, options.delay_samples};
   return {0, options.max_delay_samples};
 }
+
+double delay_step(const FitData& data) { return data.sample_time; }
 
 double guess_horizon(const IdentifyOptions& options, double sample_time) {
   return options.horizon > 0.0 ? options.horizon : std::max(0.5, 20.0 * sample_time);
@@ -149,16 +151,18 @@ InitialGuess initial_guess(const FitData& data, const IdentifyOptions& options, 
   const FrictionModel friction = options.friction;
   const OutputKind kind = options.output_kind;
   InitialGuess best;
-  best.delay = delays.min;
   best.cost = std::numeric_limits<double>::infinity();
-  // The filter span, at the shortest delay.
+  // The filter span, at the shortest delay. (Delays in steps of the median row interval.)
+  const double step = delay_step(data);
+  best.delay_index = delays.min;
+  best.delay = delays.min * step;
   for (std::size_t m : {1, 2, 3, 5, 8, 12, 20, 30, 50}) {
     if (4 * (2 * m + 1) > shortest) break;
     Derivatives der = differences(data, kind, m);
     PlantParameters p;
-    if (!linear_guess(data, der, options, m, delays.min, p) || !(p.K > 0.0)) continue;
+    if (!linear_guess(data, der, options, m, best.delay, p) || !(p.K > 0.0)) continue;
     clamp_guess(p, options, Ts, span);
-    const double cost = shooting_cost(data, der, delays.min, p, friction, kind);
+    const double cost = shooting_cost(data, der, best.delay, p, friction, kind);
     if (cost < best.cost) {
       best.cost = cost;
       best.span = m;
@@ -170,7 +174,7 @@ InitialGuess initial_guess(const FitData& data, const IdentifyOptions& options, 
     // Nothing usable: either no motion to regress on, or the output moves against the input.
     const Derivatives der = differences(data, kind, 2);
     PlantParameters p;
-    if (linear_guess(data, der, options, 2, delays.min, p) && p.K < 0.0) {
+    if (linear_guess(data, der, options, 2, best.delay, p) && p.K < 0.0) {
       throw DataError(data.series.front().source->source +
                       ": the output moves against the input (negative gain); check the wiring or pass "
                       "--output-scale with a negative factor");
@@ -181,12 +185,13 @@ InitialGuess initial_guess(const FitData& data, const IdentifyOptions& options, 
   // The delay, at that span.
   for (int d = delays.min + 1; d <= delays.max; ++d) {
     PlantParameters p;
-    if (!linear_guess(data, best.derivatives, options, best.span, d, p) || !(p.K > 0.0)) continue;
+    if (!linear_guess(data, best.derivatives, options, best.span, d * step, p) || !(p.K > 0.0)) continue;
     clamp_guess(p, options, Ts, span);
-    const double cost = shooting_cost(data, best.derivatives, d, p, friction, kind);
+    const double cost = shooting_cost(data, best.derivatives, d * step, p, friction, kind);
     if (cost < best.cost) {
       best.cost = cost;
-      best.delay = d;
+      best.delay_index = d;
+      best.delay = d * step;
       best.p = p;
     }
   }

@@ -31,17 +31,21 @@ Derivatives differences(const FitData& data, OutputKind kind, std::size_t m);
 /// The least-squares guess at filter span m and delay `delay`; false when the regression is singular
 /// (too little motion) or K = 0. Not yet projected onto the model's domain (clamp_guess).
 bool linear_guess(const FitData& data, const Derivatives& der, const IdentifyOptions& options, std::size_t m,
-                  int delay, PlantParameters& p);
+                  double delay, PlantParameters& p);
 
 /// Projects a raw guess onto the model's domain (τ within [2 Ts, max(4 Ts, span)], friction ≥ 0, …).
 void clamp_guess(PlantParameters& p, const IdentifyOptions& options, double sample_time, double span);
 
 /// Σ (ŷ − y)² of the exact model over data.segments, each started from der's velocity estimate: the
 /// cheap criterion that ranks candidates (∞ for a non-physical or non-finite p).
-double shooting_cost(const FitData& data, const Derivatives& der, int delay, const PlantParameters& p,
+double shooting_cost(const FitData& data, const Derivatives& der, double delay, const PlantParameters& p,
                      FrictionModel friction, OutputKind kind);
 
-/// The delays a fit may take [samples]: the fixed one, or 0..max_delay_samples.
+/// The step of the delay search [s]: the median row interval (the delay is u(t − i·step), i whole,
+/// which need not be a whole number of intervals where the sampling is not uniform).
+double delay_step(const FitData& data);
+
+/// The delays a fit may take [steps of delay_step]: the fixed one, or 0..max_delay_samples.
 struct DelayRange {
   int min = 0, max = 0;
 };
@@ -49,7 +53,8 @@ DelayRange delay_range(const IdentifyOptions& options);
 
 struct InitialGuess {
   PlantParameters p;
-  int delay = 0;          ///< [samples]
+  double delay = 0.0;     ///< [s]
+  int delay_index = 0;    ///< the delay in steps of the median row interval
   double cost = 0.0;      ///< shooting_cost of p at delay on the provisional segments
   std::size_t span = 0;   ///< the filter half-width m [samples]
   Derivatives derivatives;

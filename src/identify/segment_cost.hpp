@@ -3,6 +3,7 @@
 // compile in parallel (as Ceres' own generated/ directory does).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -25,9 +26,8 @@ template <FrictionModel F>
 struct SegmentResidual {
   static constexpr ParameterLayout kLayout = layout_of(F);
   const double* t;      // the segment's first sample
-  const double* u;      // the series' input, from its first sample
-  std::size_t first;    // index of the segment's first sample in the series
-  int delay;            // [samples]
+  const Series* series; // its input timeline (DelayedInput)
+  double delay;         // [s]
   const double* y;
   const int* substeps;  // sub-steps of each interval (the plan, see plan_substeps)
   int n;
@@ -35,12 +35,6 @@ struct SegmentResidual {
   Regularization reg;
   double huber;  // 0 = none
   bool exact;    // the exact Karnopp integrator (ExactIntegrator) instead of the smooth model
-
-  double input(int k) const {  // u_{first + k − delay}, u_0 before the first sample
-    const std::size_t i = first + static_cast<std::size_t>(k);
-    const auto d = static_cast<std::size_t>(delay);
-    return u[i >= d ? i - d : 0];
-  }
 
   template <typename T>
   T robust(const T& r) const {
@@ -60,6 +54,9 @@ struct SegmentResidual {
     T theta(0.0);
     T omega = state[0];
     residual[0] = (position ? theta : omega) - T(y[0]);
+    // The input u(t − delay), piecewise constant over each interval (one piece on a uniform log at a
+    // delay of whole intervals).
+    DelayedInput input(*series, delay, t[0]);
     auto simulate = [&](auto&& advance) {  // advance(k): over [t_{k−1}, t_k]
       for (int k = 1; k < n; ++k) {
         advance(k);
@@ -68,10 +65,20 @@ struct SegmentResidual {
     };
     if (exact) {
       ExactIntegrator<T> integrator(plant);
-      simulate([&](int k) { integrator.advance(theta, omega, input(k - 1), t[k] - t[k - 1]); });
+      simulate([&](int k) {
+        input.over(t[k - 1], t[k], [&](double u, double h) { integrator.advance(theta, omega, u, h); });
+      });
     } else {
       SmoothIntegrator<T> integrator(plant, reg);
-      simulate([&](int k) { integrator.advance(theta, omega, input(k - 1), t[k] - t[k - 1], substeps[k - 1]); });
+      simulate([&](int k) {
+        const double interval = t[k] - t[k - 1];
+        const int count = substeps[k - 1];
+        input.over(t[k - 1], t[k], [&](double u, double h) {
+          // (A piece takes its share of the interval's sub-steps.)
+          const int share = h == interval ? count : std::max(1, static_cast<int>(std::ceil(count * h / interval - 1e-9)));
+          integrator.advance(theta, omega, u, h, share);
+        });
+      });
     }
     if (position) {
       T mean(0.0);
@@ -117,7 +124,7 @@ void add_segment_costs(ceres::Problem& ceres_problem, const ShootingProblem& pro
     const Segment& seg = problem.segments[j];
     const Series& s = problem.data->series[seg.series];
     const int n = static_cast<int>(seg.size());
-    auto* f = new SegmentResidual<F>{&s.t[seg.begin], s.u.data(), seg.begin, problem.delay, &s.y[seg.begin],
+    auto* f = new SegmentResidual<F>{&s.t[seg.begin], &s, problem.delay, &s.y[seg.begin],
                                      &plan[seg.series][seg.begin], n, problem.kind, problem.reg, problem.huber,
                                      problem.exact};
     ceres_problem.AddResidualBlock(

@@ -55,11 +55,16 @@ SubstepPlan plan_substeps(const ShootingProblem& problem, const PlantParameters&
     double theta = 0.0, omega = omega0[j];
     SmoothIntegrator<double> integrator(plant, problem.reg);
     std::vector<int>& counts = plan[seg.series];
+    DelayedInput input(s, problem.delay, s.t[seg.begin]);
     for (std::size_t k = seg.begin; k + 1 < seg.end; ++k) {
-      const double h = s.t[k + 1] - s.t[k];
-      const double u = s.input(k, problem.delay);
-      counts[k] = interval_substeps(plant, omega, u, h, problem.substep, problem.reg, kCrossingSubsteps);
-      integrator.advance(theta, omega, u, h, counts[k]);
+      const double interval = s.t[k + 1] - s.t[k];
+      const int count = interval_substeps(plant, omega, input.current(), interval, problem.substep, problem.reg,
+                                          kCrossingSubsteps);
+      counts[k] = count;
+      input.over(s.t[k], s.t[k + 1], [&](double u, double h) {  // (as SegmentResidual shares them)
+        const int share = h == interval ? count : std::max(1, static_cast<int>(std::ceil(count * h / interval - 1e-9)));
+        integrator.advance(theta, omega, u, h, share);
+      });
     }
   }
   return plan;

@@ -35,7 +35,7 @@ struct ShootingProblem {
   bool fit_offset = true;               ///< false: the offset is held at its starting value
   double huber = 0.0;                   ///< Huber scale [out]; 0 = least squares
   int max_iterations = 100;             ///< fit_states' iteration limit
-  int delay = 0;                        ///< input delay [samples]
+  double delay = 0.0;                   ///< input delay [s]: the plant is driven by u(t − delay)
   bool exact = false;                   ///< the exact integrator (not the smooth model)
   Regularization reg;                   ///< the smooth model's ε and ωs
   double substep = 0.0;                 ///< the smooth model's longest sub-step [s]

@@ -53,6 +53,8 @@ nlohmann::json identify_result_to_json(const IdentifyResult& r, const Units& uni
   out["fit"] = fit;
   nlohmann::json id = {{"friction", to_string(r.friction)},
                        {"output_kind", to_string(r.output_kind)},
+                       {"delay", r.plant.delay},
+                       {"delay_step", r.delay_step},
                        {"delay_samples", r.delay_samples},
                        {"sample_time", r.sample_time},
                        {"epsilon", r.epsilon},
@@ -62,6 +64,16 @@ nlohmann::json identify_result_to_json(const IdentifyResult& r, const Units& uni
     id["coulomb_negative"] = r.coulomb_negative;
   }
   out["identification"] = id;
+  const SamplingSummary& sm = r.sampling;
+  out["sampling"] = {{"rows", sm.rows},
+                     {"fitted_samples", sm.fitted_samples},
+                     {"median_interval", sm.median_interval},
+                     {"min_interval", sm.min_interval},
+                     {"max_interval", sm.max_interval},
+                     {"histogram", {{"edges", sm.histogram_edges}, {"counts", sm.histogram_counts}}},
+                     {"gap_threshold", sm.gap_threshold},
+                     {"gaps", sm.gaps},
+                     {"refresh_period", number_or_null(sm.refresh_period)}};
   if (validation) out["validation"] = fit_figures_to_json(*validation);
   nlohmann::json warnings = nlohmann::json::array();
   for (const Warning& w : r.warnings) warnings.push_back(warning_to_json(w));
