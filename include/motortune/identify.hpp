@@ -2,13 +2,16 @@
 //
 // Model and contract. Given experiments (time t_k [s], input u_k [in] held over [t_k, t_{k+1}),
 // output y_k: position θ [out] or velocity ω [out/s]), identify() finds K, τ, the friction terms of
-// the chosen FrictionModel, the offset and a whole-sample input delay d minimizing the multiple-
-// shooting output error ½ Σ_segments Σ_k ρ((ŷ_k − y_k)²), ŷ simulated under u_{k−d} from each
+// the chosen FrictionModel, the offset and an input delay d [s] minimizing the multiple-
+// shooting output error ½ Σ_segments Σ_k ρ((ŷ_k − y_k)²), ŷ simulated under u(t − d) from each
 // segment's own fitted initial state, ρ the identity or Huber's loss. Friction models:
 //   none        f = 0                         K, τ, offset
 //   coulomb     f = Vc sign ω                 K, τ, Vc, offset            (default)
 //   stiction    Karnopp Vc + static Vs ≥ Vc   K, τ, Vc, Vs, offset
 //   asymmetric  f = Vc+ (ω > 0), −Vc− (ω < 0) K, τ, Vc+, Vc− (offset folded in: Vc± = Vc ± offset)
+// Time stamps may be non-uniform (the real intervals, the input held row to row; segments split only
+// at intervals longer than max(2 τ, 5 median intervals)); a held output (a sensor refreshed slower
+// than the rows) is fitted on its fresh samples. IdentifyResult::sampling describes the intervals.
 // Results carry linearized standard deviations (σ² (JᵀJ)⁻¹ marginal over the segment states),
 // exact-model fit figures and typed warnings (identify_types.hpp). Bad data throws DataError naming
 // SOURCE:LINE:COLUMN, options out of domain InvalidArgument; non-convergence is a status plus a
@@ -49,7 +52,7 @@ void check_experiment(const Experiment& experiment, OutputKind kind);
 IdentifyResult identify(const std::vector<Experiment>& experiments, const IdentifyOptions& options);
 
 /// Fit figures of a given model on (held-out) experiments: only the segment initial states are fitted
-/// (same horizon and output kind as `options`); delay in whole samples of the log's median interval.
+/// (same horizon and output kind as `options`); the model's delay applied in seconds.
 FitFigures evaluate_fit(const PlantModel& plant, const std::vector<Experiment>& experiments,
                         const IdentifyOptions& options, std::vector<FitTrace>* traces = nullptr);
 
