@@ -188,6 +188,18 @@ TEST(IdentifySampling, HeldPositionRecoversKAndTau) {
   EXPECT_NEAR(static_cast<double>(r.sampling.fitted_samples), rows / 4.0, 0.05 * rows);
 }
 
+// A coarse encoder (100 counts/rev) at 500 Hz repeats values at low speed too, in runs of every
+// length: no refresh, every row fitted (the shared gkeiel logs were taken for held before the
+// regularity test).
+double rows_500hz(double, double, std::mt19937&) { return 2e-3; }
+TEST(IdentifySampling, CoarseEncoderIsNotHeld) {
+  const Experiment e = simulate_rows(truth(), staircase, 10.5, 0.0, 2.0 * kPi / 100.0, 7, rows_500hz, "coarse");
+  const IdentifyResult r = identify({e}, IdentifyOptions{});
+  EXPECT_FALSE(r.has_warning(WarningKind::kHeldSamples));
+  EXPECT_TRUE(std::isnan(r.sampling.refresh_period));
+  EXPECT_EQ(r.sampling.fitted_samples, r.sampling.rows);
+}
+
 // σ of the residuals is the sensor's on the fresh samples: the repeats would add their own copies
 // (and the staircase in time its model error). Within 20 %: noise 2 mrad against quantization-free
 // residuals of a model that is exact but for the refresh lag.

@@ -18,7 +18,8 @@
 //     controller's encoder read every 20 ms, logged every 5 ms). Seen as runs of identical values ended
 //     by changes far larger than a quantum: among the changes of at least 4 quanta (any change when no
 //     quantum is found), at least 20 in all, when at least half follow a run of 2 or more samples the
-//     sensor holds, with refresh_period = the median run length × the median sampling interval. The
+//     sensor holds, and at least 60 % of those runs within ±25 % of the median run (a refresh is
+//     regular; a coarse encoder's repeats come in runs of every length), with refresh_period = the median run length × the median sampling interval. The
 //     noise is then taken from the fresh samples only (the first of each run): a staircase in time has
 //     third differences of the motion, not of the sensor.
 // A filtered velocity's lag is not detected yet: velocity_lag stays NaN (written as null).

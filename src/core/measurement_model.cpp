@@ -61,6 +61,8 @@ double detect_refresh_period(const std::vector<const std::vector<double>*>& outp
   constexpr double kMotionQuanta = 4.0;     // a change of the motion, not a count flickering
   constexpr std::size_t kMinChanges = 20;   // too few changes decide nothing
   constexpr double kHeldShare = 0.5;        // half the motion changes follow a repeated value
+  constexpr double kRegularSpread = 0.25;   // a run within this fraction of the median is regular …
+  constexpr double kRegularShare = 0.6;     // … and this share of the runs must be
   std::vector<double> runs, intervals;
   std::size_t held = 0;
   for (std::size_t e = 0; e < outputs.size() && e < times.size(); ++e) {
@@ -90,6 +92,13 @@ double detect_refresh_period(const std::vector<const std::vector<double>*>& outp
     return std::numeric_limits<double>::quiet_NaN();
   const double samples = median_of(runs);
   if (!(samples >= 2.0)) return std::numeric_limits<double>::quiet_NaN();
+  // A refresh is regular: most runs are the median's length (± a quarter). A coarse encoder at low
+  // speed repeats values too, but in runs of every length (shared gkeiel logs, 3.5° counts at 500 Hz:
+  // 12 % and 38 % of the runs at the median, against 100 % for a sensor held every 4 rows).
+  std::size_t regular = 0;
+  for (double r : runs) regular += std::fabs(r - samples) <= kRegularSpread * samples ? 1 : 0;
+  if (static_cast<double>(regular) < kRegularShare * static_cast<double>(runs.size()))
+    return std::numeric_limits<double>::quiet_NaN();
   return samples * median_of(intervals);
 }
 
