@@ -10,8 +10,10 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "../src/identify/fit_data.hpp"
+#include "support/cli_run.hpp"
 #include "motortune/identify.hpp"
 #include "motortune/plant.hpp"
 
@@ -101,6 +103,37 @@ TEST(IdentifySampling, ArduinoStepLogRecoversTauAndSteadySpeed) {
   EXPECT_EQ(counted, e.time.size() - 1);
   EXPECT_GT(r.sampling.histogram_counts.size(), 1u);
   EXPECT_FALSE(r.has_warning(WarningKind::kHeldSamples));
+}
+
+// Issue 15's command line: encoder counts against micros(), no input column, the step given as a
+// signal. (The CSV rows as an Arduino prints them: counts,micros.)
+TEST(IdentifySampling, ArduinoCommandLineRecoversTauAndSteadySpeed) {
+  const PlantModel p = truth();
+  const Experiment e = simulate_rows(p, step6, 6.0, 0.0, kArduinoQuantum, 8, arduino_interval, "arduino");
+  const auto dir = testing::scratch_dir("identify_sampling");
+  std::string csv = "counts,micros\n";
+  for (std::size_t k = 0; k < e.time.size(); ++k)
+    csv += std::to_string(std::lround(e.output[k] / kArduinoQuantum)) + "," +
+           std::to_string(std::llround(e.time[k] * 1e6)) + "\n";
+  testing::write_text(dir / "arduino.csv", csv);
+  const testing::CliRun run = testing::run_cli(
+      "identify '" + (dir / "arduino.csv").string() + "' --time 2 --time-scale 1e-6 --output 1 --output-scale "
+      "'2*pi/400' --input-signal 'step:amplitude=6,time=1' -o '" + (dir / "model.json").string() + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json model = nlohmann::json::parse(testing::slurp(dir / "model.json"));
+  PlantModel fitted;
+  fitted.K = model["plant"]["K"].get<double>();
+  fitted.tau = model["plant"]["tau"].get<double>();
+  fitted.coulomb = model["plant"]["coulomb"].get<double>();
+  fitted.offset = model["plant"]["offset"].get<double>();
+  std::printf("  cli: tau %+.2f %%, speed %+.2f %%\n", 100.0 * (fitted.tau / p.tau - 1.0),
+              100.0 * (steady_speed(fitted, 6.0) / steady_speed(p, 6.0) - 1.0));
+  EXPECT_NEAR(fitted.tau, p.tau, kArduinoTau * p.tau);
+  EXPECT_NEAR(steady_speed(fitted, 6.0), steady_speed(p, 6.0), kArduinoSpeed * steady_speed(p, 6.0));
+  EXPECT_EQ(model["sampling"]["gaps"].get<std::size_t>(), 0u);
+  EXPECT_GT(model["sampling"]["max_interval"].get<double>(), 7e-3);
+  EXPECT_TRUE(model["identification"]["delay"].is_number());
+  std::filesystem::remove_all(dir);
 }
 
 // The same motion logged at uniform 1 ms and at the Arduino's intervals: τ within a few % (it moved
@@ -226,6 +259,36 @@ TEST(IdentifySampling, TimeInMicrosecondsGetsAHint) {
   const IdentifyResult fine = identify({simulate_rows(truth(), staircase, 6.5, 1e-3, 0.0, 6, uniform_interval, "s")},
                                        IdentifyOptions{});
   EXPECT_FALSE(fine.has_warning(WarningKind::kImplausibleUnits));
+}
+
+// A delay of 2.5 rows (2.5 ms at 1 ms): the whole-step search lands next to it, the refinement on it
+// (to 1/8 of a step), with K and τ as without delay.
+TEST(IdentifySampling, FractionalDelayIsFoundInSeconds) {
+  PlantModel p = truth();
+  const double delay = 0.0025, row = 1e-3, h = 0.5e-3;  // (the delay is 5 fine steps exactly)
+  const KarnoppMotor motor(p);
+  MotorState x;
+  Experiment e;
+  e.source = "delayed";
+  std::mt19937 rng(9);
+  std::normal_distribution<double> normal(0.0, 1e-3);
+  for (int i = 0; i * h < 6.5; ++i) {
+    const double t = i * h;
+    if (i % 2 == 0) {
+      e.time.push_back(t);
+      e.input.push_back(staircase(t));
+      e.output.push_back(x.position + normal(rng));
+    }
+    const int applied = (i - static_cast<int>(std::lround(delay / h))) / 2;  // the row in force at t − delay
+    const double u = applied >= 0 ? e.input[static_cast<std::size_t>(applied)] : 0.0;
+    x = motor.advance(x, u - p.offset, h);
+  }
+  const IdentifyResult r = identify({e}, IdentifyOptions{});
+  std::printf("  delay %.6g s (truth %.6g), K %+.2f %%, tau %+.2f %%\n", r.plant.delay, delay,
+              100.0 * (r.plant.K / p.K - 1.0), 100.0 * (r.plant.tau / p.tau - 1.0));
+  EXPECT_NEAR(r.plant.delay, delay, 0.125 * row + 1e-12);
+  EXPECT_NEAR(r.plant.K, p.K, 0.01 * p.K);
+  EXPECT_NEAR(r.plant.tau, p.tau, 0.01 * p.tau);
 }
 
 // The delayed input between rows: a delay of 2.5 intervals splits each interval into two pieces at
