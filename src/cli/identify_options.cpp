@@ -112,12 +112,6 @@ void print_identify_summary(std::ostream& out, const IdentifyResult& r, const Fi
   }
   out << "  delay = " << format("%.6g", r.plant.delay) << " s (" << r.delay_samples << " steps of "
       << format("%.3g", r.delay_step) << " s)\n";
-  out << "  sampling: median interval " << format("%.3g", r.sampling.median_interval) << " s, range "
-      << format("%.3g", r.sampling.min_interval) << " to " << format("%.3g", r.sampling.max_interval) << " s, "
-      << r.sampling.gaps << " gaps (> " << format("%.3g", r.sampling.gap_threshold) << " s)";
-  if (std::isfinite(r.sampling.refresh_period))
-    out << ", output held: " << r.sampling.fitted_samples << " fresh samples of " << r.sampling.rows << " rows";
-  out << "\n";
   out << "fit: " << format("%.2f", r.fit.nrmse_fit_percent) << " % (rmse " << format("%.4g", r.fit.rmse)
             << ", " << r.iterations << " iterations)\n";
   if (validation)
