@@ -97,8 +97,9 @@ TEST(IdentifyParameters, AsymmetricFrictionIsCoulombWithOffset) {
 // ----- fit data ----------------------------------------------------------------------------------
 
 TEST(IdentifyFitData, DelayedInputHoldsTheFirstSample) {
-  Series s;
-  s.u = {1.0, 2.0, 3.0, 4.0};
+  Series s;  // rows 1 s apart; the delay is in seconds
+  s.t = s.ti = {0.0, 1.0, 2.0, 3.0};
+  s.u = s.ui = {1.0, 2.0, 3.0, 4.0};
   EXPECT_EQ(s.input(0, 0), 1.0);
   EXPECT_EQ(s.input(3, 0), 4.0);
   EXPECT_EQ(s.input(0, 2), 1.0);
@@ -116,7 +117,7 @@ TEST(IdentifyFitData, SegmentsSplitAtGapsAndHorizonsWithoutShortRemnants) {
   }
   FitData data = prepare({e}, {});
   EXPECT_NEAR(data.sample_time, 0.01, 1e-15);  // (the median of rounded differences)
-  set_segments(data, 0.3);
+  set_segments(data, 0.3, 0.2 * 0.3);
   ASSERT_FALSE(data.segments.empty());
   std::size_t covered = 0;
   for (const Segment& seg : data.segments) {
@@ -197,15 +198,15 @@ TEST(IdentifyInitialGuess, LandsNearTheTruthOnAnOpenLoopLog) {
   const std::vector<Experiment> experiments = {staircase_log(truth, 11)};
   const IdentifyOptions options;
   FitData data = prepare(experiments, options);
-  set_segments(data, guess_horizon(options, data.sample_time));
+  set_segments(data, guess_horizon(options, data.sample_time), 0.2 * guess_horizon(options, data.sample_time));
   const InitialGuess guess = initial_guess(data, options, delay_range(options));
   std::printf("  guess: K %.4g tau %.4g Vc %.4g offset %.4g delay %d span %zu\n", guess.p.K, guess.p.tau,
-              guess.p.coulomb, guess.p.offset, guess.delay, guess.span);
+              guess.p.coulomb, guess.p.offset, guess.delay_index, guess.span);
   EXPECT_NEAR(guess.p.K, truth.K, kGuessGainTolerance * truth.K);
   EXPECT_NEAR(guess.p.tau, truth.tau, kGuessTauTolerance * truth.tau);
   EXPECT_NEAR(guess.p.coulomb, truth.coulomb, kGuessFrictionTolerance);
   EXPECT_NEAR(guess.p.offset, truth.offset, kGuessFrictionTolerance);
-  EXPECT_LE(guess.delay, 2);  // (measured 1 on this delay-free log: only a start, the delay search refines it)
+  EXPECT_LE(guess.delay_index, 2);  // (measured 1 on this delay-free log: only a start, the delay search refines it)
   EXPECT_TRUE(std::isfinite(guess.cost));
 }
 
@@ -213,7 +214,7 @@ TEST(IdentifyInitialGuess, RefusesAnOutputThatMovesAgainstTheInput) {
   Experiment e = staircase_log(lab_truth(), 12, 2.0);
   for (double& y : e.output) y = -y;
   FitData data = prepare({e}, {});
-  set_segments(data, 0.5);
+  set_segments(data, 0.5, 0.2 * 0.5);
   EXPECT_THROW((void)initial_guess(data, {}, {0, 10}), DataError);
 }
 
@@ -225,15 +226,16 @@ TEST(IdentifyDelaySearch, FindsAKnownDelayStartingFromNone) {
   const std::vector<Experiment> experiments = {staircase_log(truth, 5)};
   const IdentifyOptions options;
   FitData data = prepare(experiments, options);
-  set_segments(data, guess_horizon(options, data.sample_time));
+  set_segments(data, guess_horizon(options, data.sample_time), 0.2 * guess_horizon(options, data.sample_time));
   // The guess at delay 0 only: the search has to climb to 4 on its own.
   const InitialGuess guess = initial_guess(data, options, {0, 0});
-  ASSERT_EQ(guess.delay, 0);
+  ASSERT_EQ(guess.delay_index, 0);
   for (std::size_t i = 0; i < data.series.size(); ++i) data.series[i].omega = guess.derivatives.omega[i];
-  set_segments(data, fit_horizon(options, guess.p.tau, data.sample_time));
+  set_segments(data, fit_horizon(options, guess.p.tau, data.sample_time), guess.p.tau);
   const ShootingProblem problem = shooting_problem(data, options, guess);
   const CoarseFit coarse = search_delay(problem, guess, {0, 10}, options.max_iterations);
-  EXPECT_EQ(coarse.delay, 4);
+  EXPECT_EQ(coarse.delay_index, 4);
+  EXPECT_NEAR(coarse.delay, 0.004, 0.001 / 8);  // (whole steps, then 1/8 of a step)
   EXPECT_NE(coarse.fit.termination, FitTermination::kFailure);
   // The final fit keeps it and lands on the truth (round-trip tolerance of test_identify.cpp).
   const FinalFit final = final_fit(problem, coarse, options.max_iterations);
@@ -245,7 +247,7 @@ TEST(IdentifyDelaySearch, FindsAKnownDelayStartingFromNone) {
 TEST(IdentifyDelaySearch, CoarseSubsetKeepsBothDirectionsOnALongLog) {
   const std::vector<Experiment> experiments = {staircase_log(lab_truth(), 6, 20.0)};
   FitData data = prepare(experiments, {});
-  set_segments(data, 0.5);
+  set_segments(data, 0.5, 0.2 * 0.5);
   const InitialGuess guess = initial_guess(data, {}, {0, 0});
   for (std::size_t i = 0; i < data.series.size(); ++i) data.series[i].omega = guess.derivatives.omega[i];
   const std::vector<std::size_t> subset = coarse_subset(data, data.segments);
@@ -355,10 +357,10 @@ TEST(IdentifyFinalFit, AFailedFinalFitIsAStatusAndAWarning) {
   const std::vector<Experiment> experiments = {staircase_log(lab_truth(), 31, 2.0)};
   const IdentifyOptions options;
   FitData data = prepare(experiments, options);
-  set_segments(data, guess_horizon(options, data.sample_time));
+  set_segments(data, guess_horizon(options, data.sample_time), 0.2 * guess_horizon(options, data.sample_time));
   const InitialGuess guess = initial_guess(data, options, {0, 0});
   for (std::size_t i = 0; i < data.series.size(); ++i) data.series[i].omega = guess.derivatives.omega[i];
-  set_segments(data, fit_horizon(options, guess.p.tau, data.sample_time));
+  set_segments(data, fit_horizon(options, guess.p.tau, data.sample_time), guess.p.tau);
   const ShootingProblem problem = shooting_problem(data, options, guess);
   CoarseFit coarse = search_delay(problem, guess, {0, 0}, options.max_iterations);
   ASSERT_EQ(coarse.fit.termination, FitTermination::kConvergence);
