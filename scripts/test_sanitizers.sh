@@ -17,7 +17,8 @@ jobs=$(nproc 2>/dev/null || echo 2)
 export ASAN_OPTIONS="detect_leaks=1:exitcode=86:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=87"
 args=()
-[ "$all" = 1 ] || args+=(-LE slow)
+# (IdentifyDatasets: the shared-dataset fits inside test_identify, slow like the labelled programs.)
+[ "$all" = 1 ] || args+=(-LE slow -E '^IdentifyDatasets[.]')
 [ $# -ge 1 ] && args+=(-R "$1")
 # Under ASan the fits run several times slower than in Release: a longer per-test timeout.
 ctest --test-dir "$build" --output-on-failure -j"$jobs" --timeout 2400 "${args[@]}"
