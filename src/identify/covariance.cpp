@@ -159,7 +159,9 @@ GroupEstimate estimate_group(const Linearization& lin, const ShootingProblem& pr
     for (int a = 0; a < tangent; ++a) {
       const int ba = lin.block_of_tangent[static_cast<std::size_t>(a)];
       step(ba) = step_scaled(a) / lin.norm(a);
-      null_directions.row(ba) = V.block(a, rank, 1, tangent - rank);
+      // (A full-rank log has no null directions: an empty matrix's row() is an offset on a null
+      // pointer, undefined behaviour that clang's UBSan reports.)
+      if (tangent > rank) null_directions.row(ba) = V.block(a, rank, 1, tangent - rank);
       for (int b = 0; b < tangent; ++b) C(ba, lin.block_of_tangent[static_cast<std::size_t>(b)]) = tangent_covariance(a, b);
     }
   }
