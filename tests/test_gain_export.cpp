@@ -22,6 +22,7 @@
 #include "motortune/simulation.hpp"
 #include "motortune/tune.hpp"
 #include "support/cli_run.hpp"
+#include "support/simplefoc.hpp"
 
 namespace motortune {
 namespace {
@@ -301,34 +302,9 @@ TEST(GainExport, CHeaderRecurrenceReproducesTheTunedResponse) {
   EXPECT_LT(diff, kSameRecurrence);
 }
 
-// SimpleFOC's PIDController (src/common/pid.cpp) and LowPassFilter (lowpass_filter.cpp).
-struct FocPid {
-  double P = 0, I = 0, D = 0, ramp = 0, limit = 0;
-  double integral_prev = 0, error_prev = 0, output_prev = 0;
-  double operator()(double error, double Ts) {
-    const double proportional = P * error;
-    const double integral = clamp(integral_prev + I * Ts * 0.5 * (error + error_prev), limit);
-    const double derivative = D * (error - error_prev) / Ts;
-    double output = clamp(proportional + integral + derivative, limit);
-    if (ramp > 0) {
-      const double rate = (output - output_prev) / Ts;
-      if (rate > ramp) output = output_prev + ramp * Ts;
-      else if (rate < -ramp) output = output_prev - ramp * Ts;
-    }
-    integral_prev = integral;
-    output_prev = output;
-    error_prev = error;
-    return output;
-  }
-};
-struct FocLpf {
-  double Tf = 0, y_prev = 0;
-  double operator()(double x, double Ts) {
-    const double alpha = Tf / (Tf + Ts);
-    y_prev = alpha * y_prev + (1 - alpha) * x;
-    return y_prev;
-  }
-};
+// SimpleFOC's PIDController and LowPassFilter, as the cascade tests re-wrote them from its source.
+using FocPid = test_support::SimpleFocPid;
+using FocLpf = test_support::SimpleFocLpf;
 
 // The motor.* assignments of a SimpleFOC export, as SimpleFOC's angle mode runs them (BLDCMotor::move:
 // velocity = LPF((θ − θ_prev)/Ts); P_angle(r − θ) clamped to velocity_limit; Uq = PID_velocity(v_sp − v)).
@@ -340,11 +316,11 @@ struct SimpleFoc {
     angle.P = number_after(text, "motor.P_angle.P");
     angle.I = number_after(text, "motor.P_angle.I");
     angle.D = number_after(text, "motor.P_angle.D");
-    angle.ramp = number_after(text, "motor.P_angle.output_ramp");
+    angle.output_ramp = number_after(text, "motor.P_angle.output_ramp");
     velocity.P = number_after(text, "motor.PID_velocity.P");
     velocity.I = number_after(text, "motor.PID_velocity.I");
     velocity.D = number_after(text, "motor.PID_velocity.D");
-    velocity.ramp = number_after(text, "motor.PID_velocity.output_ramp");
+    velocity.output_ramp = number_after(text, "motor.PID_velocity.output_ramp");
     lpf.Tf = number_after(text, "motor.LPF_velocity.Tf");
     velocity_limit = number_after(text, "motor.velocity_limit");
     velocity.limit = number_after(text, "motor.voltage_limit");  // BLDCMotor::init: PID_velocity.limit
