@@ -26,9 +26,10 @@ endforeach()
 find_package(ZLIB REQUIRED)
 target_link_libraries(test_cli_autotune PRIVATE ZLIB::ZLIB)
 
-# The installed package, used from outside the tree (tests/consumer). Not in sanitizer builds: the
-# consumer is a plain build and could not link sanitized static libraries.
-if(NOT MOTORTUNE_SANITIZE)
+# The installed package, used from outside the tree (tests/consumer). Not in sanitizer or fuzzing builds
+# (the hardening build is both): the consumer is a plain build and could not link sanitized static
+# libraries.
+if(NOT MOTORTUNE_SANITIZE AND NOT MOTORTUNE_BUILD_FUZZERS)
   add_test(NAME InstallConsumer COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -DCXX_COMPILER=${CMAKE_CXX_COMPILER}

@@ -115,7 +115,8 @@ TEST(IdentifyFitData, SegmentsSplitAtGapsAndHorizonsWithoutShortRemnants) {
     e.input.push_back(k % 50 < 25 ? 1.0 : -1.0);
     e.output.push_back(0.001 * k);
   }
-  FitData data = prepare({e}, {});
+  const std::vector<Experiment> experiments = {e};  // (outlives data: Series::source points into it)
+  FitData data = prepare(experiments, {});
   EXPECT_NEAR(data.sample_time, 0.01, 1e-15);  // (the median of rounded differences)
   set_segments(data, 0.3, 0.2 * 0.3);
   ASSERT_FALSE(data.segments.empty());
@@ -213,7 +214,8 @@ TEST(IdentifyInitialGuess, LandsNearTheTruthOnAnOpenLoopLog) {
 TEST(IdentifyInitialGuess, RefusesAnOutputThatMovesAgainstTheInput) {
   Experiment e = staircase_log(lab_truth(), 12, 2.0);
   for (double& y : e.output) y = -y;
-  FitData data = prepare({e}, {});
+  const std::vector<Experiment> experiments = {e};  // (outlives data: the message names its source)
+  FitData data = prepare(experiments, {});
   set_segments(data, 0.5, 0.2 * 0.5);
   EXPECT_THROW((void)initial_guess(data, {}, {0, 10}), DataError);
 }

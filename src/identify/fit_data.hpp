@@ -127,7 +127,8 @@ bool snap_to_grid(std::vector<double>& t);
 
 /// Checks (check_experiment) and windows the experiments, snaps a nearly uniform time column to its
 /// grid (snap_to_grid), keeps the fresh samples of a held sensor (see the header); throws DataError
-/// when one has fewer than kMinSamples samples in the window. No segments yet.
+/// when one has fewer than kMinSamples samples in the window. No segments yet. The result points into
+/// `experiments` (Series::source, for messages): they must outlive it.
 FitData prepare(const std::vector<Experiment>& experiments, const IdentifyOptions& options);
 
 /// The interval that splits a segment as a gap [s]: max(kGapTau · τ, kGapFactor · fit_interval).
