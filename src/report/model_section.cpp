@@ -1,0 +1,195 @@
+// motortune report — the data and model sections: the logs, the identified parameters, the sensor,
+// the fit plots.
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "motortune/identify.hpp"
+#include "report_internal.hpp"
+
+namespace motortune::report::detail {
+namespace {
+
+
+std::vector<FitTrace> fit_traces(const std::vector<Experiment>& experiments, const PlantModel& plant,
+                                 const json& md, FitFigures& figures) {
+  IdentifyOptions options;
+  const json& id = md.contains("identification") ? md["identification"] : json::object();
+  if (id.contains("output_kind") && id["output_kind"].is_string())
+    parse_output_kind(id["output_kind"].get<std::string>(), options.output_kind);
+  if (id.contains("friction") && id["friction"].is_string())
+    parse_friction_model(id["friction"].get<std::string>(), options.friction);
+  const double horizon = md.contains("fit") ? jnum(md["fit"], "horizon") : kNaN;
+  if (std::isfinite(horizon) && horizon > 0) options.horizon = horizon;
+  std::vector<FitTrace> traces;
+  figures = evaluate_fit(plant, experiments, options, &traces);
+  return traces;
+}
+
+void fit_plots(Html& h, const std::vector<FitTrace>& traces, const io::Units& u, const std::string& what) {
+  for (std::size_t i = 0; i < traces.size() && i < kMaxExperimentPlots; ++i) {
+    const FitTrace& t = traces[i];
+    Plot fit;
+    fit.title = what + ": measured vs model — " + t.source;
+    fit.x_label = "time [" + u.time + "]";
+    fit.y_label = "output [" + u.output + "]";
+    fit.series.push_back({"measured", t.time, t.measured, kMeasuredColor});
+    fit.series.push_back({"model", t.time, t.simulated, kTunedColor, true});
+    h.raw(figure(fit, "Measured output and the identified model simulated from each shooting segment's fitted "
+                      "initial state under the recorded input."));
+    Plot residual;
+    residual.title = what + ": residual — " + t.source;
+    residual.x_label = fit.x_label;
+    residual.y_label = "measured − model [" + u.output + "]";
+    std::vector<double> r(t.time.size());
+    for (std::size_t k = 0; k < r.size(); ++k) r[k] = t.measured[k] - t.simulated[k];
+    residual.series.push_back({"residual", t.time, r, "#CC79A7"});
+    residual.hlines.push_back({0.0, "", "#555555", false});
+    residual.height = 220;
+    h.raw(figure(residual, "Residuals; structure left in them is dynamics the model does not explain."));
+  }
+  if (traces.size() > kMaxExperimentPlots)
+    h.p(std::to_string(traces.size() - kMaxExperimentPlots) + " further experiment(s) not plotted.");
+}
+
+/// The sensor identify recorded (model.json "measurement"): quantum and noise with how each was found.
+/// A model without the record (written before identify kept it, or by hand) gets one sentence on the
+/// plant's counts_per_unit, which is all the simulations use.
+void measurement_table(Html& h, const json& md, const PlantModel& plant, const io::Units& u) {
+  const json& m = at(md, "measurement");
+  const std::string out = escape(u.output);
+  const std::string simulated =
+      plant.counts_per_unit > 0
+          ? "The simulations below quantize with the plant's counts_per_unit " + num(plant.counts_per_unit, 6) + " counts/" +
+                out + " (q = " + num(1.0 / plant.counts_per_unit, 4) + " " + out + ")."
+          : "The plant's counts_per_unit is 0: the simulations below do not quantize.";
+  if (!m.is_object()) {
+    h.p("Sensor: the model file has no <code>measurement</code> record. " + simulated);
+    return;
+  }
+  auto text = [&](const char* key) {
+    const json& v = at(m, key);
+    return v.is_string() ? escape(v.get<std::string>()) : std::string("—");
+  };
+  auto detected = [&](const char* key) {
+    const double v = jnum(m, key);
+    return std::isnan(v) ? std::string("not detected") : num(v, 4) + " " + escape(u.time);
+  };
+  const double q = jnum(m, "quantum"), counts = jnum(m, "counts_per_unit"), sigma = jnum(m, "noise_stddev");
+  const std::string quantum = q > 0 ? num(q, 6) + " " + out + " (" + num(counts, 6) + " counts/" + out + ")" : "none detected";
+  // What the controller sees: noise and quantization error add in variance (q²/12 for a uniform error).
+  const double seen = std::sqrt((std::isnan(sigma) ? 0.0 : sigma * sigma) + (q > 0 ? q * q / 12.0 : 0.0));
+  h.p("Measurement (the sensor as the log shows it; <code>measurement</code> in the model file):");
+  h.raw(table({"sensor", "value", "how it was found"},
+              {{"quantum q (counts per unit)", quantum, text("quantum_method")},
+               {"noise σ", std::isnan(sigma) ? "—" : num(sigma, 4) + " " + out, text("noise_method")},
+               {"σ the controller sees √(σ² + q²/12)", num(seen, 4) + " " + out, "noise and quantization error"},
+               {"refresh period (the sensor's update interval)", detected("refresh_period"), "—"},
+               {"velocity lag (a filtered velocity behind the angle)", detected("velocity_lag"), "—"}}));
+  h.p(simulated);
+}
+
+}  // namespace
+
+void data_section(Html& h, const ReportInputs& in, const io::Units& u) {
+  h.h2("data", "Data", "data");
+  std::vector<std::vector<std::string>> rows;
+  for (const Experiment& e : in.experiments) {
+    const auto [t0, t1] = range_of(e.time);
+    const auto [u0, u1] = range_of(e.input);
+    const auto [y0, y1] = range_of(e.output);
+    rows.push_back({escape(e.source), std::to_string(e.time.size()), num(median_interval(e.time) * 1e3) + " ms",
+                    num(t0) + " … " + num(t1), num(u0) + " … " + num(u1), num(y0) + " … " + num(y1)});
+  }
+  h.p("Log file" + std::string(in.log_files.size() > 1 ? "s" : "") + ": " + [&] {
+    std::string names;
+    for (const auto& f : in.log_files) names += (names.empty() ? "" : ", ") + ("<code>" + escape(f) + "</code>");
+    return names;
+  }() + "; " + std::to_string(in.experiments.size()) + " experiment segment(s).");
+  h.raw(table({"experiment", "samples", "sample time", "time [" + escape(u.time) + "]",
+               "input [" + escape(u.input) + "]", "output [" + escape(u.output) + "]"},
+              rows));
+}
+
+void model_section(Html& h, const ReportInputs& in, const io::Units& u) {
+  const json& md = in.model.document;
+  const json& plant_json = md["plant"];
+  h.h2("model", "Identified model", "model");
+  h.p("P(s) = K e<sup>−s·delay</sup> / (s (τ s + 1)) with Coulomb/static friction, input offset and saturation "
+      "(model file <code>" + escape(in.model_source) + "</code>).");
+  const json stddev = md.contains("stddev") ? md["stddev"] : json::object();
+  struct Row { const char* key; const char* name; std::string unit; };
+  const std::vector<Row> rows = {{"K", "K (velocity gain)", u.output + "/(" + u.input + "·" + u.time + ")"},
+                                 {"tau", "τ (time constant)", u.time},
+                                 {"coulomb", "Vc (Coulomb friction)", u.input},
+                                 {"static", "Vs (static friction)", u.input},
+                                 {"offset", "offset", u.input},
+                                 {"delay", "input delay", u.time},
+                                 {"u_max", "u_max (given)", u.input}};
+  std::vector<std::vector<std::string>> cells;
+  for (const Row& r : rows) {
+    const double value = jnum(plant_json, r.key);
+    const double sigma = jnum(stddev, r.key);
+    std::string shown = plant_json.contains(r.key) && plant_json[r.key].is_null() ? "none" : num(value, 6);
+    // The saturation is never fitted: identify takes it from --u-max (a hand-written model states it).
+    const bool given = std::string(r.key) == "u_max" && std::isnan(sigma);
+    cells.push_back({r.name, shown, given ? "given, not fitted" : std::isnan(sigma) ? "—" : "± " + num(sigma, 2),
+                     std::isnan(sigma) || value == 0 ? "—" : num(100 * sigma / std::fabs(value), 2) + " %",
+                     escape(r.unit)});
+  }
+  h.raw(table({"parameter", "value", "σ", "σ / value", "unit"}, cells));
+  measurement_table(h, md, in.model.plant, u);
+
+  if (md.contains("fit") && md["fit"].is_object()) {
+    const json& f = md["fit"];
+    h.p("Fit: <b>" + num(jnum(f, "nrmse_fit_percent"), 4) + " %</b> (NRMSE fit 100·(1 − ‖y − ŷ‖/‖y − ȳ‖)), RMSE " +
+        num(jnum(f, "rmse")) + " " + escape(u.output) + ", " + num(jnum(f, "samples"), 10) + " samples in " +
+        num(jnum(f, "segments"), 10) + " shooting segments of " + num(jnum(f, "horizon"), 3) + " s; " +
+        num(jnum(f, "iterations"), 10) + " iterations, " +
+        escape(f.contains("termination") && f["termination"].is_string() ? f["termination"].get<std::string>() : "") +
+        ".");
+  }
+  if (md.contains("validation") && md["validation"].is_object()) {
+    const json& v = md["validation"];
+    h.p("Validation (held-out log): " + num(jnum(v, "nrmse_fit_percent"), 4) + " % fit, RMSE " + num(jnum(v, "rmse")) +
+        " " + escape(u.output) + ".");
+  }
+  if (md.contains("correlation") && md["correlation"].is_object() && md["correlation"].contains("names")) {
+    const json& c = md["correlation"];
+    std::vector<std::string> header = {""};
+    for (const auto& n : c["names"]) header.push_back(escape(n.get<std::string>()));
+    std::vector<std::vector<std::string>> matrix;
+    for (std::size_t i = 0; i < c["matrix"].size(); ++i) {
+      std::vector<std::string> row = {header[i + 1]};
+      for (const auto& value : c["matrix"][i]) {
+        const double r = value.is_number() ? value.get<double>() : kNaN;
+        const bool flagged = std::fabs(r) > 0.99 && row.size() != i + 1;
+        row.push_back(flagged ? "<span class=\"miss\">" + num(r, 3) + "</span>" : num(r, 3));
+      }
+      matrix.push_back(row);
+    }
+    h.p("Parameter correlation (|ρ| &gt; 0.99 in red: the log cannot separate those parameters):");
+    h.raw(table(header, matrix, "compact"));
+  }
+  if (md.contains("warnings") && md["warnings"].is_array() && !md["warnings"].empty()) {
+    h.raw("<ul class=\"warnings\">");
+    for (const auto& w : md["warnings"]) {
+      // Typed warnings {"kind", …, "message"}; plain strings in files from before them.
+      const bool typed = w.is_object() && w.contains("message") && w["message"].is_string();
+      h.raw("<li>⚠ " + escape(w.is_string() ? w.get<std::string>() : typed ? w["message"].get<std::string>() : w.dump()) +
+            "</li>");
+    }
+    h.raw("</ul>\n");
+  }
+  FitFigures figures;
+  const auto traces = fit_traces(in.experiments, in.model.plant, md, figures);
+  fit_plots(h, traces, u, "identification");
+  if (!in.validation.empty()) {
+    FitFigures validation;
+    const auto v = fit_traces(in.validation, in.model.plant, md, validation);
+    fit_plots(h, v, u, "validation");
+  }
+}
+
+}  // namespace motortune::report::detail

@@ -1,0 +1,121 @@
+// motortune report — the helpers every section uses (report_internal.hpp).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "motortune/io/tune_json.hpp"
+#include "report_internal.hpp"
+
+namespace motortune::report::detail {
+
+std::string escape(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+/// A number as the report prints it: %.*g, "—" when it does not exist, "∞" when infinite.
+std::string num(double v, int digits) {
+  if (std::isnan(v)) return "—";
+  if (std::isinf(v)) return v > 0 ? "∞" : "−∞";
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, v);
+  return buffer;
+}
+
+/// A JSON number, NaN for null or absent (the documents write non-finite figures as null).
+double jnum(const json& j, const char* key) {
+  if (!j.is_object() || !j.contains(key) || !j[key].is_number()) return kNaN;
+  return j[key].get<double>();
+}
+/// Margins are ∞ when null (a margin that does not exist is unlimited, see design.hpp).
+double jmargin(const json& j, const char* key) {
+  const double v = jnum(j, key);
+  return std::isnan(v) ? std::numeric_limits<double>::infinity() : v;
+}
+
+/// j[key], or null when j is not an object or lacks the key (so absent and null read alike).
+const json& at(const json& j, const char* key) {
+  static const json kNull;
+  return j.is_object() && j.contains(key) ? j[key] : kNull;
+}
+
+/// A figure in a table cell, in red when it misses its limit.
+std::string limit_cell(double v, bool miss, int digits) {
+  return miss ? "<span class=\"miss\">" + num(v, digits) + "</span>" : num(v, digits);
+}
+
+double median_interval(const std::vector<double>& t) {
+  std::vector<double> d;
+  for (std::size_t i = 1; i < t.size(); ++i) d.push_back(t[i] - t[i - 1]);
+  if (d.empty()) return kNaN;
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+std::pair<double, double> range_of(const std::vector<double>& v) {
+  if (v.empty()) return {kNaN, kNaN};
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  return {*lo, *hi};
+}
+
+std::string figure(const Plot& plot, const std::string& caption) {
+  return "<figure class=\"plot\">" + render_svg(plot) + "<figcaption>" + caption + "</figcaption></figure>\n";
+}
+
+std::string table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
+                  const std::string& css_class) {
+  std::ostringstream s;
+  s << "<table" << (css_class.empty() ? "" : " class=\"" + css_class + "\"") << "><thead><tr>";
+  for (const auto& h : header) s << "<th>" << h << "</th>";
+  s << "</tr></thead><tbody>\n";
+  for (const auto& row : rows) {
+    s << "<tr>";
+    for (const auto& cell : row) s << "<td>" << cell << "</td>";
+    s << "</tr>\n";
+  }
+  s << "</tbody></table>\n";
+  return s.str();
+}
+
+std::string requirement_label(const std::string& name) {
+  std::string s = name;
+  std::replace(s.begin(), s.end(), '_', ' ');
+  return s;
+}
+
+TuneSpec spec_of(const ReportInputs& in) {
+  const json& gd = in.gains.document;
+  TuneSpec spec;
+  if (gd.contains("spec") && gd["spec"].is_object()) spec = io::parse_tune_spec_json(gd["spec"].dump(), in.gains_source + " (spec)");
+  else spec.sample_time = in.gains.controller.Ts;
+  return resolve_spec(spec, in.model.plant);
+}
+
+Trajectory step_run(const PlantModel& plant, const PidGains& gains, const TuneSpec& spec, double duration,
+                    bool with_disturbance) {
+  SimulationOptions options;
+  options.duration = duration;
+  if (with_disturbance) options.disturbance = {spec.disturbance_time, spec.disturbance_amplitude};
+  return simulate_closed_loop(plant, gains, make_step(spec.step), options);
+}
+
+double plot_span(const TuneSpec& spec, const json& metrics) {
+  const double settle = std::isfinite(spec.max_settling_time) ? spec.max_settling_time : jnum(metrics, "settling_time");
+  const double horizon = effective_horizon(spec);
+  return std::isfinite(settle) ? std::min(horizon, std::max(3.0 * settle, 0.2)) : horizon;
+}
+
+}  // namespace motortune::report::detail

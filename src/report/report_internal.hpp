@@ -1,0 +1,84 @@
+// motortune report — what the section files share (internal; not installed): number and JSON helpers,
+// the page builder, the re-simulations every section uses, and the sections themselves, one per file
+// (model_section.cpp, actuator_section.cpp, report.cpp, ...). Declared in motortune::report::detail.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "motortune/report/report.hpp"
+#include "motortune/report/svg_plot.hpp"
+#include "motortune/simulation.hpp"
+#include "motortune/tune.hpp"
+
+namespace motortune::report::detail {
+
+using nlohmann::json;
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr const char* kTunedColor = "#0072B2";
+inline constexpr const char* kMeasuredColor = "#000000";
+inline constexpr const char* kLimitColor = "#D55E00";
+inline constexpr std::size_t kMaxExperimentPlots = 4;  // more experiments are listed, not all plotted
+
+/// HTML-escaped text (& < > ").
+std::string escape(const std::string& s);
+/// A number as the report prints it: %.*g, "—" when it does not exist, "∞" when infinite.
+std::string num(double v, int digits = 4);
+/// A JSON number, NaN for null or absent (the documents write non-finite figures as null).
+double jnum(const json& j, const char* key);
+/// Margins are ∞ when null (a margin that does not exist is unlimited, see design.hpp).
+double jmargin(const json& j, const char* key);
+/// j[key], or null when j is not an object or lacks the key (so absent and null read alike).
+const json& at(const json& j, const char* key);
+/// A figure in a table cell, in red when it misses its limit.
+std::string limit_cell(double v, bool miss, int digits = 3);
+/// v misses an upper limit (NaN misses a finite limit: a figure that does not exist cannot meet it).
+inline bool exceeds(double v, double limit) { return std::isfinite(limit) && !(v <= limit); }
+double median_interval(const std::vector<double>& t);
+std::pair<double, double> range_of(const std::vector<double>& v);
+/// One plot in its <figure> with a caption.
+std::string figure(const Plot& plot, const std::string& caption);
+
+/// The page body. Sections are numbered in the order they appear (a section whose keys are absent is
+/// left out, and the numbers and the navigation bar follow).
+struct Html {
+  std::ostringstream s;
+  std::vector<std::pair<std::string, std::string>> sections;  ///< (id, navigation label) in order
+  void h2(const std::string& id, const std::string& title, const std::string& nav) {
+    sections.emplace_back(id, nav);
+    s << "<h2 id=\"" << id << "\">" << sections.size() << ". " << title << "</h2>\n";
+  }
+  void p(const std::string& text) { s << "<p>" << text << "</p>\n"; }
+  void raw(const std::string& text) { s << text; }
+};
+
+std::string table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
+                  const std::string& css_class = "");
+
+std::string requirement_label(const std::string& name);
+/// gains.json's spec, resolved on the model (a file without one: the controller's Ts).
+TuneSpec spec_of(const ReportInputs& in);
+Trajectory step_run(const PlantModel& plant, const PidGains& gains, const TuneSpec& spec, double duration,
+                    bool with_disturbance);
+/// The time span the step plots show [s].
+double plot_span(const TuneSpec& spec, const json& metrics);
+
+// The sections, in page order.
+void data_section(Html& h, const ReportInputs& in, const io::Units& u);
+void model_section(Html& h, const ReportInputs& in, const io::Units& u);
+void controller_section(Html& h, const ReportInputs& in, const io::Units& u, const TuneSpec& spec);
+void actuator_section(Html& h, const ReportInputs& in, const io::Units& u, const TuneSpec& spec);
+void tradeoff_section(Html& h, const ReportInputs& in, const io::Units& u);
+void baselines_section(Html& h, const ReportInputs& in, const io::Units& u, const TuneSpec& spec);
+void robustness_section(Html& h, const ReportInputs& in, const io::Units& u, const TuneSpec& spec);
+void convergence_section(Html& h, const ReportInputs& in);
+
+}  // namespace motortune::report::detail
