@@ -49,8 +49,8 @@ class Autotune : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = testing::scratch_dir("autotune") / "run";
     fs::remove_all(dir_);
-    run_ = run_cli("autotune " + sh_quote(kDatasets / "open_loop_staircase.csv") +
-                   " --u-max 12 --max-overshoot 3 --max-settling-time 0.3 --out " + sh_quote(dir_) + " --quiet");
+    run_ = run_cli("autotune " + sh_quote(kDatasets / "open_loop_staircase.csv") + " --validate " +
+                   sh_quote(kDatasets / "pd_z06_wn15.csv") + " --u-max 12 --max-overshoot 3 --max-settling-time 0.3 --out " + sh_quote(dir_) + " --quiet");
   }
   static fs::path dir_;
   static testing::CliRun run_;
@@ -131,6 +131,12 @@ TEST_F(Autotune, ReportFiguresAreTheJsonFiguresExactly) {
   for (const char* key : {"K", "tau", "coulomb"})
     EXPECT_NE(html.find("± " + g(model["stddev"][key].get<double>(), 2)), std::string::npos) << key;
   EXPECT_NE(html.find(g(model["fit"]["nrmse_fit_percent"].get<double>(), 4) + " %"), std::string::npos);
+  // --validate passed through: the held-out closed-loop log's open-loop prediction and whiteness.
+  const json& v = model["validation"];
+  ASSERT_TRUE(v.is_object());
+  EXPECT_NE(html.find("prediction RMSE <b>" + g(v["prediction_rmse"].get<double>(), 4)), std::string::npos);
+  EXPECT_NE(html.find("Ljung–Box Q " + g(v["ljung_box_q"].get<double>(), 4)), std::string::npos);
+  EXPECT_NE(html.find(v["verdict"].get<std::string>()), std::string::npos);
   for (const char* key : {"kp", "ki", "kd"})
     EXPECT_NE(html.find(std::string(key) + " " + g(gains["controller"][key].get<double>(), 6)), std::string::npos) << key;
   for (const auto& r : gains["requirements"])

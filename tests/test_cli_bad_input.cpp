@@ -302,6 +302,8 @@ std::vector<BadInputCase> identify_cases() {
   usage("NegativeHorizon", "--horizon -0.1", "horizon");
   usage("NanHorizon", "--horizon nan", "horizon");
   usage("InfiniteHorizon", "--horizon inf", "horizon");
+  usage("NegativeValidateHorizon", "--validate-horizon -1", "--validate-horizon");
+  usage("NanValidateHorizon", "--validate-horizon nan", "--validate-horizon");
   usage("NegativeHuber", "--huber -1", "huber");
   usage("ReversedWindow", "--window 0.3,0.1", "window");
   usage("WindowOneValue", "--window 0.3", "--window");
@@ -696,6 +698,7 @@ std::vector<BadInputCase> autotune_cases() {
   usage("ZeroControllerSampleTime", "--controller-sample-time 0", "sample.time");
   usage("NegativeStepHorizon", "--step-horizon -1", "horizon");
   usage("NegativeFitHorizon", "--fit-horizon -1", "horizon");
+  usage("NegativeValidateHorizon", "--validate-horizon -1", "--validate-horizon");
   usage("ZeroUMax", "--u-max 0", "u.max");
   usage("NanUMax", "--u-max nan", "u.max");
   usage("UnknownFriction", "--friction glue", "--friction");

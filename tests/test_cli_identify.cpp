@@ -111,7 +111,8 @@ TEST_F(CliIdentify, GoodLogWritesModelWithUncertaintyAndFit) {
   EXPECT_NE(r.out.find("K = "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(" ± "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("fit: "), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("validation: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("validation: prediction rmse "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("whiteness: Ljung-Box Q "), std::string::npos) << r.out;
   const io::ModelDocument doc = io::read_model_file(model);
   EXPECT_NEAR(doc.plant.K, 4.9, 0.049);       // 1 %, the round-trip tolerance
   EXPECT_NEAR(doc.plant.tau, 0.085, 0.00085);
@@ -119,7 +120,17 @@ TEST_F(CliIdentify, GoodLogWritesModelWithUncertaintyAndFit) {
   EXPECT_EQ(doc.document["correlation"]["names"].size(), 4u);
   for (const char* key : {"rmse", "nrmse_fit_percent", "samples", "iterations", "termination", "horizon"})
     EXPECT_TRUE(doc.document["fit"].contains(key)) << key;
-  EXPECT_GT(doc.document["validation"]["nrmse_fit_percent"].get<double>(), 99.0);
+  // The held-out log is the same plant's: predicted open loop over 1 s to about its noise (1 mrad and
+  // the encoder's 0.77 mrad quantum: 1.03 mrad per sample), nothing refitted but the state.
+  const nlohmann::json& v = doc.document["validation"];
+  EXPECT_GT(v["prediction_nrmse_percent"].get<double>(), 99.0);
+  EXPECT_LT(v["prediction_rmse"].get<double>(), 1.5e-3);
+  EXPECT_GT(v["fit_nrmse_percent"].get<double>(), 99.0);
+  EXPECT_EQ(v["horizon"].get<double>(), 1.0);
+  EXPECT_EQ(v["lags"].get<int>(), 20);
+  for (const char* key : {"ljung_box_q", "p_value", "outside_fraction", "state_window", "fit_rmse"})
+    EXPECT_TRUE(v[key].is_number()) << key;
+  EXPECT_TRUE(v["verdict"].is_string());
   EXPECT_TRUE(doc.document["warnings"].is_array());
   const std::string csv = slurp(fit);
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "experiment,time,measured,simulated,residual");

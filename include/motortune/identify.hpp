@@ -56,6 +56,18 @@ IdentifyResult identify(const std::vector<Experiment>& experiments, const Identi
 FitFigures evaluate_fit(const PlantModel& plant, const std::vector<Experiment>& experiments,
                         const IdentifyOptions& options, std::vector<FitTrace>* traces = nullptr);
 
+/// A model validated on held-out experiments with nothing refitted (docs/identify.md "Validation"):
+/// the experiments are cut into segments of state window + `validation.horizon`; each segment's
+/// initial state (θ0, ω0; ω0 for velocity logs) is fitted with the model on its leading window only —
+/// max(5 row intervals, τ) — and the model then runs open loop over the rest, under the logged input
+/// delayed by plant.delay, with its friction and offset: the prediction figures. Beside them the fit
+/// figures as evaluate_fit (states fitted per shooting segment of `options.horizon`, 0 = ≈ 5 τ) and
+/// the whiteness test of those fit residuals (Ljung–Box over `validation.lags`), with its verdict.
+/// Throws as evaluate_fit, and InvalidArgument for a negative horizon or lags < 1.
+ValidationFigures validate_model(const PlantModel& plant, const std::vector<Experiment>& experiments,
+                                 const IdentifyOptions& options, const ValidationOptions& validation = {},
+                                 std::vector<FitTrace>* traces = nullptr);
+
 /// Cramér–Rao bound of the fitted parameters at a known `plant`: sqrt(diag(σ² (JᵀJ)⁻¹)), J the
 /// Jacobian of the multiple-shooting residuals (of the model the final fit uses: exact, or smooth for
 /// options.friction = stiction) at the plant and the segment states that fit the data best for it,

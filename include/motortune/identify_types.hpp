@@ -169,6 +169,32 @@ struct FitFigures {
   double horizon = 0.0;            ///< shooting segment length [s]
 };
 
+/// How a model is validated on a held-out log (identify.hpp validate_model).
+struct ValidationOptions {
+  double horizon = 1.0;  ///< open-loop prediction horizon after the state window [s]; 0 = each stretch to its end
+  int lags = 20;         ///< autocorrelation lags of the whiteness test [samples]
+};
+
+/// A model on a held-out log with nothing refitted but the initial state of each segment, from its
+/// leading window only (validate_model), beside the fit figures with the states fitted per segment.
+struct ValidationFigures {
+  double prediction_rmse = 0.0;             ///< sqrt(mean (y − ŷ)²) over the predicted samples [out]
+  double prediction_nrmse_percent = 0.0;    ///< 100 (1 − ‖y − ŷ‖/‖y − ȳ‖) over them [%]
+  std::size_t prediction_samples = 0;       ///< samples predicted (after the state windows)
+  std::size_t prediction_segments = 0;      ///< segments predicted
+  double horizon = 0.0;                     ///< prediction horizon [s] (0: each stretch to its end)
+  double state_window = 0.0;                ///< leading window each segment's state is estimated on [s]
+  FitFigures fit;                           ///< states fitted per shooting segment (the fit's horizon)
+  // Whiteness of the fit residuals (whiteness.hpp), pairs within a segment only.
+  int lags = 0;                             ///< L
+  double outside_fraction = 0.0;            ///< fraction of r_1 … r_L outside ±1.96/√N [-]
+  double ljung_box_q = 0.0;                 ///< Ljung–Box Q
+  double p_value = 1.0;                     ///< P(χ²_L > Q)
+  bool white = true;                        ///< p ≥ 0.05
+  /// "residuals white" | "residuals coloured: the model misses dynamics"
+  std::string verdict;
+};
+
 /// How the log was sampled, as the fit saw it (model.json "sampling"): the row intervals of all
 /// experiments inside the fit window.
 struct SamplingSummary {

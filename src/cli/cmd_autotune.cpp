@@ -30,6 +30,7 @@ struct AutotuneArgs {
   LogOptions log;
   IdentifyFlags identify;
   TuneFlags tune;
+  std::vector<std::string> validate;  ///< --validate: held-out logs
   std::string out_dir;
   std::string title;
   bool quiet = false;
@@ -92,6 +93,7 @@ void run(AutotuneArgs& a, Context& context) {
   io::check_output_folder(a.out_dir);
   std::vector<io::NamedPath> input_paths;
   for (const std::string& f : a.log.files) input_paths.push_back({"the log", f});
+  for (const std::string& f : a.validate) input_paths.push_back({"the --validate log", f});
   input_paths.push_back({"--spec", a.tune.spec_path});
   io::check_distinct_paths(input_paths, {{"--out's model.json", model_path},
                                     {"--out's gains.json", gains_path},
@@ -102,6 +104,8 @@ void run(AutotuneArgs& a, Context& context) {
 
   progress.stage("reading " + std::to_string(a.log.files.size()) + " log file(s)");
   const std::vector<Experiment> experiments = read_experiments(a.log);
+  std::vector<Experiment> held_out;
+  if (!a.validate.empty()) held_out = read_experiments(a.log, a.validate);
   // The supply limit is needed by tuning; without it the identification would be wasted work.
   if (!std::isfinite(a.identify.u_max) && !std::isfinite(spec.u_max))
     throw InvalidArgument("u_max: autotune needs the controller output limit (the supply voltage): give --u-max, "
@@ -113,12 +117,15 @@ void run(AutotuneArgs& a, Context& context) {
     throw Error("identification failed: " + identified.termination + " (nothing written)");
   std::vector<std::string> sources;
   for (const Experiment& e : experiments) sources.push_back(e.source);
+  ValidationFigures validation;
+  if (!held_out.empty()) validation = validate_held_out(identified, held_out, identify_opts, a.identify);
+  const ValidationFigures* validated = held_out.empty() ? nullptr : &validation;
   const MeasurementModel measurement = identify_measurement(experiments, identified, a.identify.measurement);
   const std::string model_text = io::dump_json_checked(
-      identified_model_json(identified, measurement, identify_units(a.identify), sources, nullptr), model_path);
+      identified_model_json(identified, measurement, identify_units(a.identify), sources, validated), model_path);
   const io::ModelDocument model = io::parse_model_json(model_text, model_path);
   if (!a.quiet) {
-    print_identify_summary(std::cout, identified, nullptr);
+    print_identify_summary(std::cout, identified, validated);
     print_measurement_summary(std::cout, measurement, identify_units(a.identify));
   }
 
@@ -147,6 +154,7 @@ void run(AutotuneArgs& a, Context& context) {
   report::ReportInputs inputs;
   inputs.log_files = a.log.files;
   inputs.experiments = experiments;
+  inputs.validation = held_out;
   inputs.model = model;
   inputs.gains = io::parse_gains_json(gains_text, gains_path);
   inputs.model_source = model_path;
@@ -182,6 +190,9 @@ void add_autotune_command(CLI::App& app, Context& context) {
   add_log_options(*cmd, args->log);
   add_identify_flags(*cmd, args->identify, false);
   add_tune_flags(*cmd, args->tune, true);
+  cmd->add_option("--validate", args->validate,
+                  "held-out log(s): predict them with the identified model (as identify --validate); model.json "
+                  "and the report give the figures");
   cmd->add_option("--out", args->out_dir, "output folder (created if missing)")->required();
   cmd->add_option("--title", args->title, "report title");
   cmd->add_flag("-q,--quiet", args->quiet, "no progress and no summary");

@@ -51,13 +51,8 @@ void run(const IdentifyArgs& a, const Context& context) {
   const IdentifyResult result = identify(experiments, options);
   if (result.status == IdentifyStatus::kFailed)
     throw Error("identification failed: " + result.termination + " (no model written)");
-  FitFigures validation;
-  std::vector<FitTrace> validation_traces;
-  if (!held_out.empty()) {
-    IdentifyOptions validation_options = options;
-    validation_options.horizon = result.fit.horizon;
-    validation = evaluate_fit(result.plant, held_out, validation_options, &validation_traces);
-  }
+  ValidationFigures validation;
+  if (!held_out.empty()) validation = validate_held_out(result, held_out, options, a.flags);
   print_identify_summary(std::cout, result, held_out.empty() ? nullptr : &validation);
   {
     // The sampling told as it is (median, range), and hints when a constant is absurd in the units.
@@ -104,7 +99,8 @@ void add_identify_command(CLI::App& app, Context& context) {
   add_log_options(*cmd, args->log);
   add_identify_flags(*cmd, args->flags);
   cmd->add_option("-o,--model-out", args->model_path, "write the model here (model.json)");
-  cmd->add_option("--validate", args->validate, "held-out log(s): report the fit figures there too");
+  cmd->add_option("--validate", args->validate, "held-out log(s): predict them open loop (state from a short leading window, nothing refitted), "
+                  "with the fit figures and a residual whiteness test");
   cmd->add_option("--fit-data", args->fit_data_path, "write experiment,time,measured,simulated,residual CSV");
   cmd->callback([args, &context] { run(*args, context); });
 }

@@ -26,6 +26,9 @@ void add_identify_flags(CLI::App& cmd, IdentifyFlags& flags, bool with_u_max) {
                  "multiple-shooting segment length [s] (default ≈ 5 tau)");
   cmd.add_option("--huber", flags.huber, "robust (Huber) loss scale [output units]; 0 = least squares");
   cmd.add_option("--window", flags.window, "fit only START,END [s]")->delimiter(',')->expected(2);
+  cmd.add_option("--validate-horizon", flags.validate_horizon,
+                 "--validate: open-loop prediction horizon after each state window [s]; 0 = to the end of each stretch")
+      ->capture_default_str();
   if (with_u_max) {
     // autotune takes these from its tuning flags of the same names (one value serves both stages).
     cmd.add_option("--u-max", flags.u_max, "input saturation to record in the model [input units]");
@@ -49,6 +52,8 @@ IdentifyOptions identify_options(const IdentifyFlags& flags, const LogOptions& l
   options.horizon = flags.horizon;
   options.huber_scale = flags.huber;
   options.u_max = flags.u_max;
+  if (!std::isfinite(flags.validate_horizon) || flags.validate_horizon < 0.0)
+    throw InvalidArgument("--validate-horizon must be finite and >= 0 (0 = to the end of each stretch)");
   const double counts = flags.measurement.counts_per_unit, noise = flags.measurement.noise_stddev;
   if (!std::isnan(counts) && !(std::isfinite(counts) && counts >= 0.0))
     throw InvalidArgument("--counts-per-unit must be finite and >= 0 (0 = no quantization)");
@@ -81,7 +86,7 @@ MeasurementModel identify_measurement(const std::vector<Experiment>& experiments
 
 nlohmann::json identified_model_json(const IdentifyResult& result, const MeasurementModel& measurement,
                                      const io::Units& units, const std::vector<std::string>& sources,
-                                     const FitFigures* validation) {
+                                     const ValidationFigures* validation) {
   IdentifyResult recorded = result;
   // The tuner's sensor reads the position: a velocity log's lattice is recorded but not simulated.
   if (result.output_kind == OutputKind::kPosition) recorded.plant.counts_per_unit = measurement.counts_per_unit;
@@ -101,7 +106,17 @@ void print_measurement_summary(std::ostream& out, const MeasurementModel& m, con
       << "\n  noise: " << m.noise_method << "\n";
 }
 
-void print_identify_summary(std::ostream& out, const IdentifyResult& r, const FitFigures* validation) {
+ValidationFigures validate_held_out(const IdentifyResult& result, const std::vector<Experiment>& held_out,
+                                    const IdentifyOptions& options, const IdentifyFlags& flags,
+                                    std::vector<FitTrace>* traces) {
+  IdentifyOptions validation_options = options;
+  validation_options.horizon = result.fit.horizon;
+  ValidationOptions v;
+  v.horizon = flags.validate_horizon;
+  return validate_model(result.plant, held_out, validation_options, v, traces);
+}
+
+void print_identify_summary(std::ostream& out, const IdentifyResult& r, const ValidationFigures* validation) {
   out << "identified (" << to_string(r.friction) << " friction, " << to_string(r.output_kind)
             << " output, " << r.fit.samples << " samples, " << r.fit.segments << " segments of "
             << format("%.3g", r.fit.horizon) << " s): " << to_string(r.status) << "\n";
@@ -114,9 +129,18 @@ void print_identify_summary(std::ostream& out, const IdentifyResult& r, const Fi
       << format("%.3g", r.delay_step) << " s)\n";
   out << "fit: " << format("%.2f", r.fit.nrmse_fit_percent) << " % (rmse " << format("%.4g", r.fit.rmse)
             << ", " << r.iterations << " iterations)\n";
-  if (validation)
-    out << "validation: " << format("%.2f", validation->nrmse_fit_percent) << " % (rmse "
-              << format("%.4g", validation->rmse) << ", " << validation->samples << " samples)\n";
+  if (validation) {
+    const ValidationFigures& v = *validation;
+    out << "validation: prediction rmse " << format("%.4g", v.prediction_rmse) << " ("
+        << format("%.2f", v.prediction_nrmse_percent) << " %, open loop over "
+        << (v.horizon > 0.0 ? format("%.3g", v.horizon) + " s" : std::string("each stretch")) << " from a "
+        << format("%.3g", v.state_window) << " s state window, " << v.prediction_samples
+        << " samples) vs fit rmse " << format("%.4g", v.fit.rmse) << " (" << format("%.2f", v.fit.nrmse_fit_percent)
+        << " %, states refitted per " << format("%.3g", v.fit.horizon) << " s segment)\n";
+    out << "  whiteness: Ljung-Box Q " << format("%.4g", v.ljung_box_q) << " over " << v.lags << " lags, p "
+        << format("%.3g", v.p_value) << ", " << format("%.0f", 100.0 * v.outside_fraction)
+        << " % of the lags outside the noise band: " << v.verdict << "\n";
+  }
   for (const Warning& w : r.warnings) out << "warning: " << w.message << "\n";
 }
 

@@ -21,6 +21,7 @@ struct IdentifyFlags {
   int max_delay = 10;
   int delay = -1;
   double horizon = 0.0;
+  double validate_horizon = 1.0;  ///< --validate-horizon [s]
   double huber = 0.0;
   std::vector<double> window;
   double u_max = std::numeric_limits<double>::infinity();
@@ -29,8 +30,8 @@ struct IdentifyFlags {
   MeasurementOverrides measurement;  ///< --counts-per-unit, --noise (NaN: estimated from the log)
 };
 
-/// Registers --friction, --no-offset, --max-delay, --delay, --horizon, --huber, --window, --input-unit,
-/// --output-unit and, with `with_u_max`, --u-max on `cmd`. Without (autotune: one --u-max serves
+/// Registers --friction, --no-offset, --max-delay, --delay, --horizon, --huber, --window,
+/// --validate-horizon, --input-unit, --output-unit and, with `with_u_max`, --u-max on `cmd`. Without (autotune: one --u-max serves
 /// tuning too) --horizon is named --fit-horizon.
 void add_identify_flags(CLI::App& cmd, IdentifyFlags& flags, bool with_u_max = true);
 
@@ -48,12 +49,18 @@ MeasurementModel identify_measurement(const std::vector<Experiment>& experiments
 /// for a position output, and the "measurement" section).
 nlohmann::json identified_model_json(const IdentifyResult& result, const MeasurementModel& measurement,
                                      const io::Units& units, const std::vector<std::string>& sources,
-                                     const FitFigures* validation);
+                                     const ValidationFigures* validation);
 
 /// One line: the measurement as identified.
 void print_measurement_summary(std::ostream& out, const MeasurementModel& measurement, const io::Units& units);
 
 /// Parameter ± σ, delay, fit figures and warnings.
-void print_identify_summary(std::ostream& out, const IdentifyResult& result, const FitFigures* validation);
+void print_identify_summary(std::ostream& out, const IdentifyResult& result, const ValidationFigures* validation);
+
+/// The held-out logs of --validate, validated (validate_model at the fit's horizon and
+/// --validate-horizon); `traces` optional.
+ValidationFigures validate_held_out(const IdentifyResult& result, const std::vector<Experiment>& held_out,
+                                    const IdentifyOptions& options, const IdentifyFlags& flags,
+                                    std::vector<FitTrace>* traces = nullptr);
 
 }  // namespace motortune::cli

@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "diagnostics.hpp"
@@ -23,6 +24,8 @@
 #include "initial_guess.hpp"
 #include "model_choice.hpp"
 #include "sampling.hpp"
+#include "validation.hpp"
+#include "motortune/whiteness.hpp"
 #include "motortune/error.hpp"
 
 namespace motortune {
@@ -202,6 +205,48 @@ FitFigures evaluate_fit(const PlantModel& plant, const std::vector<Experiment>& 
   const ShootingProblem problem = known_plant_problem(data, plant, options, !(plant.static_friction > plant.coulomb));
   const std::vector<double> omega0 = fit_states(problem, parameters_of(plant, options.friction));
   return exact_figures(plant, data, problem.delay, omega0, options.output_kind, traces);
+}
+
+ValidationFigures validate_model(const PlantModel& plant, const std::vector<Experiment>& experiments,
+                                 const IdentifyOptions& options_in, const ValidationOptions& validation,
+                                 std::vector<FitTrace>* traces) {
+  using namespace identification;
+  const QuietSolverLog quiet;
+  validate_options(options_in);
+  check_plant(plant);
+  if (!std::isfinite(validation.horizon) || validation.horizon < 0.0)
+    throw InvalidArgument("validation horizon must be finite and >= 0");
+  if (validation.lags < 1) throw InvalidArgument("validation lags must be >= 1");
+  if (experiments.empty()) throw InvalidArgument("validation needs at least one experiment");
+  IdentifyOptions options = options_in;
+  options.friction = FrictionModel::kStiction;  // the general layout: Vc, Vs − Vc
+  options.fit_offset = true;
+  FitData data = prepare(experiments, options);
+  ValidationFigures v;
+  // The fit figures and their residuals' whiteness: states fitted per shooting segment (evaluate_fit).
+  const ShootingProblem problem = known_plant_problem(data, plant, options, !(plant.static_friction > plant.coulomb));
+  const std::vector<double> omega0 = fit_states(problem, parameters_of(plant, options.friction));
+  v.fit = exact_figures(plant, data, problem.delay, omega0, options.output_kind, nullptr);
+  const WhitenessTest w =
+      whiteness_test(segment_residuals(plant, data, problem.delay, omega0, options.output_kind), validation.lags);
+  v.lags = w.lags;
+  v.outside_fraction = w.outside_fraction;
+  v.ljung_box_q = w.ljung_box_q;
+  v.p_value = w.p_value;
+  v.white = w.white;
+  v.verdict = w.white ? "residuals white" : "residuals coloured: the model misses dynamics";
+  // The prediction: segments of window + horizon (a whole stretch at horizon 0), nothing refitted.
+  v.horizon = validation.horizon;
+  v.state_window = state_window(plant.tau, data.sample_time);
+  const double length = validation.horizon > 0.0 ? v.state_window + validation.horizon
+                                                 : std::numeric_limits<double>::infinity();
+  set_segments(data, length, plant.tau);
+  const Prediction p = predict_segments(plant, data, v.state_window, options.output_kind, traces);
+  v.prediction_rmse = p.rmse;
+  v.prediction_nrmse_percent = p.nrmse_percent;
+  v.prediction_samples = p.samples;
+  v.prediction_segments = p.segments;
+  return v;
 }
 
 std::vector<double> cramer_rao_stddev(const PlantModel& plant, const std::vector<Experiment>& experiments,

@@ -32,8 +32,28 @@ nlohmann::json fit_figures_to_json(const FitFigures& f) {
           {"horizon", f.horizon}};
 }
 
+nlohmann::json validation_to_json(const ValidationFigures& v) {
+  return {{"prediction_rmse", v.prediction_rmse},
+          {"prediction_nrmse_percent", v.prediction_nrmse_percent},
+          {"prediction_samples", v.prediction_samples},
+          {"prediction_segments", v.prediction_segments},
+          {"horizon", v.horizon},
+          {"state_window", v.state_window},
+          {"fit_rmse", v.fit.rmse},
+          {"fit_nrmse_percent", v.fit.nrmse_fit_percent},
+          {"fit_samples", v.fit.samples},
+          {"fit_segments", v.fit.segments},
+          {"fit_horizon", v.fit.horizon},
+          {"lags", v.lags},
+          {"outside_fraction", v.outside_fraction},
+          {"ljung_box_q", v.ljung_box_q},
+          {"p_value", v.p_value},
+          {"white", v.white},
+          {"verdict", v.verdict}};
+}
+
 nlohmann::json identify_result_to_json(const IdentifyResult& r, const Units& units,
-                                       const std::vector<std::string>& sources, const FitFigures* validation) {
+                                       const std::vector<std::string>& sources, const ValidationFigures* validation) {
   nlohmann::json out = model_to_json(r.plant, units);
   nlohmann::json stddev = nlohmann::json::object();
   for (std::size_t i = 0; i < r.names.size(); ++i) stddev[r.names[i]] = number_or_null(r.stddev[i]);
@@ -74,7 +94,7 @@ nlohmann::json identify_result_to_json(const IdentifyResult& r, const Units& uni
                      {"gap_threshold", sm.gap_threshold},
                      {"gaps", sm.gaps},
                      {"refresh_period", number_or_null(sm.refresh_period)}};
-  if (validation) out["validation"] = fit_figures_to_json(*validation);
+  if (validation) out["validation"] = validation_to_json(*validation);
   nlohmann::json warnings = nlohmann::json::array();
   for (const Warning& w : r.warnings) warnings.push_back(warning_to_json(w));
   out["warnings"] = warnings;

@@ -150,11 +150,7 @@ void model_section(Html& h, const ReportInputs& in, const io::Units& u) {
         escape(f.contains("termination") && f["termination"].is_string() ? f["termination"].get<std::string>() : "") +
         ".");
   }
-  if (md.contains("validation") && md["validation"].is_object()) {
-    const json& v = md["validation"];
-    h.p("Validation (held-out log): " + num(jnum(v, "nrmse_fit_percent"), 4) + " % fit, RMSE " + num(jnum(v, "rmse")) +
-        " " + escape(u.output) + ".");
-  }
+  if (const std::string v = validation_paragraph(md, u.output); !v.empty()) h.p(v);
   if (md.contains("correlation") && md["correlation"].is_object() && md["correlation"].contains("names")) {
     const json& c = md["correlation"];
     std::vector<std::string> header = {""};

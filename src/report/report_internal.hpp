@@ -71,6 +71,9 @@ Trajectory step_run(const PlantModel& plant, const PidGains& gains, const TuneSp
 /// The time span the step plots show [s].
 double plot_span(const TuneSpec& spec, const json& metrics);
 
+/// The "validation" paragraph of model.json (identify --validate, model_checks.cpp), "" when absent.
+std::string validation_paragraph(const json& model_document, const std::string& output_unit);
+
 // The sections, in page order.
 void data_section(Html& h, const ReportInputs& in, const io::Units& u);
 void model_section(Html& h, const ReportInputs& in, const io::Units& u);

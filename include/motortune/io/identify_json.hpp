@@ -9,7 +9,12 @@
 //                         "termination", "status", "residual_stddev"};
 //   "identification"      {"friction", "output_kind", "delay_samples", "sample_time", "epsilon",
 //                         "sources": [...], optional "coulomb_positive"/"coulomb_negative"};
-//   "validation"          optional, the same figures as "fit" on a held-out log;
+//   "validation"          optional, a held-out log (identify.hpp validate_model): {"prediction_rmse",
+//                         "prediction_nrmse_percent", "prediction_samples", "prediction_segments",
+//                         "horizon", "state_window" (the open-loop prediction, nothing refitted),
+//                         "fit_rmse", "fit_nrmse_percent", "fit_samples", "fit_segments", "fit_horizon"
+//                         (states fitted per segment), "lags", "outside_fraction", "ljung_box_q",
+//                         "p_value", "white", "verdict" (whiteness of the fit residuals)};
 //   "warnings"            [{"kind": "halves_disagree", "subjects": ["K", "tau"],
 //                           "parameters": {"K_first": 4.1, …}, "message": "…"}, …] (typed warnings,
 //                         identify_types.hpp; files before the typed warnings hold plain strings, read
@@ -30,10 +35,13 @@ namespace motortune::io {
 
 nlohmann::json fit_figures_to_json(const FitFigures& figures);
 
+/// model.json's "validation" section (see the header).
+nlohmann::json validation_to_json(const ValidationFigures& validation);
+
 /// The model.json document of an identification; `validation` may be null.
 nlohmann::json identify_result_to_json(const IdentifyResult& result, const Units& units,
                                        const std::vector<std::string>& sources,
-                                       const FitFigures* validation = nullptr);
+                                       const ValidationFigures* validation = nullptr);
 
 /// One warning as {"kind", "subjects", "parameters", "message"}.
 nlohmann::json warning_to_json(const Warning& warning);
