@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan + UBSan; the hardening build of scripts/hardening_build.sh,
 # shared with the sanitizer tests) and runs each for a bounded time on a scratch copy of its seed corpus
-# (tests/fuzz/corpus/<target>) plus the regression inputs (tests/fuzz/regressions/<target>). Exits
-# non-zero on any crash, leak, timeout, out-of-memory or sanitizer report, naming the target and the
-# reproducer. After a clean run of at least 30 s per target, the inputs that add coverage are merged
-# back into tests/fuzz/corpus/<target> (libFuzzer -merge=1) for the developer to commit.
+# (tests/fuzz/corpus/<target>) plus the regression inputs (tests/fuzz/regressions/<target>), as many
+# targets side by side as there are cores. Exits non-zero on any crash, leak, timeout, out-of-memory
+# or sanitizer report, naming the target and the reproducer. After a clean run of at least 30 s per
+# target, the inputs that add coverage are merged back into tests/fuzz/corpus/<target> (libFuzzer
+# -merge=1) for the developer to commit.
 # Usage: scripts/fuzz.sh [seconds-per-target | --auto] [target...]   (default 60 s, every target)
 #   --auto  what CI runs: 60 s per target when a parser or the CLI changed since the last full run
 #           (the hash of src/io, src/cli, include/motortune/io and tests/fuzz/*.cpp differs from
@@ -48,44 +49,66 @@ if [ "${FUZZ_NO_BUILD:-0}" != 1 ]; then
 fi
 
 scratch=$(mktemp -d "${TMPDIR:-/tmp}/motortune-fuzz.XXXXXX")
-failed=()
-for target in "${targets[@]}"; do
-  corpus="$scratch/$target/corpus"
-  artifacts="$scratch/$target/artifacts/"
-  mkdir -p "$corpus" "$artifacts"
+# One target: fuzz it on a scratch copy of its corpus, then merge what adds coverage back. Prints its
+# result lines into $scratch/<target>/result and marks a failure with $scratch/<target>/failed.
+fuzz_target() {
+  local target=$1
+  local corpus="$scratch/$target/corpus" artifacts="$scratch/$target/artifacts/" log="$scratch/$target/fuzz.log"
+  local out="$scratch/$target/result"
   cp -r tests/fuzz/corpus/"$target"/. "$corpus"/
-  regressions=()
+  local regressions=()
   [ -n "$(ls -A tests/fuzz/regressions/"$target" 2>/dev/null)" ] && regressions=(tests/fuzz/regressions/"$target")
-  dict=()
+  local dict=()
   if [ -f tests/fuzz/"$target".dict ]; then dict=(-dict=tests/fuzz/"$target".dict)
   elif [[ "$target" == *_json ]]; then dict=(-dict=tests/fuzz/json.dict); fi
-  log="$scratch/$target/fuzz.log"
-  status=0
+  local status=0
   # -close_fd_mask=1: the commands' stdout is noise here; stderr keeps the sanitizer reports.
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     "$build/tests/fuzz/fuzz_$target" "${dict[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -max_len=8192 -close_fd_mask=1 -print_final_stats=1 -artifact_prefix="$artifacts" \
     "$corpus" "${regressions[@]}" > "$log" 2>&1 || status=$?
   fuzz_stat() { grep -E "^stat::$1:" "$log" | awk '{print $2}' || true; }
-  stats="$(fuzz_stat number_of_executed_units) runs, $(fuzz_stat average_exec_per_sec) exec/s, peak RSS $(fuzz_stat peak_rss_mb) MB,"
+  local stats="$(fuzz_stat number_of_executed_units) runs, $(fuzz_stat average_exec_per_sec) exec/s, peak RSS $(fuzz_stat peak_rss_mb) MB,"
   if [ "$status" -ne 0 ] || [ -n "$(ls -A "$artifacts")" ]; then
-    echo "fuzz: FAIL $target (exit $status) — reproducer(s):"
-    ls -1 "$artifacts" | sed "s|^|  $artifacts|" || true
-    { grep -E 'ERROR: |SUMMARY: |FUZZ_CHECK|runtime error|deadly signal|uncaught|exit code' "$log" || tail -5 "$log"; } |
-      head -20 | sed 's/^/  /' || true
-    echo "  full log: $log"
-    failed+=("$target")
-  else
-    merged=""
-    if [ "$seconds" -ge 30 ]; then
-      before=$(ls tests/fuzz/corpus/"$target" | wc -l)
-      "$build/tests/fuzz/fuzz_$target" -merge=1 -close_fd_mask=1 -timeout=10 -rss_limit_mb=2048 \
-        -max_len=8192 tests/fuzz/corpus/"$target" "$corpus" > "$scratch/$target/merge.log" 2>&1 ||
-        { echo "fuzz: FAIL $target: merging the corpus back failed (log $scratch/$target/merge.log)"; failed+=("$target"); continue; }
-      merged=", $(( $(ls tests/fuzz/corpus/"$target" | wc -l) - before )) new corpus entries merged back"
-    fi
-    echo "fuzz: ok   $target: ${seconds} s, $stats corpus $(ls "$corpus" | wc -l) files$merged"
+    {
+      echo "fuzz: FAIL $target (exit $status) — reproducer(s):"
+      ls -1 "$artifacts" | sed "s|^|  $artifacts|" || true
+      { grep -E 'ERROR: |SUMMARY: |FUZZ_CHECK|runtime error|deadly signal|uncaught|exit code' "$log" || tail -5 "$log"; } |
+        head -20 | sed 's/^/  /' || true
+      echo "  full log: $log"
+    } > "$out"
+    touch "$scratch/$target/failed"
+    return
   fi
+  local merged=""
+  if [ "$seconds" -ge 30 ]; then
+    local before; before=$(ls tests/fuzz/corpus/"$target" | wc -l)
+    if ! "$build/tests/fuzz/fuzz_$target" -merge=1 -close_fd_mask=1 -timeout=10 -rss_limit_mb=2048 \
+        -max_len=8192 tests/fuzz/corpus/"$target" "$corpus" > "$scratch/$target/merge.log" 2>&1; then
+      echo "fuzz: FAIL $target: merging the corpus back failed (log $scratch/$target/merge.log)" > "$out"
+      touch "$scratch/$target/failed"
+      return
+    fi
+    merged=", $(( $(ls tests/fuzz/corpus/"$target" | wc -l) - before )) new corpus entries merged back"
+  fi
+  echo "fuzz: ok   $target: ${seconds} s, $stats corpus $(ls "$corpus" | wc -l) files$merged" > "$out"
+}
+
+# The targets run side by side, one per core (each libFuzzer process is single-threaded), so a full run
+# takes 60 s × targets / cores instead of 60 s × targets.
+jobs=$(nproc 2>/dev/null || echo 2)
+running=0
+for target in "${targets[@]}"; do
+  mkdir -p "$scratch/$target/corpus" "$scratch/$target/artifacts"
+  fuzz_target "$target" &
+  running=$((running + 1))
+  if [ "$running" -ge "$jobs" ]; then wait -n || true; running=$((running - 1)); fi
+done
+wait
+failed=()
+for target in "${targets[@]}"; do
+  cat "$scratch/$target/result" 2>/dev/null || echo "fuzz: FAIL $target: no result (the run was interrupted)"
+  if [ -e "$scratch/$target/failed" ] || [ ! -e "$scratch/$target/result" ]; then failed+=("$target"); fi
 done
 
 if [ ${#failed[@]} -gt 0 ]; then

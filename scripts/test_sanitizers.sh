@@ -11,14 +11,18 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 all=0
 if [ "${1:-}" = --all ]; then all=1; shift; fi
-scripts/hardening_build.sh
+# Without --all the slow programs are not even built (MOTORTUNE_BUILD_SLOW_TESTS=OFF): they would not run.
+slow=OFF
+[ "$all" = 1 ] && slow=ON
+HARDENING_CMAKE_ARGS="${HARDENING_CMAKE_ARGS:-} -DMOTORTUNE_BUILD_SLOW_TESTS=$slow" scripts/hardening_build.sh
 build=${HARDENING_BUILD_DIR:-build-hardening}
 jobs=$(nproc 2>/dev/null || echo 2)
 export ASAN_OPTIONS="detect_leaks=1:exitcode=86:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=87"
 args=()
-# (IdentifyDatasets: the shared-dataset fits inside test_identify, slow like the labelled programs.)
-[ "$all" = 1 ] || args+=(-LE slow -E '^IdentifyDatasets[.]')
+# (IdentifyDatasets, SysIdJsonDatasets: the shared-dataset fits inside test_identify and test_sysid_json,
+# slow like the labelled programs: the FRC JSON fit alone took 206 s under the sanitizers.)
+[ "$all" = 1 ] || args+=(-LE slow -E '^(IdentifyDatasets|SysIdJsonDatasets)[.]')
 [ $# -ge 1 ] && args+=(-R "$1")
 # Under ASan the fits run several times slower than in Release: a longer per-test timeout.
 ctest --test-dir "$build" --output-on-failure -j"$jobs" --timeout 2400 "${args[@]}"

@@ -5,10 +5,15 @@ include(GoogleTest)
 # run from any working directory.
 # Programs whose tests carry the label `slow`: fits of whole datasets and end-to-end tunes. They run the
 # code of the fast tests on more data; CI's sanitizer tier leaves them out (ctest -LE slow).
+# MOTORTUNE_BUILD_SLOW_TESTS=OFF leaves them out of the build (the sanitizer tier, which would not run them).
 set(motortune_slow_test_programs test_datasets test_cli_autotune test_identify_golden)
+option(MOTORTUNE_BUILD_SLOW_TESTS "Build the test programs labelled slow" ON)
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(source ${test_sources})
   get_filename_component(name ${source} NAME_WE)
+  if(name IN_LIST motortune_slow_test_programs AND NOT MOTORTUNE_BUILD_SLOW_TESTS)
+    continue()
+  endif()
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE motortune_all GTest::gtest GTest::gtest_main motortune_warnings)
   target_compile_definitions(${name} PRIVATE
@@ -24,7 +29,9 @@ endforeach()
 
 # The screenshot test decodes Chromium's PNG with zlib.
 find_package(ZLIB REQUIRED)
-target_link_libraries(test_cli_autotune PRIVATE ZLIB::ZLIB)
+if(TARGET test_cli_autotune)
+  target_link_libraries(test_cli_autotune PRIVATE ZLIB::ZLIB)
+endif()
 
 # The installed package, used from outside the tree (tests/consumer). Not in sanitizer or fuzzing builds
 # (the hardening build is both): the consumer is a plain build and could not link sanitized static

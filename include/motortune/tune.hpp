@@ -40,6 +40,22 @@
 // the best one with the integral switched off, and a final small-simplex restart. The best candidate
 // that meets every requirement is returned, otherwise the lowest-cost compromise (satisfied = false).
 // All randomness comes from nlopt_srand(seed): the same seed gives the same gains.
+//
+// Thread safety: tune(), diagnose_infeasible() and tradeoff_front() seed NLopt's process-global random
+// generator (nlopt_srand) and rely on its sequence: do not run them concurrently with each other or
+// with other NLopt users. CandidateEvaluator, score() and the spec functions share no global state
+// (one evaluator per thread).
+//
+// Usage:
+//   motortune::PlantModel plant;                          // or io::read_model_file("model.json").plant
+//   plant.K = 4.9;  plant.tau = 0.085;  plant.coulomb = 0.3;  plant.u_max = 12.0;
+//   motortune::TuneSpec spec;                             // 5 % overshoot, settling 5·τ + 10·delay
+//   spec.max_overshoot = 5.0;  spec.max_settling_time = 0.3;  spec.sample_time = 0.001;
+//   spec.noise_stddev = 1e-3;  spec.counts_per_unit = 4096 / (2 * 3.14159265358979);  // the sensor
+//   const motortune::TuneResult r = motortune::tune(plant, spec);
+//   if (!r.satisfied) { /* diagnose_infeasible(plant, spec, {}, r).message says what to relax */ }
+//   const motortune::PidGains g = r.gains;                // kp, ki, kd, Tf, Ts, u_max: run it with
+//   motortune::PidController pid(g);                      // u = pid.update(reference, measurement)
 #pragma once
 
 #include <cstddef>

@@ -309,6 +309,57 @@ bool lattice_holds_all(const std::vector<double>& y, const std::vector<double>& 
   return std::min(f1, f2) <= 0.0;
 }
 
+// Step 5b: q, not a multiple p·q with a few values that a finer grid happens to absorb. Only the
+// levels off the best sublattice of spacing p·q tell the two apart, so they alone must carry the
+// evidence — for every prime p up to the largest divisor tried (a prime suffices: a sublattice of
+// spacing p·r·q lies inside that of p·q). Returns why q is not proven, or "".
+std::string coarser_lattice_problem(const std::vector<double>& level_y, const std::vector<double>& level_decades,
+                                    double c, double q, const std::string& lattice_text) {
+  std::vector<std::int64_t> level_index(level_y.size());
+  for (std::size_t i = 0; i < level_y.size(); ++i)
+    level_index[i] = static_cast<std::int64_t>(std::nearbyint((level_y[i] - c) / q));
+  for (int p = 2; p <= kMaxDivisor; ++p) {
+    bool prime = true;
+    for (int f = 2; f * f <= p && prime; ++f) prime = p % f != 0;
+    if (!prime) continue;
+    std::vector<double> residue_decades(static_cast<std::size_t>(p), 0.0);
+    for (std::size_t i = 0; i < level_y.size(); ++i) {
+      const auto r = static_cast<std::size_t>(((level_index[i] % p) + p) % p);
+      residue_decades[r] += level_decades[i];
+    }
+    double total = 0.0, largest = 0.0;
+    for (const double d : residue_decades) {
+      total += d;
+      largest = std::max(largest, d);
+    }
+    const double off_sublattice = total - largest;
+    if (!(off_sublattice >= kMinEvidenceDecades))
+      return "the values fit a lattice " + lattice_text + ", but nearly all lie on one " + std::to_string(p) +
+             "x coarser: the few off it cannot tell q from " + std::to_string(p) + "q with stray values (odds 10^" +
+             number(off_sublattice) + " : 1, 10^" + number(kMinEvidenceDecades) + " needed)";
+  }
+  return "";
+}
+
+// Step 6: a sensor's index steps jitter; an exact ramp's are constant between kinks. Returns why the
+// values look like an exact ramp, or "".
+std::string exact_ramp_problem(const std::vector<double>& finite, double base, double c, double q,
+                               const std::string& lattice_text) {
+  std::size_t moving = 0, jitter = 0;
+  std::int64_t previous_step = 0;
+  const auto index = [&](double v) { return static_cast<std::int64_t>(std::nearbyint((v - base - c) / q)); };
+  for (std::size_t t = 1; t < finite.size(); ++t) {
+    const std::int64_t step = index(finite[t]) - index(finite[t - 1]);
+    if (step != 0) ++moving;
+    if (t > 1 && step != previous_step) ++jitter;
+    previous_step = step;
+  }
+  if (jitter < kMinIndexJitter || static_cast<double>(jitter) < kMinJitterFraction * static_cast<double>(moving))
+    return "the values step along a lattice " + lattice_text + " like an exact ramp (the index step changes at only " +
+           std::to_string(jitter) + " of " + std::to_string(moving) + " moving samples): no sign of a sensor quantum";
+  return "";
+}
+
 }  // namespace
 
 QuantumEstimate detect_quantum(const std::vector<double>& values) {
@@ -435,52 +486,10 @@ QuantumEstimate detect_quantum(const std::vector<double>& values) {
                   " levels at this print tolerance do not rule out chance (odds 10^" + number(evidence) +
                   " : 1 against it, 10^" + number(kMinEvidenceDecades) + " needed)");
 
-  // Step 5b: q, not a multiple p·q with a few values that a finer grid happens to absorb. Only the
-  // levels off the best sublattice of spacing p·q tell the two apart, so they alone must carry the
-  // evidence — for every prime p up to the largest divisor tried (a prime suffices: a sublattice of
-  // spacing p·r·q lies inside that of p·q).
-  std::vector<std::int64_t> level_index(level_y.size());
-  for (std::size_t i = 0; i < level_y.size(); ++i)
-    level_index[i] = static_cast<std::int64_t>(std::nearbyint((level_y[i] - lattice.c) / q));
-  for (int p = 2; p <= kMaxDivisor; ++p) {
-    bool prime = true;
-    for (int f = 2; f * f <= p && prime; ++f) prime = p % f != 0;
-    if (!prime) continue;
-    std::vector<double> residue_decades(static_cast<std::size_t>(p), 0.0);
-    for (std::size_t i = 0; i < level_y.size(); ++i) {
-      const auto r = static_cast<std::size_t>(((level_index[i] % p) + p) % p);
-      residue_decades[r] += level_decades[i];
-    }
-    double total = 0.0, largest = 0.0;
-    for (const double d : residue_decades) {
-      total += d;
-      largest = std::max(largest, d);
-    }
-    const double off_sublattice = total - largest;
-    if (!(off_sublattice >= kMinEvidenceDecades))
-      return finish("the values fit a lattice " + lattice_text + ", but nearly all lie on one " +
-                    std::to_string(p) + "x coarser: the few off it cannot tell q from " + std::to_string(p) +
-                    "q with stray values (odds 10^" + number(off_sublattice) + " : 1, 10^" +
-                    number(kMinEvidenceDecades) + " needed)");
-  }
-
-  // Step 6: a sensor's index steps jitter; an exact ramp's are constant between kinks.
-  std::size_t moving = 0, jitter = 0;
-  std::int64_t previous_step = 0;
-  const auto index = [&](double v) {
-    return static_cast<std::int64_t>(std::nearbyint((v - base - lattice.c) / q));
-  };
-  for (std::size_t t = 1; t < finite.size(); ++t) {
-    const std::int64_t step = index(finite[t]) - index(finite[t - 1]);
-    if (step != 0) ++moving;
-    if (t > 1 && step != previous_step) ++jitter;
-    previous_step = step;
-  }
-  if (jitter < kMinIndexJitter ||
-      static_cast<double>(jitter) < kMinJitterFraction * static_cast<double>(moving))
-    return finish("the values step along a lattice " + lattice_text + " like an exact ramp (the index step "
-                  "changes at only " + std::to_string(jitter) + " of " + std::to_string(moving) +
-                  " moving samples): no sign of a sensor quantum");
+  const std::string coarser = coarser_lattice_problem(level_y, level_decades, lattice.c, q, lattice_text);
+  if (!coarser.empty()) return finish(coarser);
+  const std::string ramp = exact_ramp_problem(finite, base, lattice.c, q, lattice_text);
+  if (!ramp.empty()) return finish(ramp);
 
   estimate.found = true;
   estimate.quantum = q;

@@ -89,9 +89,10 @@ std::size_t bytes_for(std::uint64_t v, std::size_t max) {
 
 bool is_wpilog(std::string_view bytes) { return bytes.substr(0, kMagic.size()) == kMagic; }
 
-WpilogData parse_wpilog(std::string_view bytes, const std::string& source, const std::vector<std::string>& names) {
-  WpilogData data;
-  data.source = source;
+namespace {
+
+// The file header: magic, version, extra header. Returns the offset of the first record.
+std::size_t read_header(std::string_view bytes, const std::string& source, WpilogData& data) {
   if (!is_wpilog(bytes)) {
     throw DataError(source + ": not a WPILib data log: the file does not start with \"WPILOG\" (starts with '" +
                     quote_for_message(bytes.substr(0, 8), 20) + "')");
@@ -111,13 +112,123 @@ WpilogData parse_wpilog(std::string_view bytes, const std::string& source, const
     throw DataError(source + ": WPILog extra header of " + std::to_string(extra) + " bytes overruns the file (" +
                     std::to_string(bytes.size()) + " bytes): truncated or not a WPILog");
   data.extra_header.assign(bytes.substr(kHeaderBytes, static_cast<std::size_t>(extra)));
+  return kHeaderBytes + static_cast<std::size_t>(extra);
+}
 
+// A control record (entry id 0): Start, Finish or Set Metadata; record and start name it in messages.
+void control_record(std::string_view payload, const std::string& source, std::size_t record, std::size_t start,
+                    const std::vector<std::string>& names, WpilogData& data,
+                    std::unordered_map<std::uint32_t, Active>& active) {
+  if (payload.empty()) throw DataError(at_record(source, record, start) + "empty control record");
+  const auto kind = static_cast<std::uint8_t>(payload[0]);
+  if (payload.size() < 5)
+    throw DataError(at_record(source, record, start) + "control record of " + std::to_string(payload.size()) +
+                    " bytes is too short for an entry id");
+  const auto target = static_cast<std::uint32_t>(read_le(reinterpret_cast<const unsigned char*>(payload.data()) + 1, 4));
+  std::size_t p = 5;
+  if (kind == kControlStart) {
+    WpilogEntry entry;
+    entry.id = target;
+    if (!read_string(payload, p, entry.name) || !read_string(payload, p, entry.type) ||
+        !read_string(payload, p, entry.metadata))
+      throw DataError(at_record(source, record, start) + "Start record's strings overrun its payload of " +
+                      std::to_string(payload.size()) + " bytes");
+    if (target == 0) throw DataError(at_record(source, record, start) + "Start record for entry id 0 (reserved)");
+    Active a;
+    a.entry = data.entries.size();
+    for (std::size_t j = 0; j < names.size(); ++j) {
+      if (names[j] != entry.name) continue;
+      a.series = static_cast<int>(j);
+      a.type = value_type(entry.type);
+      WpilogSeries& s = data.series[j];
+      if (a.type == ValueType::kOther)
+        throw DataError(source + ": entry '" + quote_for_message(entry.name) + "' has type '" +
+                        quote_for_message(entry.type) +
+                        "'; only double, float and int64 entries can be read as a signal (record " +
+                        std::to_string(record) + ")");
+      if (!s.type.empty() && s.type != entry.type)
+        throw DataError(at_record(source, record, start) + "entry '" + quote_for_message(entry.name) +
+                        "' started again with type '" + quote_for_message(entry.type) + "' after '" +
+                        quote_for_message(s.type) + "'");
+      s.type = entry.type;
+      break;
+    }
+    active[target] = a;  // a Start without Finish replaces the id (the spec leaves it unspecified)
+    data.entries.push_back(std::move(entry));
+  } else if (kind == kControlFinish) {
+    active.erase(target);
+  } else if (kind == kControlSetMetadata) {
+    std::string metadata;
+    if (!read_string(payload, p, metadata))
+      throw DataError(at_record(source, record, start) + "Set Metadata string overruns its payload");
+    const auto it = active.find(target);
+    if (it != active.end()) data.entries[it->second.entry].metadata = std::move(metadata);
+  } else {
+    throw DataError(at_record(source, record, start) + "unknown control record type " +
+                    std::to_string(static_cast<unsigned>(kind)) + " (1.0 knows 0 Start, 1 Finish, 2 Set Metadata)");
+  }
+}
+
+// A data record's value, decoded by the entry's type (payload size already checked).
+double decode_value(std::string_view payload, ValueType type) {
+  const auto* v = reinterpret_cast<const unsigned char*>(payload.data());
+  double value = 0.0;
+  switch (type) {
+    case ValueType::kDouble:
+      value = std::bit_cast<double>(read_le(v, 8));
+      break;
+    case ValueType::kFloat:
+      value = static_cast<double>(std::bit_cast<float>(static_cast<std::uint32_t>(read_le(v, 4))));
+      break;
+    case ValueType::kInt64:
+      value = static_cast<double>(static_cast<std::int64_t>(read_le(v, 8)));
+      break;
+    case ValueType::kOther:
+      break;
+  }
+  return value;
+}
+
+// Every requested series exists and has data; records out of time order are sorted, stably (equal
+// timestamps keep their file order), as the spec allows them.
+void finish_series(WpilogData& data, const std::vector<std::string>& names, const std::vector<bool>& sorted) {
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    WpilogSeries& s = data.series[j];
+    if (s.type.empty())
+      throw DataError(data.source + ": no entry named '" + quote_for_message(names[j]) + "'; " + list_entries(data.entries));
+    if (s.time.empty())
+      throw DataError(data.source + ": entry '" + quote_for_message(names[j]) + "' has no data records");
+    if (sorted[j]) continue;
+    std::vector<std::size_t> order(s.time.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.time[a] < s.time[b]; });
+    WpilogSeries out;
+    out.name = s.name;
+    out.type = s.type;
+    out.time.reserve(order.size());
+    out.value.reserve(order.size());
+    out.record.reserve(order.size());
+    for (std::size_t i : order) {
+      out.time.push_back(s.time[i]);
+      out.value.push_back(s.value[i]);
+      out.record.push_back(s.record[i]);
+    }
+    s = std::move(out);
+  }
+}
+
+}  // namespace
+
+WpilogData parse_wpilog(std::string_view bytes, const std::string& source, const std::vector<std::string>& names) {
+  WpilogData data;
+  data.source = source;
+  std::size_t pos = read_header(bytes, source, data);
+  const auto* u = reinterpret_cast<const unsigned char*>(bytes.data());
   data.series.resize(names.size());
   for (std::size_t j = 0; j < names.size(); ++j) data.series[j].name = names[j];
   std::vector<bool> sorted(names.size(), true);
   std::unordered_map<std::uint32_t, Active> active;
 
-  std::size_t pos = kHeaderBytes + static_cast<std::size_t>(extra);
   std::size_t record = 0;
   const std::size_t size = bytes.size();
   while (pos < size) {
@@ -142,54 +253,7 @@ WpilogData parse_wpilog(std::string_view bytes, const std::string& source, const
     pos += static_cast<std::size_t>(payload_size);
 
     if (id == 0) {  // control record
-      if (payload.empty()) throw DataError(at_record(source, record, start) + "empty control record");
-      const auto kind = static_cast<std::uint8_t>(payload[0]);
-      if (payload.size() < 5)
-        throw DataError(at_record(source, record, start) + "control record of " + std::to_string(payload.size()) +
-                        " bytes is too short for an entry id");
-      const auto target = static_cast<std::uint32_t>(read_le(reinterpret_cast<const unsigned char*>(payload.data()) + 1, 4));
-      std::size_t p = 5;
-      if (kind == kControlStart) {
-        WpilogEntry entry;
-        entry.id = target;
-        if (!read_string(payload, p, entry.name) || !read_string(payload, p, entry.type) ||
-            !read_string(payload, p, entry.metadata))
-          throw DataError(at_record(source, record, start) + "Start record's strings overrun its payload of " +
-                          std::to_string(payload.size()) + " bytes");
-        if (target == 0) throw DataError(at_record(source, record, start) + "Start record for entry id 0 (reserved)");
-        Active a;
-        a.entry = data.entries.size();
-        for (std::size_t j = 0; j < names.size(); ++j) {
-          if (names[j] != entry.name) continue;
-          a.series = static_cast<int>(j);
-          a.type = value_type(entry.type);
-          WpilogSeries& s = data.series[j];
-          if (a.type == ValueType::kOther)
-            throw DataError(source + ": entry '" + quote_for_message(entry.name) + "' has type '" +
-                            quote_for_message(entry.type) +
-                            "'; only double, float and int64 entries can be read as a signal (record " +
-                            std::to_string(record) + ")");
-          if (!s.type.empty() && s.type != entry.type)
-            throw DataError(at_record(source, record, start) + "entry '" + quote_for_message(entry.name) +
-                            "' started again with type '" + quote_for_message(entry.type) + "' after '" +
-                            quote_for_message(s.type) + "'");
-          s.type = entry.type;
-          break;
-        }
-        active[target] = a;  // a Start without Finish replaces the id (the spec leaves it unspecified)
-        data.entries.push_back(std::move(entry));
-      } else if (kind == kControlFinish) {
-        active.erase(target);
-      } else if (kind == kControlSetMetadata) {
-        std::string metadata;
-        if (!read_string(payload, p, metadata))
-          throw DataError(at_record(source, record, start) + "Set Metadata string overruns its payload");
-        const auto it = active.find(target);
-        if (it != active.end()) data.entries[it->second.entry].metadata = std::move(metadata);
-      } else {
-        throw DataError(at_record(source, record, start) + "unknown control record type " +
-                        std::to_string(static_cast<unsigned>(kind)) + " (1.0 knows 0 Start, 1 Finish, 2 Set Metadata)");
-      }
+      control_record(payload, source, record, start, names, data, active);
       continue;
     }
     const auto it = active.find(id);
@@ -204,21 +268,7 @@ WpilogData parse_wpilog(std::string_view bytes, const std::string& source, const
       throw DataError(at_record(source, record, start) + "entry '" + quote_for_message(s.name) + "' (" + s.type +
                       ") has a payload of " + std::to_string(payload.size()) + " bytes, expected " +
                       std::to_string(value_size(a.type)));
-    const auto* v = reinterpret_cast<const unsigned char*>(payload.data());
-    double value = 0.0;
-    switch (a.type) {
-      case ValueType::kDouble:
-        value = std::bit_cast<double>(read_le(v, 8));
-        break;
-      case ValueType::kFloat:
-        value = static_cast<double>(std::bit_cast<float>(static_cast<std::uint32_t>(read_le(v, 4))));
-        break;
-      case ValueType::kInt64:
-        value = static_cast<double>(static_cast<std::int64_t>(read_le(v, 8)));
-        break;
-      case ValueType::kOther:
-        break;
-    }
+    const double value = decode_value(payload, a.type);
     if (!std::isfinite(value))
       throw DataError(at_record(source, record, start) + "non-finite value (" +
                       (std::isnan(value) ? std::string("nan") : value > 0 ? "inf" : "-inf") + ") in entry '" +
@@ -231,30 +281,7 @@ WpilogData parse_wpilog(std::string_view bytes, const std::string& source, const
   }
   data.records = record;
 
-  for (std::size_t j = 0; j < names.size(); ++j) {
-    WpilogSeries& s = data.series[j];
-    if (s.type.empty())
-      throw DataError(source + ": no entry named '" + quote_for_message(names[j]) + "'; " + list_entries(data.entries));
-    if (s.time.empty())
-      throw DataError(source + ": entry '" + quote_for_message(names[j]) + "' has no data records");
-    if (sorted[j]) continue;
-    // The spec allows records out of time order: sort, stably (equal timestamps keep their file order).
-    std::vector<std::size_t> order(s.time.size());
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.time[a] < s.time[b]; });
-    WpilogSeries out;
-    out.name = s.name;
-    out.type = s.type;
-    out.time.reserve(order.size());
-    out.value.reserve(order.size());
-    out.record.reserve(order.size());
-    for (std::size_t i : order) {
-      out.time.push_back(s.time[i]);
-      out.value.push_back(s.value[i]);
-      out.record.push_back(s.record[i]);
-    }
-    s = std::move(out);
-  }
+  finish_series(data, names, sorted);
   return data;
 }
 
