@@ -90,6 +90,22 @@ inline const char* to_string(IdentifyStatus status) {
   return "failed";
 }
 
+/// Where a reported standard deviation comes from (model.json "stddev_source"): the linearized
+/// (Gauss–Newton) covariance σ²(JᵀJ)⁻¹, which assumes white residuals and the right model, or the
+/// empirical (cluster-robust sandwich over time blocks of the log), which sees coloured residuals and
+/// model mismatch. The reported σ is the larger of the two (docs/identify.md, "Covariance").
+enum class StddevSource { kLinearized, kEmpirical };
+/// "linearized" | "empirical"; the parser returns false for an unknown name.
+inline const char* to_string(StddevSource source) {
+  return source == StddevSource::kEmpirical ? "empirical" : "linearized";
+}
+inline bool parse_stddev_source(const std::string& name, StddevSource& source) {
+  if (name == "linearized") source = StddevSource::kLinearized;
+  else if (name == "empirical") source = StddevSource::kEmpirical;
+  else return false;
+  return true;
+}
+
 /// What a warning is about. Programs (tests, the report) decide on the kind, people read the message.
 enum class WarningKind {
   kOther,                  ///< none of the below (also: a plain-string warning read from an old file)
@@ -238,8 +254,18 @@ struct IdentifyResult {
   /// or "coulomb_positive", "coulomb_negative".
   std::vector<std::string> names;
   std::vector<double> values;                    ///< parameter values, same order
-  std::vector<double> stddev;                    ///< standard deviations (NaN: not available)
-  std::vector<std::vector<double>> correlation;  ///< correlation matrix (NaN when unavailable)
+  /// Standard deviations (NaN: not available): per parameter the larger of stddev_linearized and
+  /// stddev_empirical (stddev_source says which), widened where the split halves disagree (K, τ:
+  /// source empirical) or the static friction is undetermined.
+  std::vector<double> stddev;
+  std::vector<StddevSource> stddev_source;       ///< per parameter, same order
+  std::vector<double> stddev_linearized;         ///< sqrt(diag σ²(JᵀJ)⁻¹) (NaN: not available)
+  std::vector<double> stddev_empirical;          ///< the block sandwich's (NaN: too few segments, unresolved)
+  std::size_t stddev_groups = 0;                 ///< time blocks of the sandwich (0: none)
+  /// Correlation matrix (NaN when unavailable) of the smallest covariance bounding the linearized and
+  /// the empirical one (the linearized one's when there is no empirical one).
+  std::vector<std::vector<double>> correlation;
+  std::vector<std::vector<double>> correlation_linearized;  ///< of σ²(JᵀJ)⁻¹ (the correlation warning's)
   double residual_stddev = 0.0;         ///< σ of the final fit's residuals [out]
   FitFigures fit;                       ///< exact-model figures on the fitted data
   std::vector<Warning> warnings;        ///< advice for the user (identifiability, bounds, excitation)

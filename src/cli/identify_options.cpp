@@ -123,6 +123,9 @@ void print_identify_summary(std::ostream& out, const IdentifyResult& r, const Va
   for (std::size_t i = 0; i < r.names.size(); ++i) {
     out << "  " << r.names[i] << " = " << format("%.6g", r.values[i]);
     if (std::isfinite(r.stddev[i])) out << " ± " << format("%.2g", r.stddev[i]);
+    if (i < r.stddev_source.size() && r.stddev_source[i] == StddevSource::kEmpirical && i < r.stddev_linearized.size() &&
+        std::isfinite(r.stddev_linearized[i]))
+      out << " (empirical; linearized " << format("%.2g", r.stddev_linearized[i]) << ")";
     out << "\n";
   }
   out << "  delay = " << format("%.6g", r.plant.delay) << " s (" << r.delay_samples << " steps of "

@@ -1,6 +1,8 @@
 // Identification stage "covariance" (covariance.hpp).
 #include "covariance.hpp"
 
+#include "empirical_covariance.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -239,6 +241,15 @@ Uncertainty uncertainty(const ShootingProblem& problem, const Fit& fit, const st
   u.available =
       u.linearized && covariance_from(u.lin, problem, fit.p, names, u.sigma2, u.stddev, u.correlation, &u.unresolved);
   if (!u.available) u.unresolved.clear();
+  u.stddev_linearized = u.stddev;
+  u.correlation_linearized = u.correlation;
+  u.stddev_empirical.assign(np, std::numeric_limits<double>::quiet_NaN());
+  u.source.assign(np, StddevSource::kLinearized);
+  if (!u.available) return u;
+  const EmpiricalCovariance empirical = empirical_covariance(u.lin, problem, names, u.unresolved);
+  u.groups = empirical.groups;
+  u.stddev_empirical = empirical.stddev;
+  choose_uncertainty(u.stddev_linearized, u.correlation_linearized, empirical, u.stddev, u.correlation, u.source);
   return u;
 }
 

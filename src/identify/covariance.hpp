@@ -65,11 +65,17 @@ bool parameter_covariance(const ShootingProblem& problem, const PlantParameters&
                           std::vector<std::size_t>* unresolved = nullptr);
 
 /// The covariance stage's result: σ² and the reported parameters' stddev and correlation (NaN where
-/// unavailable), the linearization kept for the consistency check.
+/// unavailable): linearized, empirical (empirical_covariance.hpp) and the chosen (per parameter the
+/// larger), the linearization kept for the consistency check.
 struct Uncertainty {
   double sigma2 = 0.0;                          ///< residual variance [out²]
-  std::vector<double> stddev;
-  std::vector<std::vector<double>> correlation;
+  std::vector<double> stddev;                   ///< chosen
+  std::vector<std::vector<double>> correlation; ///< chosen
+  std::vector<StddevSource> source;             ///< of each chosen stddev
+  std::vector<double> stddev_linearized;
+  std::vector<std::vector<double>> correlation_linearized;
+  std::vector<double> stddev_empirical;
+  std::size_t groups = 0;                       ///< time blocks of the empirical one (0: none)
   bool available = false;                       ///< false: no covariance at all
   std::vector<std::size_t> unresolved;          ///< reported parameters the log does not determine
   bool linearized = false;

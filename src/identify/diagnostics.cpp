@@ -142,7 +142,9 @@ void fit_warnings(const FinalFit& final, const std::vector<HalfDisagreement>& ha
   const std::size_t np = result.names.size();
   for (std::size_t i = 0; i < np; ++i)
     for (std::size_t j = i + 1; j < np; ++j) {
-      const double c = result.correlation[i][j];
+      // (What the log separates, σ²(JᵀJ)⁻¹'s, not the colour of its noise.)
+      const double c = result.correlation_linearized.size() == np ? result.correlation_linearized[i][j]
+                                                                   : result.correlation[i][j];
       if (std::isfinite(c) && std::fabs(c) > kCorrelationWarning)
         result.warnings.push_back(warning(WarningKind::kHighCorrelation, {result.names[i], result.names[j]},
                                           {{"correlation", c}, {"limit", kCorrelationWarning}},

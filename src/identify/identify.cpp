@@ -5,7 +5,8 @@
 //   3. problem         final segments, ε, sub-step, bounds, state prior         delay_search.hpp
 //   4. delay search    coarse smooth fit at 3ε, hill climb, Occam               delay_search.hpp
 //   5. final fit       exact integrator (smooth for stiction), all segments     final_fit.hpp
-//   6. covariance      linearized, marginal over the segment states             covariance.hpp
+//   6. covariance      linearized and empirical (time-block sandwich), the      covariance.hpp
+//                      larger per parameter                                     empirical_covariance.hpp
 //   7. consistency     split-half refits                                        consistency.hpp
 //   8. diagnostics     typed warnings, exact-model figures, static probe        diagnostics.hpp
 //   9. model choice    stiction never worse than Coulomb                        model_choice.hpp
@@ -136,12 +137,19 @@ IdentifyResult identify_model(const std::vector<Experiment>& experiments, const 
   const Uncertainty u = uncertainty(final.problem, best, names);
   result.residual_stddev = std::sqrt(u.sigma2);
   result.stddev = u.stddev;
+  result.stddev_source = u.source;
+  result.stddev_linearized = u.stddev_linearized;
+  result.stddev_empirical = u.stddev_empirical;
+  result.stddev_groups = u.groups;
   result.correlation = u.correlation;
+  result.correlation_linearized = u.correlation_linearized;
   covariance_warnings(u, result);
 
-  // 7. Split-half consistency (widens the stddev of K and τ where the halves disagree).
+  // 7. Split-half consistency (widens the stddev of K and τ where the halves disagree: an empirical σ).
   const std::vector<HalfDisagreement> halves = check_halves(final.problem, best, names, result.values, u, range,
                                                             velocity_scale, options.max_iterations, result.stddev);
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (result.stddev[i] > u.stddev[i]) result.stddev_source[i] = StddevSource::kEmpirical;
 
   // 8. Diagnostics and the exact-model figures.
   fit_warnings(final, halves, range, delays, velocity_scale, result);

@@ -22,13 +22,24 @@ IdentifyResult coulomb_as_stiction(const IdentifyResult& coulomb) {
   const std::size_t pos = at + 1;
   r.names.insert(r.names.begin() + static_cast<std::ptrdiff_t>(pos), "static");
   r.values.insert(r.values.begin() + static_cast<std::ptrdiff_t>(pos), coulomb.values[at]);
-  r.stddev.insert(r.stddev.begin() + static_cast<std::ptrdiff_t>(pos), coulomb.stddev[at]);
+  auto duplicate = [&](auto& v, const auto& from) {
+    if (at < from.size()) v.insert(v.begin() + static_cast<std::ptrdiff_t>(pos), from[at]);
+  };
+  duplicate(r.stddev, coulomb.stddev);
+  duplicate(r.stddev_source, coulomb.stddev_source);
+  duplicate(r.stddev_linearized, coulomb.stddev_linearized);
+  duplicate(r.stddev_empirical, coulomb.stddev_empirical);
   const std::size_t n = r.names.size();
-  std::vector<std::vector<double>> c(n, std::vector<double>(n));
   auto source = [&](std::size_t i) { return i == pos ? at : i < pos ? i : i - 1; };
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = 0; j < n; ++j) c[i][j] = coulomb.correlation[source(i)][source(j)];
-  r.correlation = std::move(c);
+  auto widen = [&](const std::vector<std::vector<double>>& from) {
+    std::vector<std::vector<double>> c(n, std::vector<double>(n));
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) c[i][j] = from[source(i)][source(j)];
+    return c;
+  };
+  r.correlation = widen(coulomb.correlation);
+  if (coulomb.correlation_linearized.size() == coulomb.names.size())
+    r.correlation_linearized = widen(coulomb.correlation_linearized);
   return r;
 }
 

@@ -58,6 +58,20 @@ nlohmann::json identify_result_to_json(const IdentifyResult& r, const Units& uni
   nlohmann::json stddev = nlohmann::json::object();
   for (std::size_t i = 0; i < r.names.size(); ++i) stddev[r.names[i]] = number_or_null(r.stddev[i]);
   out["stddev"] = stddev;
+  // (A result made before the empirical σ, or by hand, may lack the per-source sets: then none are written.)
+  if (r.stddev_source.size() == r.names.size() && r.stddev_linearized.size() == r.names.size() &&
+      r.stddev_empirical.size() == r.names.size()) {
+    nlohmann::json source = nlohmann::json::object(), linearized = nlohmann::json::object(),
+                   empirical = nlohmann::json::object();
+    for (std::size_t i = 0; i < r.names.size(); ++i) {
+      source[r.names[i]] = to_string(r.stddev_source[i]);
+      linearized[r.names[i]] = number_or_null(r.stddev_linearized[i]);
+      empirical[r.names[i]] = number_or_null(r.stddev_empirical[i]);
+    }
+    out["stddev_source"] = source;
+    out["stddev_linearized"] = linearized;
+    out["stddev_empirical"] = empirical;
+  }
   nlohmann::json matrix = nlohmann::json::array();
   for (const auto& row : r.correlation) {
     nlohmann::json values = nlohmann::json::array();
@@ -78,6 +92,7 @@ nlohmann::json identify_result_to_json(const IdentifyResult& r, const Units& uni
                        {"delay_samples", r.delay_samples},
                        {"sample_time", r.sample_time},
                        {"epsilon", r.epsilon},
+                       {"stddev_groups", r.stddev_groups},
                        {"sources", sources}};
   if (r.friction == FrictionModel::kAsymmetric) {
     id["coulomb_positive"] = r.coulomb_positive;
@@ -99,6 +114,49 @@ nlohmann::json identify_result_to_json(const IdentifyResult& r, const Units& uni
   for (const Warning& w : r.warnings) warnings.push_back(warning_to_json(w));
   out["warnings"] = warnings;
   return out;
+}
+
+namespace {
+
+// One of the per-parameter objects {"K": …, …}; false when absent.
+template <typename Read>
+bool read_per_parameter(const nlohmann::json& document, const char* key, const std::string& source, Read&& read) {
+  if (!document.contains(key) || document[key].is_null()) return false;
+  const nlohmann::json& object = document[key];
+  if (!object.is_object()) throw DataError(source + ": " + key + ": must be an object {\"K\": …, …}");
+  for (const auto& [name, value] : object.items()) read(name, value, source + ": " + key + "." + name);
+  return true;
+}
+
+}  // namespace
+
+bool stddev_sets_from_json(const nlohmann::json& document, const std::string& source, StddevSets& out) {
+  out = StddevSets{};
+  if (!document.is_object()) return false;
+  auto number = [](const nlohmann::json& value, const std::string& where) {
+    if (value.is_null()) return std::numeric_limits<double>::quiet_NaN();
+    if (!value.is_number() || !(value.get<double>() >= 0.0) || !std::isfinite(value.get<double>()))
+      throw DataError(where + ": must be a number >= 0 (or null)");
+    return value.get<double>();
+  };
+  const bool has_source = read_per_parameter(
+      document, "stddev_source", source, [&](const std::string& name, const nlohmann::json& value, const std::string& where) {
+        StddevSource s;
+        if (!value.is_string() || !parse_stddev_source(value.get<std::string>(), s))
+          throw DataError(where + ": must be \"linearized\" or \"empirical\"");
+        out.source[name] = s;
+      });
+  const bool has_linearized = read_per_parameter(
+      document, "stddev_linearized", source,
+      [&](const std::string& name, const nlohmann::json& value, const std::string& where) {
+        out.linearized[name] = number(value, where);
+      });
+  const bool has_empirical = read_per_parameter(
+      document, "stddev_empirical", source,
+      [&](const std::string& name, const nlohmann::json& value, const std::string& where) {
+        out.empirical[name] = number(value, where);
+      });
+  return has_source || has_linearized || has_empirical;
 }
 
 nlohmann::json warning_to_json(const Warning& w) {

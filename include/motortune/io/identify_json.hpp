@@ -3,11 +3,18 @@
 // model.json (motortune.model/1, read back by read_model_file, which ignores the extra keys):
 //   "plant", "units"      as model_to_json (json_files.hpp);
 //   "stddev"              {"K": σ, "tau": σ, …} per fitted parameter (Ceres covariance scaled by the
-//                         residual variance); null when the covariance is unavailable;
-//   "correlation"         {"names": [...], "matrix": [[...]]};
+//                         residual variance); null when the covariance is unavailable; per
+//                         parameter the larger of the two below;
+//   "stddev_source"       {"K": "empirical" | "linearized", …}: which one "stddev" is (a widening by
+//                         the split halves counts as empirical);
+//   "stddev_linearized"   {"K": σ, …} sqrt(diag σ²(JᵀJ)⁻¹), white residuals and the right model assumed;
+//   "stddev_empirical"    {"K": σ, …} the sandwich over time blocks (null: too few segments);
+//   "correlation"         {"names": [...], "matrix": [[...]]}, of the covariance "stddev" comes from
+//                         (the smallest bounding both; tune --robust draws from it and "stddev");
 //   "fit"                 {"rmse", "nrmse_fit_percent", "samples", "segments", "horizon", "iterations",
 //                         "termination", "status", "residual_stddev"};
 //   "identification"      {"friction", "output_kind", "delay_samples", "sample_time", "epsilon",
+//                         "stddev_groups" (the sandwich's time blocks, 0 = none),
 //                         "sources": [...], optional "coulomb_positive"/"coulomb_negative"};
 //   "validation"          optional, a held-out log (identify.hpp validate_model): {"prediction_rmse",
 //                         "prediction_nrmse_percent", "prediction_samples", "prediction_segments",
@@ -23,6 +30,7 @@
 #pragma once
 
 #include "motortune/measurement_model.hpp"
+#include <map>
 #include <string>
 #include <vector>
 
@@ -42,6 +50,18 @@ nlohmann::json validation_to_json(const ValidationFigures& validation);
 nlohmann::json identify_result_to_json(const IdentifyResult& result, const Units& units,
                                        const std::vector<std::string>& sources,
                                        const ValidationFigures* validation = nullptr);
+
+/// The per-source standard deviations of a model.json document, by parameter name (NaN: null).
+struct StddevSets {
+  std::map<std::string, StddevSource> source;
+  std::map<std::string, double> linearized;
+  std::map<std::string, double> empirical;
+};
+
+/// Reads "stddev_source", "stddev_linearized", "stddev_empirical"; false when the document has none of
+/// them (a file from before the empirical σ: its "stddev" is the linearized one). Throws DataError
+/// "SOURCE: stddev_source.K: …" for a malformed entry.
+bool stddev_sets_from_json(const nlohmann::json& document, const std::string& source, StddevSets& sets);
 
 /// One warning as {"kind", "subjects", "parameters", "message"}.
 nlohmann::json warning_to_json(const Warning& warning);
