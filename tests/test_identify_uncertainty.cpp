@@ -198,7 +198,9 @@ TEST(IdentifyUncertainty, GroupsAreContiguousTimeBlocksOfAboutEqualSize) {
   ASSERT_EQ(group.size(), problem.segments.size());
   std::vector<std::size_t> residuals(groups, 0);
   for (std::size_t j = 0; j < group.size(); ++j) {
-    if (j > 0) EXPECT_TRUE(group[j] == group[j - 1] || group[j] == group[j - 1] + 1) << j;  // contiguous
+    if (j > 0) {
+      EXPECT_TRUE(group[j] == group[j - 1] || group[j] == group[j - 1] + 1) << j;  // contiguous
+    }
     residuals[group[j]] += problem.segments[j].size();
   }
   EXPECT_EQ(group.front(), 0u);
