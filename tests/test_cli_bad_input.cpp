@@ -510,6 +510,23 @@ std::vector<BadInputCase> tune_cases() {
   usage("NegativeRobust", "--robust -3", "--robust");
   usage("RobustWithoutStddev", "--robust 4", "--robust needs the model's uncertainty");
   usage("UnknownExport", "--export matlab", "--export");
+  // Issue #13 item 5: the model's input unit decides what an export may write (exit 2, before the search).
+  const std::string amps = R"({"format": "motortune.model/1", "plant": {"K": 9.8, "tau": 0.085, "u_max": 6},
+    "units": {"input": "A", "output": "rad"}})";
+  const std::string newton_metres = R"({"format": "motortune.model/1", "plant": {"K": 98, "tau": 0.085, "u_max": 0.6},
+    "units": {"input": "Nm", "output": "rad"}})";
+  const std::string export_to = "-o @/gains.json --max-evaluations 20 --export-file @/pid.h --export ";
+  c.push_back({"Tune_CurrentModelToAVoltTarget", "tune @/amps.json " + export_to + "wpilib", {{"amps.json", amps}},
+               kExitUsage, "--export wpilib: the model's input unit is 'A' \\(a current\\).*--input-unit V", out, {}});
+  c.push_back({"Tune_TorqueModelToADutyTarget", "tune @/nm.json " + export_to + "rev-sparkmax", {{"nm.json", newton_metres}},
+               kExitUsage, "--export rev-sparkmax: the model's input unit is 'Nm' \\(a torque\\)", out, {}});
+  c.push_back({"Tune_TorqueModelToPwm", "tune @/nm.json " + export_to + "arduino", {{"nm.json", newton_metres}},
+               kExitUsage, "--export arduino: the model's input unit is 'Nm'", out, {}});
+  c.push_back({"Tune_VoltageModelToSimpleFocCurrentMode", "tune @/model.json " + export_to + "simplefoc-current", {},
+               kExitUsage, "--export simplefoc-current: the model's input unit is 'V'.*--input-unit A", out, {}});
+  c.push_back({"Tune_TorqueModelToSimpleFocWithoutTorqueConstant", "tune @/nm.json " + export_to + "simplefoc",
+               {{"nm.json", newton_metres}}, kExitUsage, "--export simplefoc: .*'Nm' \\(a torque\\).*--torque-constant",
+               out, {}});
   c.push_back({"Tune_NoModel", "tune -o @/gains.json", {}, kExitUsage, "model", out, {}});
   c.push_back({"Tune_ModelWithoutUMax", "tune @/nou.json -o @/gains.json --max-evaluations 20",
                {{"nou.json", R"({"format": "motortune.model/1", "plant": {"K": 4.9, "tau": 0.085}})"}}, kExitUsage,

@@ -312,6 +312,7 @@ struct SimpleFoc {
   FocPid angle, velocity;
   FocLpf lpf;
   double velocity_limit = 0, Ts = 0.001, previous = std::nan("");
+  bool current_mode = false;  // TorqueControlType::foc_current: the output is a current set point [A]
   explicit SimpleFoc(const std::string& text, double ts) : Ts(ts) {
     angle.P = number_after(text, "motor.P_angle.P");
     angle.I = number_after(text, "motor.P_angle.I");
@@ -323,8 +324,11 @@ struct SimpleFoc {
     velocity.output_ramp = number_after(text, "motor.PID_velocity.output_ramp");
     lpf.Tf = number_after(text, "motor.LPF_velocity.Tf");
     velocity_limit = number_after(text, "motor.velocity_limit");
-    velocity.limit = number_after(text, "motor.voltage_limit");  // BLDCMotor::init: PID_velocity.limit
-    angle.limit = velocity_limit;                                 // and P_angle.limit
+    // BLDCMotor::init: PID_velocity.limit = current_limit when the torque control is a current loop,
+    // voltage_limit with voltage control (no phase resistance set); P_angle.limit = velocity_limit.
+    current_mode = text.find("TorqueControlType::foc_current") != std::string::npos;
+    velocity.limit = number_after(text, current_mode ? "motor.current_limit =" : "motor.voltage_limit =");
+    angle.limit = velocity_limit;
   }
   double operator()(double target, double shaft_angle) {
     if (std::isnan(previous)) previous = shaft_angle;
@@ -351,77 +355,118 @@ TEST(GainExport, SimpleFocAngleModeReproducesTheTunedResponse) {
   EXPECT_LT(diff, kTustinVsBackwardEuler);
 }
 
-TEST(GainExport, OdriveCascadeReproducesTheFeedbackOfTheTunedPid) {
-  // ODrive v0.5 controller.cpp (pos_gain → vel_gain/vel_integrator_gain, integrator decaying while the
-  // torque is limited) on encoder.cpp's PLL position/velocity estimate, in turns. Its position loop is P
-  // only, so the reference enters with the export's set-point weight b: the comparison is with motortune's
-  // simulation of the same PID with that b. A 0.1 rad step keeps the torque below its limit.
-  const PlantModel plant = lab_plant();
-  const PidGains g = tuned_for(Target::kOdrive, plant);
-  const std::string text = io::export_gains(g, io::ExportFormat::kOdrive, context_for(plant));
-  const double pos_gain = number_after(text, "config.pos_gain"), vel_gain = number_after(text, "config.vel_gain"),
-               vel_i = number_after(text, "config.vel_integrator_gain"),
-               vel_limit = number_after(text, "config.vel_limit"), torque_limit = number_after(text, "config.current_lim"),
-               bandwidth = number_after(text, "encoder.config.bandwidth");
-  const double b = number_after(text, "set-point weight b");
-  const double dt = g.Ts, step = 0.1;
-  const double pll_kp = 2.0 * bandwidth, pll_ki = 0.25 * pll_kp * pll_kp;
+// The number after `key`, or NaN when the export does not set it.
+double optional_number_after(const std::string& text, const std::string& key) {
+  return text.find(key) == std::string::npos ? std::nan("") : number_after(text, key);
+}
+
+// ODrive v0.5 controller.cpp (pos_gain → vel_gain/vel_integrator_gain, integrator decaying while the
+// torque is limited) on encoder.cpp's PLL position/velocity estimate, in turns. The torque is limited to
+// min(motor.config.torque_lim, current_lim·torque_constant) (motor.cpp's max_available_torque); the
+// motor's current loop makes current = torque/torque_constant. `motor_kt` is the motor's own torque
+// constant, in force where the export leaves motor.config.torque_constant alone.
+struct Odrive {
+  double pos_gain, vel_gain, vel_i, vel_limit, torque_limit, torque_constant, bandwidth, dt;
   double pos_estimate = 0.0, vel_estimate = 0.0, integrator = 0.0;
-  const auto odrive = [&](double y, double, SampledPlant&) {
+  Odrive(const std::string& text, double Ts, double motor_kt) : dt(Ts) {
+    pos_gain = number_after(text, "config.pos_gain");
+    vel_gain = number_after(text, "config.vel_gain");
+    vel_i = number_after(text, "config.vel_integrator_gain");
+    vel_limit = number_after(text, "config.vel_limit");
+    bandwidth = number_after(text, "encoder.config.bandwidth");
+    torque_constant = optional_number_after(text, "axis0.motor.config.torque_constant");
+    if (std::isnan(torque_constant)) torque_constant = motor_kt;
+    double torque_lim = optional_number_after(text, "axis0.motor.config.torque_lim"),
+           current_lim = optional_number_after(text, "axis0.motor.config.current_lim");
+    if (std::isnan(torque_lim)) torque_lim = INFINITY;
+    if (std::isnan(current_lim)) current_lim = INFINITY;
+    torque_limit = std::min(torque_lim, current_lim * torque_constant);
+  }
+  // The current set point of the motor's current loop (a voltage in gimbal mode) for a measured angle [rad].
+  double current(double y, double goal_rad) {
+    const double pll_kp = 2.0 * bandwidth, pll_ki = 0.25 * pll_kp * pll_kp;
     const double turns = y / kRad;
     pos_estimate += dt * vel_estimate;
     const double delta = turns - pos_estimate;
     pos_estimate += dt * pll_kp * delta;
     vel_estimate += dt * pll_ki * delta;
-    const double vel_des = clamp(pos_gain * (step / kRad - pos_estimate), vel_limit);
+    const double vel_des = clamp(pos_gain * (goal_rad / kRad - pos_estimate), vel_limit);
     const double v_err = vel_des - vel_estimate;
     double torque = vel_gain * v_err + integrator;
     const bool limited = std::fabs(torque) > torque_limit;
     torque = clamp(torque, torque_limit);
     if (limited) integrator *= 0.99;
     else integrator += vel_i * dt * v_err;
-    return torque;  // gimbal mode: volts
-  };
+    return torque / torque_constant;
+  }
+};
+
+// max |Δθ| between ODrive on `plant` and motortune's simulation of `g` with the export's set-point weight b
+// (ODrive's position loop is P only, so the reference enters weighted). `input_per_current` turns the
+// motor's current into the model's input: 1 for a current model (or gimbal volts), the motor's kt for a
+// torque model. A 0.1 rad step keeps the torque below its limit.
+double odrive_difference(const PlantModel& plant, const PidGains& g, const std::string& text, double motor_kt,
+                         double input_per_current, const char* label) {
+  Odrive odrive(text, g.Ts, motor_kt);
+  const double step = 0.1;
+  const auto run = [&](double y, double, SampledPlant&) { return input_per_current * odrive.current(y, step); };
   PidGains weighted = g;
-  weighted.setpoint_weight = b;
-  const double diff =
-      max_difference(vendor_response(plant, dt, odrive), motortune_response(plant, weighted, step));
-  std::printf("odrive: pos_gain %g vel_gain %g vel_integrator_gain %g b %g: max |dtheta| %.3g rad\n", pos_gain,
-              vel_gain, vel_i, b, diff);
-  // The PLL's estimate lags the position by a fraction of a millisecond at this bandwidth.
-  constexpr double kPllLag = 0.02 * 0.1;  // 2 % of the step
-  EXPECT_LT(diff, kPllLag);
+  weighted.setpoint_weight = number_after(text, "set-point weight b");
+  const double diff = max_difference(vendor_response(plant, g.Ts, run), motortune_response(plant, weighted, step));
+  std::printf("odrive %s: pos_gain %g vel_gain %g vel_integrator_gain %g b %g: max |dtheta| %.3g rad\n", label,
+              odrive.pos_gain, odrive.vel_gain, odrive.vel_i, weighted.setpoint_weight, diff);
+  return diff;
 }
 
+// The PLL's estimate lags the position by a fraction of a millisecond at this bandwidth.
+constexpr double kPllLag = 0.02 * 0.1;  // 2 % of the 0.1 rad step
+
+TEST(GainExport, OdriveCascadeReproducesTheFeedbackOfTheTunedPid) {
+  // A voltage model: gimbal mode, torque_constant 1, so the "current" ODrive commands is volts.
+  const PlantModel plant = lab_plant();
+  const PidGains g = tuned_for(Target::kOdrive, plant);
+  const std::string text = io::export_gains(g, io::ExportFormat::kOdrive, context_for(plant));
+  ASSERT_NE(text.find("MOTOR_TYPE_GIMBAL"), std::string::npos);
+  EXPECT_LT(odrive_difference(plant, g, text, 1.0, 1.0, "V"), kPllLag);
+}
+
+// moteus servo.pid_position per revolution in N·m: kp·e + ∫ki·e clamped to ilimit + kd·(0 − v), v the
+// difference quotient of the position [rev].
+struct Moteus {
+  double kp, ki, kd, ilimit, Ts;
+  double integral = 0.0, previous = std::nan("");
+  Moteus(const std::string& text, double ts)
+      : kp(number_after(text, "\nconf set servo.pid_position.kp")), ki(number_after(text, "\nconf set servo.pid_position.ki")),
+        kd(number_after(text, "\nconf set servo.pid_position.kd")),
+        ilimit(number_after(text, "\nconf set servo.pid_position.ilimit")), Ts(ts) {}
+  double torque(double y, double goal_rad) {
+    const double rev = y / kRad;
+    if (std::isnan(previous)) previous = rev;
+    const double velocity = (rev - previous) / Ts;
+    previous = rev;
+    const double error = goal_rad / kRad - rev;
+    integral = clamp(integral + ki * error * Ts, ilimit);
+    return kp * error + integral + kd * (0.0 - velocity);
+  }
+};
+
 TEST(GainExport, MoteusTorqueGainsOnACurrentLoopReproduceTheVoltageLoop) {
-  // moteus servo.pid_position per revolution in N·m (kp·e + ∫ki·e clamped to ilimit + kd·(0 − v)), its
-  // torque made by an ideal current loop on the voltage plant: u = R·(torque/kt) + ω/K (the back-EMF the
-  // current loop supplies). With the export's back-EMF term in kd this is the tuned voltage loop again.
+  // moteus' torque made by an ideal current loop on the voltage plant: u = R·(torque/kt) + ω/K (the
+  // back-EMF the current loop supplies). With the export's back-EMF term in kd this is the tuned voltage
+  // loop again.
   const PlantModel plant = lab_plant();
   const PidGains g = tuned_for(Target::kMoteus, plant);
   io::ExportContext context = context_for(plant);
   context.torque_constant = 0.05;
   context.resistance = 1.2;
   const std::string text = io::export_gains(g, io::ExportFormat::kMoteus, context);
-  const double kp = number_after(text, "\nconf set servo.pid_position.kp"),
-               ki = number_after(text, "\nconf set servo.pid_position.ki"),
-               kd = number_after(text, "\nconf set servo.pid_position.kd"),
-               ilimit = number_after(text, "\nconf set servo.pid_position.ilimit");
-  const double Ts = g.Ts;
-  double integral = 0.0, previous = std::nan("");
-  const auto moteus = [&](double y, double theta, SampledPlant& sampled) {
-    const double rev = y / kRad;
-    if (std::isnan(previous)) previous = rev;
-    const double velocity = (rev - previous) / Ts;
-    previous = rev;
-    const double error = 1.0 / kRad - rev;
-    integral = clamp(integral + ki * error * Ts, ilimit);
-    const double torque = kp * error + integral + kd * (0.0 - velocity);
-    (void)theta;
+  Moteus moteus(text, g.Ts);
+  const auto run = [&](double y, double, SampledPlant& sampled) {
+    const double torque = moteus.torque(y, 1.0);
     return clamp(context.resistance * torque / context.torque_constant + sampled.state().velocity / plant.K, 12.0);
   };
-  const double diff = max_difference(vendor_response(plant, Ts, moteus), motortune_response(plant, g, 1.0));
-  std::printf("moteus: kp %g ki %g kd %g Nm/rev: max |dtheta| %.3g rad\n", kp, ki, kd, diff);
+  const double diff = max_difference(vendor_response(plant, g.Ts, run), motortune_response(plant, g, 1.0));
+  std::printf("moteus: kp %g ki %g kd %g Nm/rev: max |dtheta| %.3g rad\n", moteus.kp, moteus.ki, moteus.kd, diff);
   // The back-EMF the current loop supplies follows the true ω(t_k), the controller's term the difference
   // quotient: they differ by the velocity's change over half a sample.
   constexpr double kBackEmfSampling = 1e-4;
@@ -439,6 +484,171 @@ TEST(GainExport, MoteusWithoutATorqueConstantSaysWhatIsMissing) {
   EXPECT_NE(text.find("--resistance"), std::string::npos);
   EXPECT_NE(text.find("# conf set servo.pid_position.kp"), std::string::npos);  // commented out: not N·m
   EXPECT_EQ(text.find("\nconf set"), std::string::npos);
+}
+
+// ---- Current- and torque-input models (issue #13 item 5) ------------------------------------------------
+
+// The lab plant driven by a current or a torque: the same dynamics with the input in c units per lab
+// volt (c = 0.5 A/V: a current drive; 0.05 N·m/V: a torque drive): K/c, friction and u_max × c.
+PlantModel scaled_lab_plant(double c) {
+  PlantModel p = lab_plant();
+  p.K /= c;
+  p.coulomb *= c;
+  p.static_friction *= c;
+  p.u_max *= c;
+  return p;
+}
+constexpr double kAmpsPerVolt = 0.5, kNewtonMetresPerVolt = 0.05;
+constexpr double kMotorKt = 0.08;  // [N·m/A]: the torque constant of the motor in these tests
+
+io::ExportContext context_in(const PlantModel& plant, const char* input_unit, double torque_constant = std::nan("")) {
+  io::ExportContext c = context_for(plant);
+  c.input_unit = input_unit;
+  c.torque_constant = torque_constant;
+  return c;
+}
+
+// SimpleFOC integrates by Tustin's rule (half a sample's e lag, and half the first sample's e): a
+// difference of order ki·Ts·e/kp over the step.
+constexpr double kTustinVsBackwardEuler = 1e-4;
+
+TEST(GainExport, OdriveTorqueModelWritesNewtonMetreGainsWithoutAVoltAssumption) {
+  const PlantModel plant = scaled_lab_plant(kNewtonMetresPerVolt);  // input N·m
+  const PidGains g = tuned_for(Target::kOdrive, plant);
+  const std::string text = io::export_gains(g, io::ExportFormat::kOdrive, context_in(plant, "Nm"));
+  EXPECT_EQ(text.find("GIMBAL"), std::string::npos) << text;
+  EXPECT_EQ(text.find("motor.config.torque_constant ="), std::string::npos);  // the motor's own kt stays
+  EXPECT_NEAR(number_after(text, "axis0.motor.config.torque_lim"), plant.u_max, 1e-9);
+  // ODrive's current is torque/kt; the motor makes kt·current: the model's input is ODrive's torque.
+  EXPECT_LT(odrive_difference(plant, g, text, kMotorKt, kMotorKt, "N*m"), kPllLag);
+}
+
+TEST(GainExport, OdriveCurrentModelUsesTheTorqueConstantOrTheCurrentForm) {
+  const PlantModel plant = scaled_lab_plant(kAmpsPerVolt);  // input A
+  const PidGains g = tuned_for(Target::kOdrive, plant);
+  // With --torque-constant: N·m gains, torque_constant = kt, so ODrive's current torque/kt is the model's.
+  const std::string torque_form = io::export_gains(g, io::ExportFormat::kOdrive, context_in(plant, "A", kMotorKt));
+  EXPECT_NEAR(number_after(torque_form, "axis0.motor.config.torque_constant"), kMotorKt, 1e-12);
+  EXPECT_NEAR(number_after(torque_form, "axis0.motor.config.current_lim"), plant.u_max, 1e-9);
+  EXPECT_LT(odrive_difference(plant, g, torque_form, kMotorKt, 1.0, "A, kt given"), kPllLag);
+  // Without: the current form, torque_constant 1 (ODrive's torque is amps), gains 1/kt of the above.
+  const std::string current_form = io::export_gains(g, io::ExportFormat::kOdrive, context_in(plant, "A"));
+  EXPECT_EQ(number_after(current_form, "axis0.motor.config.torque_constant"), 1.0);
+  EXPECT_NEAR(number_after(torque_form, "config.vel_gain"), kMotorKt * number_after(current_form, "config.vel_gain"),
+              1e-8 * number_after(torque_form, "config.vel_gain"));
+  EXPECT_LT(odrive_difference(plant, g, current_form, kMotorKt, 1.0, "A, current form"), kPllLag);
+  EXPECT_EQ(current_form.find("GIMBAL"), std::string::npos);
+}
+
+TEST(GainExport, MoteusTorqueAndCurrentModelsNeedNoVoltConversion) {
+  // A torque model: moteus' PID output is the model's input; no --torque-constant, no --resistance.
+  const PlantModel torque_plant = scaled_lab_plant(kNewtonMetresPerVolt);
+  const PidGains gt = tuned_for(Target::kMoteus, torque_plant);
+  const std::string nm = io::export_gains(gt, io::ExportFormat::kMoteus, context_in(torque_plant, "Nm"));
+  EXPECT_EQ(nm.find("# conf set"), std::string::npos) << nm;
+  EXPECT_NEAR(number_after(nm, "\nconf set servo.pid_position.ilimit"), torque_plant.u_max, 1e-9);
+  Moteus on_torque(nm, gt.Ts);
+  const auto torque_run = [&](double y, double, SampledPlant&) { return on_torque.torque(y, 1.0); };
+  const double torque_diff =
+      max_difference(vendor_response(torque_plant, gt.Ts, torque_run), motortune_response(torque_plant, gt, 1.0));
+  // A current model and the motor's kt: moteus' current loop makes current = torque/kt.
+  const PlantModel current_plant = scaled_lab_plant(kAmpsPerVolt);
+  const PidGains gc = tuned_for(Target::kMoteus, current_plant);
+  const std::string a = io::export_gains(gc, io::ExportFormat::kMoteus, context_in(current_plant, "A", kMotorKt));
+  EXPECT_EQ(a.find("# conf set"), std::string::npos) << a;
+  Moteus on_current(a, gc.Ts);
+  const auto current_run = [&](double y, double, SampledPlant&) { return on_current.torque(y, 1.0) / kMotorKt; };
+  const double current_diff =
+      max_difference(vendor_response(current_plant, gc.Ts, current_run), motortune_response(current_plant, gc, 1.0));
+  std::printf("moteus N*m model: kp %g Nm/rev, max |dtheta| %.3g rad; A model (kt %g): kp %g Nm/rev, max |dtheta| %.3g rad\n",
+              on_torque.kp, torque_diff, kMotorKt, on_current.kp, current_diff);
+  EXPECT_LT(torque_diff, kSameRecurrence);
+  EXPECT_LT(current_diff, kSameRecurrence);
+  // A current model without the torque constant: commented out, and the file names the missing flag.
+  const std::string missing = io::export_gains(gc, io::ExportFormat::kMoteus, context_in(current_plant, "A"));
+  EXPECT_NE(missing.find("# conf set servo.pid_position.kp"), std::string::npos);
+  EXPECT_NE(missing.find("--torque-constant"), std::string::npos);
+  EXPECT_EQ(missing.find("--resistance"), std::string::npos) << missing;
+}
+
+TEST(GainExport, SimpleFocCurrentModeFromACurrentOrTorqueModel) {
+  const PlantModel current_plant = scaled_lab_plant(kAmpsPerVolt);
+  const PidGains gc = tuned_for(Target::kSimpleFoc, current_plant);
+  const std::string text = io::export_gains(gc, io::ExportFormat::kSimpleFoc, context_in(current_plant, "A"));
+  EXPECT_EQ(text, io::export_gains(gc, io::ExportFormat::kSimpleFocCurrent, context_in(current_plant, "A")));
+  EXPECT_EQ(text.find("voltage_limit ="), std::string::npos) << text;
+  SimpleFoc foc(text, gc.Ts);
+  ASSERT_TRUE(foc.current_mode);
+  EXPECT_NEAR(foc.velocity.limit, current_plant.u_max, 1e-6);
+  const auto current_run = [&](double y, double, SampledPlant&) { return foc(1.0, y); };  // the current set point
+  const double current_diff =
+      max_difference(vendor_response(current_plant, gc.Ts, current_run), motortune_response(current_plant, gc, 1.0));
+  // A torque model with the motor's kt: SimpleFOC's current set point, times kt, is the model's torque.
+  const PlantModel torque_plant = scaled_lab_plant(kNewtonMetresPerVolt);
+  const PidGains gt = tuned_for(Target::kSimpleFoc, torque_plant);
+  SimpleFoc foc_nm(io::export_gains(gt, io::ExportFormat::kSimpleFoc, context_in(torque_plant, "Nm", kMotorKt)), gt.Ts);
+  ASSERT_TRUE(foc_nm.current_mode);
+  const auto torque_run = [&](double y, double, SampledPlant&) { return kMotorKt * foc_nm(1.0, y); };
+  const double torque_diff =
+      max_difference(vendor_response(torque_plant, gt.Ts, torque_run), motortune_response(torque_plant, gt, 1.0));
+  std::printf("simplefoc current mode: A model PID_velocity.P %g A/(rad/s), max |dtheta| %.3g rad; N*m model "
+              "(kt %g) PID_velocity.P %g A/(rad/s), max |dtheta| %.3g rad\n",
+              foc.velocity.P, current_diff, kMotorKt, foc_nm.velocity.P, torque_diff);
+  EXPECT_LT(current_diff, kTustinVsBackwardEuler);
+  EXPECT_LT(torque_diff, kTustinVsBackwardEuler);
+}
+
+// The message of the InvalidArgument `f` throws, or "" (with a failure) when it throws none.
+template <typename F>
+std::string refusal(F f) {
+  try {
+    f();
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InvalidArgument";
+  return "";
+}
+
+TEST(GainExport, VoltTargetsRefuseCurrentAndTorqueModelsAndCurrentModeAVoltageModel) {
+  PidGains g;
+  g.kp = 1.0;
+  g.kd = 0.05;
+  g.u_max = 5.0;
+  const PlantModel plant = lab_plant();
+  for (const char* unit : {"A", "Nm", "N*m"})
+    for (const io::ExportFormat f : {io::ExportFormat::kWpilib, io::ExportFormat::kCtrePhoenix6,
+                                     io::ExportFormat::kRevSparkMax, io::ExportFormat::kArduino}) {
+      const std::string message = refusal([&] { (void)io::export_gains(g, f, context_in(plant, unit)); });
+      EXPECT_NE(message.find(std::string("input unit is '") + unit + "'"), std::string::npos) << message;
+      EXPECT_NE(message.find("odrive, moteus or simplefoc"), std::string::npos) << message;
+      EXPECT_NE(message.find("--input-unit V"), std::string::npos) << message;
+    }
+  const std::string volts = refusal(
+      [&] { (void)io::export_gains(g, io::ExportFormat::kSimpleFocCurrent, context_in(plant, "V")); });
+  EXPECT_NE(volts.find("simplefoc-current: the model's input unit is 'V'"), std::string::npos) << volts;
+  EXPECT_NE(volts.find("--input-unit A"), std::string::npos) << volts;
+  const std::string no_kt =
+      refusal([&] { (void)io::export_gains(g, io::ExportFormat::kSimpleFoc, context_in(plant, "Nm")); });
+  EXPECT_NE(no_kt.find("--torque-constant"), std::string::npos) << no_kt;
+  // The unit-agnostic exports take any input; an unknown unit is taken as volts, and said so.
+  for (const io::ExportFormat f : {io::ExportFormat::kCHeader, io::ExportFormat::kRos2Yaml, io::ExportFormat::kJson})
+    EXPECT_FALSE(io::export_gains(g, f, context_in(plant, "A")).empty());
+  EXPECT_NE(io::export_gains(g, io::ExportFormat::kWpilib, context_in(plant, "%")).find("'%' is not V, A or N*m"),
+            std::string::npos);
+}
+
+TEST(GainExport, InputKindNamesVoltsAmpsAndNewtonMetres) {
+  EXPECT_EQ(io::input_kind("V").quantity, io::InputQuantity::kVoltage);
+  EXPECT_EQ(io::input_kind("volts").quantity, io::InputQuantity::kVoltage);
+  EXPECT_EQ(io::input_kind("A").quantity, io::InputQuantity::kCurrent);
+  EXPECT_EQ(io::input_kind("amps").quantity, io::InputQuantity::kCurrent);
+  for (const char* torque : {"Nm", "N*m", "N.m", "N-m", "N·m"}) {
+    EXPECT_EQ(io::input_kind(torque).quantity, io::InputQuantity::kTorque) << torque;
+    EXPECT_STREQ(io::input_kind(torque).canonical, "N*m");
+  }
+  // Scaled units are not converted: they are another unit (taken as volts by the exports, with a note).
+  for (const char* other : {"mA", "%", "duty", "v", ""}) EXPECT_EQ(io::input_kind(other).quantity, io::InputQuantity::kOther);
 }
 
 TEST(GainExport, PerRotationTargetsRefuseAnUnknownUnit) {
@@ -498,6 +708,31 @@ TEST_F(GainExportCli, EveryExportNameWritesAFileAndGainsCarryTheFeedforward) {
   const auto bad = testing::run_cli("tune '" + model + "' --export vesc");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("simplefoc"), std::string::npos) << bad.err;
+}
+
+TEST_F(GainExportCli, CurrentModelExportsToTheDrivesAndIsRefusedByVoltTargets) {
+  // The lab plant as a current drive (K 9.8 rad/(A*s), Coulomb 0.15 A, 6 A limit), as identify
+  // --input-unit A writes it.
+  const std::string current_model = path("current.model.json");
+  testing::write_text(current_model, R"({"format": "motortune.model/1",
+    "plant": {"K": 9.8, "tau": 0.085, "coulomb": 0.15, "static": 0.15, "u_max": 6},
+    "units": {"input": "A", "output": "rad", "time": "s"}})");
+  const std::string quick = "tune '" + current_model + "' --max-evaluations 60 -q ";
+  const auto foc = testing::run_cli(quick + "--target simplefoc -o '" + path("current_gains.json") +
+                                    "' --export simplefoc --export-file '" + path("foc.h") + "'");
+  ASSERT_TRUE(foc.exit_code == 0 || foc.exit_code == 3) << foc.err;
+  EXPECT_NE(testing::slurp(path("foc.h")).find("TorqueControlType::foc_current"), std::string::npos);
+  const nlohmann::json gains = nlohmann::json::parse(testing::slurp(path("current_gains.json")));
+  EXPECT_EQ(gains["feedforward"]["units"]["kS"], "A");
+  EXPECT_EQ(gains["feedforward"]["units"]["kV"], "A*s/rad");
+  const auto odrive = testing::run_cli(quick + "--export odrive --torque-constant 0.08 --export-file '" +
+                                       path("odrive.txt") + "'");
+  ASSERT_TRUE(odrive.exit_code == 0 || odrive.exit_code == 3) << odrive.err;
+  EXPECT_NE(testing::slurp(path("odrive.txt")).find("motor.config.torque_constant = 0.08"), std::string::npos);
+  const auto wpilib = testing::run_cli(quick + "--export wpilib --export-file '" + path("wpilib.java") + "'");
+  EXPECT_EQ(wpilib.exit_code, 2);
+  EXPECT_NE(wpilib.err.find("--export wpilib: the model's input unit is 'A'"), std::string::npos) << wpilib.err;
+  EXPECT_FALSE(std::filesystem::exists(path("wpilib.java")));
 }
 
 TEST_F(GainExportCli, SimpleFocTargetMeetsTheSpecThroughSimpleFocsRecurrence) {

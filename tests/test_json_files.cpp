@@ -8,6 +8,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <utility>
 
 #include <unistd.h>
 
@@ -92,6 +93,19 @@ TEST(ModelJson, WritesTheDocumentedKeys) {
   EXPECT_TRUE(j["plant"]["u_max"].is_null());
   EXPECT_EQ(j["plant"]["static"], 0.0);
   EXPECT_EQ(j["units"], (json{{"input", "V"}, {"output", "rad"}, {"time", "s"}}));
+}
+
+TEST(ModelJson, InputUnitRoundTripsAndStatesTheParameterUnits) {
+  // A current or torque drive (issue #13 item 5): the unit comes back as written, and K is per input-second.
+  for (const auto& [input, k_unit] : {std::pair<const char*, const char*>{"A", "rad/(A*s)"}, {"Nm", "rad/(Nm*s)"},
+                                      {"V", "rad/(V*s)"}}) {
+    const json j = model_to_json(PlantModel{}, motortune::io::Units{input, "rad", "s"});
+    EXPECT_EQ(j["parameter_units"]["K"], k_unit);
+    EXPECT_EQ(j["parameter_units"]["coulomb"], input);
+    EXPECT_EQ(j["parameter_units"]["u_max"], input);
+    EXPECT_EQ(j["parameter_units"]["tau"], "s");
+    EXPECT_EQ(parse_model_json(dump_json(j), "model.json").units.input, input);
+  }
 }
 
 TEST(ModelJson, OnlyKAndTauAreRequired) {

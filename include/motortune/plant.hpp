@@ -1,14 +1,14 @@
 // motortune — the DC-motor plant: a first-order velocity lag behind an integrator, with friction,
 // offset, input delay and saturation.
 //
-// Model (all quantities in the log's own units; by default input "V", output "rad", time "s"):
+// Model (in the log's own units: input V, A or N·m for a voltage, current or torque drive; rad; s):
 //
 //     θ' = ω
 //     τ ω' + ω = K · (u_a(t) + d(t) − offset − f(ω))
 //     u_a(t) = clamp(u(t − delay), −u_max, +u_max)
 //
 // so that, without friction and offset, P(s) = Θ(s)/U(s) = K e^{−s·delay} / (s (τ s + 1)).
-// d is a load disturbance expressed in input-equivalent units (a torque divided by the torque constant).
+// K is [out/(in·s)]: rad/(V·s), rad/(A·s) or rad/(N·m·s); d is a load disturbance in input units.
 // Signs: positive input drives positive velocity (K > 0, which the friction terms rely on; a motor
 // wired backwards is this plant with the input or output negated); friction opposes motion.
 //
@@ -42,7 +42,7 @@ namespace motortune {
 
 /// Identified (or assumed) parameters of the motor, in the log's own units.
 struct PlantModel {
-  double K = 4.9;                ///< velocity gain > 0 [out/(in·s)], e.g. rad/(V·s)
+  double K = 4.9;                ///< velocity gain > 0 [out/(in·s)], e.g. rad/(V·s), rad/(A·s), rad/(N·m·s)
   double tau = 0.085;            ///< mechanical time constant [s]
   double coulomb = 0.0;          ///< Coulomb (sliding) friction Vc ≥ 0 [in]
   double static_friction = 0.0;  ///< static (break-away) friction Vs ≥ Vc [in]; JSON key "static"

@@ -54,7 +54,7 @@ struct TargetPreset {
   bool filter = false;                   ///< the target filters its derivative / velocity: Tf is tuned
   DerivativeOn derivative_on = DerivativeOn::kMeasurement;  ///< what the D term differentiates
   AntiWindup anti_windup = AntiWindup::kNone;               ///< the integrator's protection as tuned
-  double output_per_volt = 1.0;          ///< native output per volt of the model's input [native/V]
+  double output_per_volt = 1.0;          ///< native output per model input unit (per volt of a voltage model)
   const char* output_unit = "V";         ///< native output unit
   const char* integral_form = "";        ///< the target's integral, in words
   const char* unrepresented = "";        ///< what of the target the tuning does not model

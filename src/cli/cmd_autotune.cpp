@@ -108,7 +108,8 @@ void run(AutotuneArgs& a, Context& context) {
   if (!a.validate.empty()) held_out = read_experiments(a.log, a.validate);
   // The supply limit is needed by tuning; without it the identification would be wasted work.
   if (!std::isfinite(a.identify.u_max) && !std::isfinite(spec.u_max))
-    throw InvalidArgument("u_max: autotune needs the controller output limit (the supply voltage): give --u-max, "
+    throw InvalidArgument("u_max: autotune needs the controller output limit (the supply voltage, or a current or torque "
+                          "drive's limit, in the model's input unit): give --u-max, "
                           "e.g. --u-max 12; gains tuned for an unlimited actuator saturate on a real one");
 
   progress.stage("identifying the plant (Ceres)");

@@ -124,8 +124,9 @@ void add_tune_command(CLI::App& app, Context& context) {
   cmd->add_option("--export", args->export_format,
                   "also write the gains in a target's form and units: " + io::export_format_names());
   cmd->add_option("--torque-constant", args->torque_constant,
-                  "motor torque constant [N*m/A], for --export moteus of a voltage model (with --resistance)");
-  cmd->add_option("--resistance", args->resistance, "motor winding resistance [ohm], for --export moteus");
+                  "motor torque constant [N*m/A]: --export moteus of a voltage (with --resistance) or current "
+                  "model, odrive of a current model (N*m gains), simplefoc of a torque model");
+  cmd->add_option("--resistance", args->resistance, "motor winding resistance [ohm], for --export moteus of a voltage model");
   cmd->add_option("--bus-voltage", args->bus_voltage,
                   "supply voltage the duty (rev-sparkmax) and PWM (arduino) exports scale by [V]")
       ->capture_default_str();

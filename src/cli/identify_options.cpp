@@ -37,7 +37,9 @@ void add_identify_flags(CLI::App& cmd, IdentifyFlags& flags, bool with_u_max) {
     cmd.add_option("--noise", flags.measurement.noise_stddev,
                    "sensor noise sigma to record [output units] (default: from the fit's residual)");
   }
-  cmd.add_option("--input-unit", flags.input_unit, "unit name of the (scaled) input")->capture_default_str();
+  cmd.add_option("--input-unit", flags.input_unit,
+                 "unit name of the (scaled) input: V (a voltage drive), A (a current-controlled drive) or Nm (a "
+                 "torque drive) decide the exports (tune --export); another name is recorded as given")->capture_default_str();
   cmd.add_option("--output-unit", flags.output_unit, "unit name of the (scaled) output")->capture_default_str();
 }
 

@@ -294,7 +294,8 @@ void apply_model_measurement(const TuneFlags& flags, const io::ModelDocument& mo
   if (!std::isfinite(effective_u_max(spec, model.plant)))
     throw InvalidArgument("u_max: " + model_path +
                           " has no plant.u_max and no --u-max was given: the controller output limit is needed "
-                          "(gains tuned for an unlimited actuator saturate on a real one), e.g. --u-max 12");
+                          "(gains tuned for an unlimited actuator saturate on a real one), e.g. --u-max 12, in the model's input "
+                          "unit '" + model.units.input + "' (a supply voltage, or a current or torque drive's limit)");
   if (model.log_sample_time > 0.0 &&
       std::fabs(model.log_sample_time - spec.sample_time) > 0.01 * spec.sample_time)
     notes += "note: the controller sample time " + flag_name(flags, &TuneSpec::sample_time) + " " +

@@ -8,9 +8,10 @@
 
 #include "motortune/error.hpp"
 #include "motortune/io/json_files.hpp"
+#include "gain_export_detail.hpp"
 
 namespace motortune::io {
-namespace {
+namespace detail {
 
 std::string format_number(double x) {
   char buffer[40];
@@ -23,15 +24,14 @@ std::string format_number(double x) {
   return s;
 }
 
-
-constexpr double kPi = 3.14159265358979323846;
-
-// A C++ float literal: SimpleFOC's fields are float.
 std::string float_literal(double x) { return format_number(x) + "f"; }
 
+namespace {
 std::string sigma_text(const FeedforwardGain& gain) {
   return std::isfinite(gain.stddev) ? " (sigma " + format_number(gain.stddev) + ")" : " (sigma unknown)";
 }
+
+}  // namespace
 
 double per_rotation(const ExportContext& context, const char* target) {
   const double r = units_per_rotation(context.output_unit);
@@ -41,16 +41,6 @@ double per_rotation(const ExportContext& context, const char* target) {
                           "gains cannot be converted; identify the model with the position in one of those units");
   return r;
 }
-
-// What the target's controller does differently from the gains' own form, as comment lines.
-struct TargetForm {
-  const char* name;
-  const char* comment;            // "//" or "#"
-  DerivativeOn derivative_on;     // what the target differentiates
-  bool filter;                    // it has a derivative / velocity filter
-  bool setpoint_weight;           // it has a set-point weight
-  const char* integral;           // its integral protection, in words
-};
 
 std::string form_notes(const PidGains& g, const TargetForm& t) {
   std::ostringstream out;
@@ -89,8 +79,21 @@ std::string feedforward_comment(const Feedforward& ff, const ExportContext& cont
   return out.str();
 }
 
-std::string ros2_feedforward(const Feedforward& ff, const ExportContext& context) {
-  return feedforward_comment(ff, context, "#");
+void require_voltage_input(const ExportContext& context, const char* target, const char* what_it_drives) {
+  const InputKind kind = input_kind(context.input_unit);
+  if (kind.quantity != InputQuantity::kCurrent && kind.quantity != InputQuantity::kTorque) return;
+  const char* quantity = kind.quantity == InputQuantity::kCurrent ? "a current" : "a torque";
+  throw InvalidArgument(std::string("--export ") + target + ": the model's input unit is '" + context.input_unit +
+                        "' (" + quantity + "), but " + target + " drives " + what_it_drives +
+                        ": its gains cannot be written without a volt assumption; export a current- or torque-input "
+                        "model to odrive, moteus or simplefoc (current mode), or identify the model with the drive's "
+                        "voltage as input (--input-unit V)");
+}
+
+std::string unknown_input_note(const ExportContext& context, const char* comment) {
+  if (input_kind(context.input_unit).quantity != InputQuantity::kOther) return "";
+  return std::string(comment) + " note: the model's input unit '" + context.input_unit +
+         "' is not V, A or N*m: it is taken as volts (identify with --input-unit V, A or Nm to say which)\n";
 }
 
 double nonbinding_velocity_limit(const PidGains& g, const ExportContext& context, double velocity_gain) {
@@ -101,7 +104,17 @@ double nonbinding_velocity_limit(const PidGains& g, const ExportContext& context
   return no_load + (velocity_gain > 0.0 ? u / velocity_gain : 0.0) + (no_load > 0.0 ? 0.0 : 1e3);
 }
 
+}  // namespace detail
+
+namespace {
+using namespace detail;
+
+std::string ros2_feedforward(const Feedforward& ff, const ExportContext& context) {
+  return feedforward_comment(ff, context, "#");
+}
+
 std::string wpilib(const PidGains& g, const ExportContext& context) {
+  require_voltage_input(context, "wpilib", "volts (motor.setVoltage, kS/kV/kA in volts)");
   const std::string unit = context.output_unit;
   const std::string in = context.input_unit;
   const double limit = std::isfinite(g.u_max) ? g.u_max : context.bus_voltage;
@@ -112,7 +125,8 @@ std::string wpilib(const PidGains& g, const ExportContext& context) {
       << "), output in " << in << " (motor.setVoltage).\n"
          "// WPILib's default integrator range is +-1: set it to the output limit as below.\n"
       << form_notes(g, {"WPILib's PIDController", "//", DerivativeOn::kMeasurement, false, false,
-                        "WPILib bounds kI*sum(e*period) by setIntegratorRange (not held under saturation)"});
+                        "WPILib bounds kI*sum(e*period) by setIntegratorRange (not held under saturation)"})
+      << unknown_input_note(context, "//");
   if (context.feedforward) out << feedforward_comment(*context.feedforward, context, "//");
   out << "//   u = MathUtil.clamp(pid.calculate(position, goal) + ff, -kMaxVoltage, kMaxVoltage)\n\n"
          "// Java\n"
@@ -151,6 +165,7 @@ std::string wpilib(const PidGains& g, const ExportContext& context) {
 }
 
 std::string phoenix6(const PidGains& g, const ExportContext& context) {
+  require_voltage_input(context, "ctre-phoenix6", "volts (a PositionVoltage request, Slot0 gains in V/rot)");
   const double r = per_rotation(context, "ctre-phoenix6");
   const double limit = std::isfinite(g.u_max) ? g.u_max : context.bus_voltage;
   std::ostringstream out;
@@ -159,7 +174,8 @@ std::string phoenix6(const PidGains& g, const ExportContext& context) {
          "// one turn of the shaft the model measured), output in volts, time in seconds:\n"
          "// kP V/rot, kI V/(rot*s), kD V/(rot/s), kS V, kV V/(rot/s), kA V/(rot/s^2), kG V.\n"
       << form_notes(g, {"Phoenix 6 (position request, target velocity 0)", "//", DerivativeOn::kMeasurement, false,
-                        false, "Phoenix 6 integrates the error with no documented anti-windup"});
+                        false, "Phoenix 6 integrates the error with no documented anti-windup"})
+      << unknown_input_note(context, "//");
   if (context.feedforward) out << feedforward_comment(*context.feedforward, context, "//");
   const double kp = g.kp * r, ki = g.ki * r, kd = g.kd * r;
   out << "\n// Java\n"
@@ -199,6 +215,7 @@ std::string phoenix6(const PidGains& g, const ExportContext& context) {
 }
 
 std::string rev(const PidGains& g, const ExportContext& context) {
+  require_voltage_input(context, "rev-sparkmax", "a duty cycle (volts over --bus-voltage)");
   const double r = per_rotation(context, "rev-sparkmax");
   constexpr double kNativePeriod = 0.001;  // the SPARK's loop: kI per ms of accumulation, kD per ms
   const double s = 1.0 / context.bus_voltage;
@@ -214,7 +231,8 @@ std::string rev(const PidGains& g, const ExportContext& context) {
          "// p = Kp*c/V, i = Ki*c*T/V, d = Kd*c/(T*V) with c = " << format_number(r) << " " << context.output_unit
       << "/rot, T = 0.001 s, V = " << format_number(context.bus_voltage) << " V.\n"
       << form_notes(g, {"the SPARK", "//", DerivativeOn::kError, false, false,
-                        "the SPARK accumulates the error every 1 ms, iZone and iMaxAccum 0 (unbounded)"});
+                        "the SPARK accumulates the error every 1 ms, iZone and iMaxAccum 0 (unbounded)"})
+      << unknown_input_note(context, "//");
   if (g.Ts != kNativePeriod)
     out << "// note: the SPARK's loop runs every 1 ms; these gains were tuned for " << format_number(g.Ts)
         << " s and are scaled to 1 ms as if tuned for it: tune with --target rev-sparkmax\n";
@@ -250,171 +268,8 @@ std::string rev(const PidGains& g, const ExportContext& context) {
   return out.str();
 }
 
-std::string odrive(const PidGains& g, const ExportContext& context) {
-  const double r = per_rotation(context, "odrive");
-  CascadeGains c;
-  std::string mapping;
-  if (context.cascade) {
-    c = *context.cascade;
-    mapping = "# the cascade as tuned (--structure cascade)\n";
-  } else {
-    PidGains pid = g;
-    pid.derivative_on = DerivativeOn::kMeasurement;
-    if (!nearest_cascade(pid, c)) {
-      // No real root (kp² < 4·kd·ki), or no D: the nearest representable cascade keeps kp and kd and
-      // takes the double root Kp = kp/(2 kd), whose ki = kp²/(4 kd) is below the tuned one.
-      c.velocity_p = g.kd;
-      c.position_p = g.kd > 0.0 ? g.kp / (2.0 * g.kd) : 0.0;
-      c.velocity_i = g.kp - g.kd * c.position_p;
-      c.velocity_filter_tf = g.Tf;
-      c.output_limit = g.u_max;
-      c.Ts = g.Ts;
-      mapping = "# note: ODrive's cascade cannot represent these gains (kp^2 < 4 kd ki or kd = 0): written with kp and kd\n"
-                "#       kept and ki = " + format_number(c.velocity_i * c.position_p) + " instead of " +
-                format_number(g.ki) + "; tune with --target odrive\n";
-    } else {
-      const double b = c.velocity_p * c.position_p / g.kp;
-      mapping = "# mapping: the same feedback as the tuned PID (kp = vel_gain*pos_gain + vel_integrator_gain,\n"
-                "#   ki = vel_integrator_gain*pos_gain, kd = vel_gain, per rad); its position loop is P only, so the\n"
-                "#   reference enters with set-point weight b = " + format_number(b) + " (the tuned PID: " +
-                format_number(g.setpoint_weight) + ")\n";
-    }
-  }
-  const double u = std::isfinite(c.output_limit) ? c.output_limit : context.bus_voltage;
-  const double vlim = std::isfinite(c.velocity_limit) ? c.velocity_limit : nonbinding_velocity_limit(g, context, c.velocity_p);
-  std::ostringstream out;
-  out << "# PID gains tuned by motortune for ODrive (>= 0.5, odrivetool), as its cascade: position P -> velocity PI.\n"
-         "# pos_gain (turn/s)/turn, vel_gain V/(turn/s), vel_integrator_gain V/(turn/s*s), vel_limit turn/s.\n"
-         "# The model is voltage-driven: the motor runs in gimbal mode, where the torque set point and current_lim\n"
-         "# are volts (torque_constant 1). A current-mode export needs a model identified with current as input.\n"
-      << mapping
-      << "# velocity estimate: ODrive's encoder PLL, not a first-order filter: its bandwidth is set to 0.25/Ts (its\n"
-         "# gains 2*bw and bw^2 stay stable at the loop rate) so that it tracks within a few samples";
-  if (c.velocity_filter_tf > 0.0) out << "; motortune tuned Tf = " << format_number(c.velocity_filter_tf) << " s";
-  out << "\n# loop period: tuned for Ts = " << format_number(c.Ts) << " s (ODrive's control loop runs at about 8 kHz)\n";
-  if (context.feedforward) out << feedforward_comment(*context.feedforward, context, "#")
-                               << "#   on ODrive: input_vel / input_torque (volts in gimbal mode) of the command\n";
-  out << "odrv0.axis0.motor.config.motor_type = MOTOR_TYPE_GIMBAL\n"
-         "odrv0.axis0.motor.config.torque_constant = 1.0\n"
-      << "odrv0.axis0.motor.config.current_lim = " << format_number(u) << "\n"
-      << "odrv0.axis0.controller.config.control_mode = CONTROL_MODE_POSITION_CONTROL\n"
-      << "odrv0.axis0.controller.config.input_mode = INPUT_MODE_PASSTHROUGH\n"
-      << "odrv0.axis0.controller.config.pos_gain = " << format_number(c.position_p) << "\n"
-      << "odrv0.axis0.controller.config.vel_gain = " << format_number(c.velocity_p * r) << "\n"
-      << "odrv0.axis0.controller.config.vel_integrator_gain = " << format_number(c.velocity_i * r) << "\n"
-      << "odrv0.axis0.controller.config.vel_limit = " << format_number(vlim / r) << "\n"
-      << "odrv0.axis0.encoder.config.bandwidth = " << format_number(0.25 / c.Ts) << "\n"
-      << "odrv0.save_configuration()\n";
-  return out.str();
-}
-
-std::string simplefoc(const PidGains& g, const ExportContext& context) {
-  const double r = per_rotation(context, "simplefoc");
-  const double per_rad = r / (2.0 * kPi);  // model units per radian
-  double angle_p, angle_i, vel_p, vel_i, vel_d, ramp, tf, u, vlim;
-  std::ostringstream head;
-  if (context.cascade) {
-    const CascadeGains& c = *context.cascade;
-    angle_p = c.position_p;
-    angle_i = 0.0;
-    vel_p = c.velocity_p * per_rad;
-    vel_i = c.velocity_i * per_rad;
-    vel_d = c.velocity_d * per_rad;
-    ramp = c.output_ramp;
-    tf = c.velocity_filter_tf;
-    u = std::isfinite(c.output_limit) ? c.output_limit : context.bus_voltage;
-    vlim = (std::isfinite(c.velocity_limit) ? c.velocity_limit : nonbinding_velocity_limit(g, context, c.velocity_p)) /
-           per_rad;
-    head << "// the cascade as tuned on SimpleFOC's recurrence (--structure cascade)\n";
-  } else {
-    // Uq = kd·(kp/kd·e + ki/kd·∫e − ω_f) = kp·e + ki·∫e − kd·ω_f: the PID with b = 1, D on the measurement
-    // filtered by LPF_velocity, which is motortune's derivative filter exactly.
-    angle_p = g.kd > 0.0 ? g.kp / g.kd : 0.0;
-    angle_i = g.kd > 0.0 ? g.ki / g.kd : 0.0;
-    vel_p = g.kd * per_rad;
-    vel_i = 0.0;
-    vel_d = 0.0;
-    ramp = 0.0;
-    tf = g.Tf;
-    u = std::isfinite(g.u_max) ? g.u_max : context.bus_voltage;
-    vlim = nonbinding_velocity_limit(g, context, g.kd) / per_rad;
-    head << "// mapping: P_angle = PI(kp/kd, ki/kd) on the angle error, PID_velocity = P(kd) on the filtered velocity:\n"
-            "//   Uq = kd*(kp/kd*e + ki/kd*integral(e) - LPF(dtheta/Ts)) = kp*e + ki*integral(e) - kd*LPF(dtheta/Ts),\n"
-            "//   the tuned PID itself (set-point weight 1, derivative on measurement, its Tf as LPF_velocity.Tf).\n";
-    if (g.kd <= 0.0)
-      head << "// note: the tuned PID has no D term, which this cascade needs (PID_velocity.P = kd): tune with --target simplefoc\n";
-    if (g.derivative_on != DerivativeOn::kMeasurement)
-      head << "// note: motortune tuned the derivative on the error; SimpleFOC's cascade differentiates the angle\n";
-    if (g.setpoint_weight != 1.0)
-      head << "// note: SimpleFOC has no set-point weight; motortune tuned b = " << format_number(g.setpoint_weight) << "\n";
-    if (g.ki != 0.0)
-      head << "// integral: SimpleFOC integrates by Tustin's rule, clamped to +-velocity_limit (motortune tuned anti-windup '"
-           << to_string(g.anti_windup) << "')\n";
-  }
-  std::ostringstream out;
-  out << "// PID gains tuned by motortune for SimpleFOC (Arduino-FOC), angle mode with voltage torque control.\n"
-         "// Paste before motor.init(); call motor.move() every " << format_number(g.Ts)
-      << " s (the rate the gains were tuned for).\n"
-         "// Units: angle rad, velocity rad/s, voltage V: P_angle (rad/s)/rad, PID_velocity V/(rad/s).\n"
-      << head.str()
-      << "// velocity_limit: the no-load speed plus voltage_limit/PID_velocity.P, where it never binds before the\n"
-         "// voltage limit does; lower it to cap the speed (then the response differs from the tuned one).\n";
-  if (context.feedforward) out << feedforward_comment(*context.feedforward, context, "//")
-                               << "//   SimpleFOC has no output feedforward: add it to motor.voltage.q in your own loop, or use\n"
-                                  "//   motor.feed_forward_velocity for the velocity part\n";
-  out << "motor.controller = MotionControlType::angle;\n"
-         "motor.torque_controller = TorqueControlType::voltage;\n"
-      << "motor.P_angle.P = " << float_literal(angle_p) << ";\n"
-      << "motor.P_angle.I = " << float_literal(angle_i) << ";\n"
-      << "motor.P_angle.D = 0.0f;\n"
-      << "motor.P_angle.output_ramp = 0.0f;\n"
-      << "motor.PID_velocity.P = " << float_literal(vel_p) << ";\n"
-      << "motor.PID_velocity.I = " << float_literal(vel_i) << ";\n"
-      << "motor.PID_velocity.D = " << float_literal(vel_d) << ";\n"
-      << "motor.PID_velocity.output_ramp = " << float_literal(ramp) << ";  // V/s; 0 = no ramp\n"
-      << "motor.LPF_velocity.Tf = " << float_literal(tf) << ";  // s\n"
-      << "motor.voltage_limit = " << float_literal(u) << ";  // V\n"
-      << "motor.velocity_limit = " << float_literal(vlim) << ";  // rad/s\n";
-  return out.str();
-}
-
-std::string moteus(const PidGains& g, const ExportContext& context) {
-  const double r = per_rotation(context, "moteus");
-  const bool convertible = std::isfinite(context.torque_constant) && std::isfinite(context.resistance) &&
-                           context.resistance > 0.0 && std::isfinite(context.plant_gain);
-  const double scale = convertible ? context.torque_constant / context.resistance : 1.0;  // N·m per V
-  const double back_emf = convertible ? 1.0 / context.plant_gain : 0.0;                    // V per (unit/s)
-  const double kp = scale * g.kp * r;
-  const double ki = scale * g.ki * r;
-  const double kd = scale * (g.kd + back_emf) * r;
-  const double ilimit = scale * (std::isfinite(g.u_max) ? g.u_max : context.bus_voltage);
-  std::ostringstream out;
-  out << "# PID gains tuned by motortune for moteus (servo.pid_position: one PID to torque), per revolution:\n"
-         "# kp N*m/rev, ki N*m/(rev*s), kd N*m/(rev/s), ilimit N*m (moteus_tool / tview console).\n"
-      << form_notes(g, {"moteus", "#", DerivativeOn::kMeasurement, false, false,
-                        "moteus clamps the integral to ilimit"});
-  const std::string prefix = convertible ? "" : "# ";
-  if (convertible) {
-    out << "# converted with kt = " << format_number(context.torque_constant) << " N*m/A and R = "
-        << format_number(context.resistance) << " ohm: torque = (kt/R)*(u + omega/K), so kd gains the back-EMF term\n"
-        << "# (kt/R)/K = " << format_number(scale * back_emf * r) << " N*m/(rev/s) (K = " << format_number(context.plant_gain)
-        << " " << context.output_unit << "/(V*s)); the motor's current loop is assumed ideal\n";
-  } else {
-    out << "# moteus commands torque, but this model is voltage-driven and the torque constant and winding resistance are\n"
-           "# unknown: give --torque-constant (N*m/A) and --resistance (ohm) for N*m gains. Below, the gains in the voltage\n"
-           "# model's terms (V/rev, V/(rev*s), V/(rev/s), V), commented out: they are not moteus' units.\n";
-  }
-  if (context.feedforward) out << feedforward_comment(*context.feedforward, context, "#")
-                               << "#   on moteus: feedforward_torque of the position command (times kt/R)\n";
-  out << prefix << "conf set servo.pid_position.kp " << format_number(kp) << "\n"
-      << prefix << "conf set servo.pid_position.ki " << format_number(ki) << "\n"
-      << prefix << "conf set servo.pid_position.kd " << format_number(kd) << "\n"
-      << prefix << "conf set servo.pid_position.ilimit " << format_number(ilimit) << "\n"
-      << prefix << "conf write\n";
-  return out.str();
-}
-
 std::string arduino(const PidGains& g, const ExportContext& context) {
+  require_voltage_input(context, "arduino", "PWM counts (volts over --bus-voltage)");
   const double s = 255.0 / context.bus_voltage;
   const double limit = s * (std::isfinite(g.u_max) ? g.u_max : context.bus_voltage);
   const double ms = g.Ts * 1000.0;
@@ -425,7 +280,8 @@ std::string arduino(const PidGains& g, const ExportContext& context) {
          "// Output in analogWrite counts, signed: 255 = " << format_number(context.bus_voltage)
       << " V (drive the direction pin by the sign of Output).\n"
       << form_notes(g, {"PID_v1", "//", DerivativeOn::kMeasurement, false, false,
-                        "PID_v1 clamps outputSum to the output limits"});
+                        "PID_v1 clamps outputSum to the output limits"})
+      << unknown_input_note(context, "//");
   if (std::fabs(ms - std::round(ms)) > 1e-9 * ms)
     out << "// note: SetSampleTime takes whole milliseconds; " << format_number(ms) << " ms is rounded: tune with a whole-ms --sample-time\n";
   if (context.feedforward) {
@@ -461,7 +317,9 @@ std::string export_gains(const PidGains& g, ExportFormat format, const ExportCon
     case ExportFormat::kOdrive:
       return odrive(g, context);
     case ExportFormat::kSimpleFoc:
-      return simplefoc(g, context);
+      return simplefoc(g, context, false);
+    case ExportFormat::kSimpleFocCurrent:
+      return simplefoc(g, context, true);
     case ExportFormat::kMoteus:
       return moteus(g, context);
     case ExportFormat::kArduino:
@@ -543,7 +401,8 @@ bool parse_export_format(const std::string& name, ExportFormat& format) {
       {"json", ExportFormat::kJson},               {"wpilib", ExportFormat::kWpilib},
       {"ctre-phoenix6", ExportFormat::kCtrePhoenix6}, {"rev-sparkmax", ExportFormat::kRevSparkMax},
       {"odrive", ExportFormat::kOdrive},           {"simplefoc", ExportFormat::kSimpleFoc},
-      {"moteus", ExportFormat::kMoteus},           {"arduino", ExportFormat::kArduino}};
+      {"moteus", ExportFormat::kMoteus},           {"arduino", ExportFormat::kArduino},
+      {"simplefoc-current", ExportFormat::kSimpleFocCurrent}};
   for (const auto& [text, value] : kNames)
     if (name == text) {
       format = value;
@@ -553,7 +412,8 @@ bool parse_export_format(const std::string& name, ExportFormat& format) {
 }
 
 std::string export_format_names() {
-  return "wpilib, ctre-phoenix6, rev-sparkmax, odrive, simplefoc, moteus, ros2-yaml, c-header, arduino, json";
+  return "wpilib, ctre-phoenix6, rev-sparkmax, odrive, simplefoc, simplefoc-current, moteus, ros2-yaml, c-header, "
+         "arduino, json";
 }
 
 double units_per_rotation(const std::string& unit) {
@@ -563,6 +423,20 @@ double units_per_rotation(const std::string& unit) {
       unit == "rotations" || unit == "revolution" || unit == "revolutions")
     return 1.0;
   return 0.0;
+}
+
+InputKind input_kind(const std::string& unit) {
+  static const char* const kVolts[] = {"V", "volt", "volts"};
+  static const char* const kAmps[] = {"A", "amp", "amps", "ampere", "amperes"};
+  static const char* const kNewtonMetres[] = {"Nm", "N*m", "N.m", "N-m", "N m", "N\u00b7m", "newton-metre",
+                                             "newton-meter"};
+  for (const char* name : kVolts)
+    if (unit == name) return {InputQuantity::kVoltage, "V"};
+  for (const char* name : kAmps)
+    if (unit == name) return {InputQuantity::kCurrent, "A"};
+  for (const char* name : kNewtonMetres)
+    if (unit == name) return {InputQuantity::kTorque, "N*m"};
+  return {};
 }
 
 nlohmann::json feedforward_to_json(const Feedforward& ff, const std::string& in, const std::string& out) {

@@ -243,6 +243,18 @@ json model_to_json(const PlantModel& plant, const Units& units) {
                   {"u_max", limit_to_json(plant.u_max)},
                   {"counts_per_unit", plant.counts_per_unit}};
   out["units"] = {{"input", units.input}, {"output", units.output}, {"time", units.time}};
+  // What each parameter is measured in, from the units above (the plant is K/(s(τs+1)) from the input
+  // to the output, so K is output per input-second: rad/(V·s) for a voltage drive, rad/(A·s) for a
+  // current, rad/(N·m·s) for a torque). Written for the reader of the file; parse_model_json derives
+  // them from "units" and does not read this object.
+  out["parameter_units"] = {{"K", units.output + "/(" + units.input + "*" + units.time + ")"},
+                            {"tau", units.time},
+                            {"coulomb", units.input},
+                            {"static", units.input},
+                            {"offset", units.input},
+                            {"delay", units.time},
+                            {"u_max", units.input},
+                            {"counts_per_unit", "counts/" + units.output}};
   return out;
 }
 

@@ -24,21 +24,22 @@ const TargetPreset kPresets[] = {
      "the 112 ms NEO (81.5 ms other encoders) delay is the velocity estimate's; the position loop gets no "
      "documented delay and none is added; dFilter is left 0"},
     {Target::kOdrive, "odrive", 0.000125, 0.0, 0.0, false, DerivativeOn::kMeasurement, AntiWindup::kClamping, 1.0,
-     "V (gimbal mode)",
+     "V (gimbal mode) for a voltage model, N*m or A for a torque or current model",
      "velocity integrator vel_integrator_gain*dt*v_err, decaying while the torque is limited",
      "ODrive's position loop is P only: a PID with set-point weight 1 maps onto its cascade with the same "
      "feedback and b = Kv*Kp/kp < 1 on the reference; the velocity estimate is a PLL (encoder bandwidth), "
      "tuned unfiltered"},
     {Target::kSimpleFoc, "simplefoc", 0.001, 0.0, 0.0, true, DerivativeOn::kMeasurement, AntiWindup::kNone, 1.0,
-     "V (Uq)",
+     "V (Uq) for a voltage model, A (foc_current) for a current or torque model",
      "Tustin I*Ts/2*(e + e_prev), clamped to +-limit",
      "SimpleFOC integrates by Tustin's rule (motortune backward Euler) and clamps the integral at the "
      "velocity limit instead of holding it"},
     {Target::kMoteus, "moteus", 0.0001, 0.0, 0.0, false, DerivativeOn::kMeasurement, AntiWindup::kNone, 1.0,
      "N*m",
      "ki*integral of the error, clamped to ilimit",
-     "moteus commands torque: the voltage model's gains convert with the torque constant and the winding "
-     "resistance (--torque-constant, --resistance)"},
+     "moteus commands torque: a torque model's gains are its own, a current model's convert with the torque "
+     "constant (--torque-constant), a voltage model's with the torque constant and the winding resistance "
+     "(--torque-constant, --resistance)"},
     {Target::kRos2, "ros2", 0.010, 0.0, 0.0, false, DerivativeOn::kError, AntiWindup::kClamping, 1.0, "V",
      "i_term += i*e*dt, conditional integration",
      "control_toolbox has no derivative filter and differentiates the error"},

@@ -2,7 +2,7 @@
 //
 //   model.json  {"format": "motortune.model/1",
 //                "plant": {"K", "tau", "coulomb", "static", "offset", "delay", "u_max"},
-//                "units": {"input": "V", "output": "rad", "time": "s"}, ...}
+//                "units": {"input": "V", "output": "rad", "time": "s"}, "parameter_units": {"K", …}, ...}
 //               u_max null or absent = no saturation; "counts_per_unit" optional (0 = none);
 //               optional "measurement": {"counts_per_unit", "quantum", "quantum_method", "noise_stddev",
 //               "noise_method", "refresh_period", "velocity_lag"} (measurement.hpp; identify writes it).
@@ -33,7 +33,7 @@ inline constexpr const char* kModelFormat = "motortune.model/1";
 inline constexpr const char* kGainsFormat = "motortune.gains/1";
 
 struct Units {
-  std::string input = "V";     ///< unit of the input column
+  std::string input = "V";     ///< of the input: V, A or Nm for a voltage, current or torque drive; absent = V
   std::string output = "rad";  ///< unit of the output column
   std::string time = "s";      ///< unit of time
 };
@@ -54,7 +54,7 @@ struct GainsDocument {
 
 ModelDocument parse_model_json(std::string_view text, const std::string& source);
 ModelDocument read_model_file(const std::string& path);
-/// {"format", "plant", "units"}; callers add their own keys before writing.
+/// {"format", "plant", "units", "parameter_units" (K [out/(in·time)], …: not read back)}; callers add keys.
 nlohmann::json model_to_json(const PlantModel& plant, const Units& units = {});
 
 GainsDocument parse_gains_json(std::string_view text, const std::string& source);
