@@ -45,9 +45,9 @@ OdriveTorque odrive_torque(const ExportContext& context, double u) {
   } else if (q == InputQuantity::kCurrent) {
     t.unit = "A";
     comment << "# The model is current-driven (input " << context.input_unit
-            << ") and no --torque-constant was given: the current form. torque_constant is set to 1, so\n"
-               "# ODrive's torque set points, gains and torque_lim are amps (its current set point = torque/1);\n"
-               "# with --torque-constant KT the export is in N*m with torque_constant = KT instead.\n";
+            << ") and no --torque-constant was given: the current form.\n"
+               "# torque_constant is set to 1, so ODrive's torque set points and gains are amps (its current set\n"
+               "# point = torque/1); with --torque-constant KT the export is in N*m with torque_constant = KT.\n";
     lines << "odrv0.axis0.motor.config.torque_constant = 1.0\n"
           << "odrv0.axis0.motor.config.current_lim = " << format_number(u) << "\n";
   } else {
