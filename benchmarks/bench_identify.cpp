@@ -1,6 +1,6 @@
 // Benchmark of identify(): a 25,000-sample closed-loop log (the lab plant with Coulomb friction and
 // an offset under the lab report's PD, 1 kHz, noise and encoder quantization), default options
-// (delay search included). Issue 3 target: ≤ 100 ms on one core.
+// (delay search included), and the same with --friction auto. Issue 3 target: ≤ 100 ms on one core.
 #include <benchmark/benchmark.h>
 
 #include "motortune/identify.hpp"
@@ -48,6 +48,21 @@ void BM_IdentifyClosedLoop25k(benchmark::State& state) {
   state.counters["solver_iterations"] = check.iterations;
 }
 BENCHMARK(BM_IdentifyClosedLoop25k)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The CLI's default, --friction auto: none, Coulomb and stiction fitted and compared (model_choice.hpp).
+void BM_IdentifyClosedLoop25kAutoFriction(benchmark::State& state) {
+  const std::vector<motortune::Experiment> experiments = {closed_loop_log()};
+  motortune::IdentifyOptions options;
+  options.friction = motortune::FrictionModel::kAuto;
+  const motortune::IdentifyResult check = motortune::identify(experiments, options);
+  for (auto _ : state) {
+    motortune::IdentifyResult r = motortune::identify(experiments, options);
+    benchmark::DoNotOptimize(r.plant.K);
+  }
+  state.counters["K_error_percent"] = 100.0 * (check.plant.K / 4.9 - 1.0);
+  state.counters["chosen_coulomb"] = check.friction == motortune::FrictionModel::kCoulomb ? 1.0 : 0.0;
+}
+BENCHMARK(BM_IdentifyClosedLoop25kAutoFriction)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
 

@@ -131,9 +131,32 @@ TEST_F(CliIdentify, GoodLogWritesModelWithUncertaintyAndFit) {
   for (const char* key : {"ljung_box_q", "p_value", "outside_fraction", "state_window", "fit_rmse"})
     EXPECT_TRUE(v[key].is_number()) << key;
   EXPECT_TRUE(v["verdict"].is_string());
+  // --friction auto, the default: three candidates, the log's Coulomb friction chosen by BIC, and why.
+  EXPECT_NE(r.out.find("identified (coulomb friction chosen by validation,"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("friction auto (validation): coulomb predicts"), std::string::npos) << r.out;
+  const nlohmann::json& choice = doc.document["model_choice"];
+  ASSERT_EQ(choice["candidates"].size(), 3u);
+  EXPECT_EQ(choice["chosen"], "coulomb");
+  EXPECT_EQ(choice["criterion"], "validation");
+  EXPECT_TRUE(choice["reason"].is_string());
+  for (const auto& c : choice["candidates"])
+    for (const char* key : {"rmse", "bic", "prediction_rmse", "parameters"}) EXPECT_TRUE(c[key].is_number()) << key;
   EXPECT_TRUE(doc.document["warnings"].is_array());
   const std::string csv = slurp(fit);
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "experiment,time,measured,simulated,residual");
+}
+
+TEST_F(CliIdentify, FrictionAutoByBicWithoutValidationAndExplicitModelsWithoutChoice) {
+  const std::string log = good_log();
+  const std::string model = path("model.json");
+  CliRun r = run("\"" + log + "\" -o \"" + model + "\"");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("identified (coulomb friction chosen by BIC,"), std::string::npos) << r.out;
+  EXPECT_EQ(io::read_model_file(model).document["model_choice"]["criterion"], "bic");
+  r = run("\"" + log + "\" --friction coulomb -o \"" + model + "\"");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("identified (coulomb friction, "), std::string::npos) << r.out;
+  EXPECT_FALSE(io::read_model_file(model).document.contains("model_choice"));
 }
 
 TEST_F(CliIdentify, ColumnsByIndexScalesAndSegments) {

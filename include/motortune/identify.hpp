@@ -6,9 +6,10 @@
 // shooting output error ½ Σ_segments Σ_k ρ((ŷ_k − y_k)²), ŷ simulated under u(t − d) from each
 // segment's own fitted initial state, ρ the identity or Huber's loss. Friction models:
 //   none        f = 0                         K, τ, offset
-//   coulomb     f = Vc sign ω                 K, τ, Vc, offset            (default)
+//   coulomb     f = Vc sign ω                 K, τ, Vc, offset            (IdentifyOptions' default)
 //   stiction    Karnopp Vc + static Vs ≥ Vc   K, τ, Vc, Vs, offset
 //   asymmetric  f = Vc+ (ω > 0), −Vc− (ω < 0) K, τ, Vc+, Vc− (offset folded in: Vc± = Vc ± offset)
+//   auto        none, coulomb and stiction fitted, the one the log supports reported (the CLI's default)
 // Time stamps may be non-uniform (the real intervals, the input held row to row; segments split only
 // at intervals longer than max(2 τ, 5 median intervals)); a held output (a sensor refreshed slower
 // than the rows) is fitted on its fresh samples. IdentifyResult::sampling describes the intervals.
@@ -49,7 +50,16 @@ void check_experiment(const Experiment& experiment, OutputKind kind);
 /// Throws DataError for unusable data (check_experiment, and an input that never changes under a
 /// model with friction or offset), InvalidArgument for options out of their domain. Non-convergence
 /// is a status.
+/// options.friction = kAuto: none, Coulomb and stiction are fitted, each never worse than the model it
+/// contains, and the one with the lowest BIC on the exact-model residuals is returned, with the
+/// candidates and the reason in IdentifyResult::model_choice (src/identify/model_choice.hpp).
 IdentifyResult identify(const std::vector<Experiment>& experiments, const IdentifyOptions& options);
+
+/// The same, validated on held-out experiments (validate_model, at the result's horizon) into
+/// `figures`; with kAuto the candidates are compared by their prediction RMSE there instead of BIC.
+IdentifyResult identify(const std::vector<Experiment>& experiments, const IdentifyOptions& options,
+                        const std::vector<Experiment>& held_out, const ValidationOptions& validation,
+                        ValidationFigures& figures);
 
 /// Fit figures of a given model on (held-out) experiments: only the segment initial states are fitted
 /// (same horizon and output kind as `options`); the model's delay applied in seconds.

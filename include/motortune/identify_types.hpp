@@ -17,10 +17,12 @@
 
 namespace motortune {
 
-enum class FrictionModel { kNone, kCoulomb, kStiction, kAsymmetric };
+/// kAuto (identify only): none, Coulomb and stiction are fitted, each from the simpler one's solution,
+/// and the one the log supports is reported (IdentifyResult::model_choice); never a result's friction.
+enum class FrictionModel { kNone, kCoulomb, kStiction, kAsymmetric, kAuto };
 enum class OutputKind { kPosition, kVelocity };
 
-/// "none" | "coulomb" | "stiction" | "asymmetric"; "position" | "velocity". Parsers return false for
+/// "none" | "coulomb" | "stiction" | "asymmetric" | "auto"; "position" | "velocity". Parsers return false for
 /// an unknown name.
 inline const char* to_string(FrictionModel model) {
   switch (model) {
@@ -28,13 +30,14 @@ inline const char* to_string(FrictionModel model) {
     case FrictionModel::kCoulomb: return "coulomb";
     case FrictionModel::kStiction: return "stiction";
     case FrictionModel::kAsymmetric: return "asymmetric";
+    case FrictionModel::kAuto: return "auto";
   }
   return "coulomb";
 }
 inline const char* to_string(OutputKind kind) { return kind == OutputKind::kVelocity ? "velocity" : "position"; }
 inline bool parse_friction_model(const std::string& name, FrictionModel& model) {
   for (FrictionModel m : {FrictionModel::kNone, FrictionModel::kCoulomb, FrictionModel::kStiction,
-                          FrictionModel::kAsymmetric}) {
+                          FrictionModel::kAsymmetric, FrictionModel::kAuto}) {
     if (name == to_string(m)) {
       model = m;
       return true;
@@ -62,7 +65,7 @@ struct Experiment {
 };
 
 struct IdentifyOptions {
-  FrictionModel friction = FrictionModel::kCoulomb;  ///< friction terms to fit
+  FrictionModel friction = FrictionModel::kCoulomb;  ///< friction terms to fit (kAuto: chosen; the CLI's default)
   OutputKind output_kind = OutputKind::kPosition;    ///< what the output column measures
   bool fit_offset = true;            ///< fit the input offset (ignored for asymmetric friction)
   int max_delay_samples = 10;        ///< delay search range 0..max [median row intervals]; the search is a hill climb
@@ -236,6 +239,26 @@ struct FitTrace {
   std::vector<double> simulated;  ///< ŷ, exact model, restarted at each segment [out]
 };
 
+/// One friction model fitted by --friction auto (identify.hpp).
+struct ModelCandidate {
+  FrictionModel friction = FrictionModel::kNone;
+  double rmse = 0.0;               ///< exact-model RMSE on the fitted data [out]
+  std::size_t samples = 0;         ///< residuals n
+  int parameters = 0;              ///< fitted plant parameters k (the delay and the segment states, common to all, not counted)
+  double bic = 0.0;                ///< n ln(SSE/n) + k ln n
+  double prediction_rmse = std::numeric_limits<double>::quiet_NaN();  ///< on the --validate log [out]; NaN without
+  bool from_subset = false;        ///< fitted worse than the simpler model: that model's fit stands in for it
+  PlantModel plant;                ///< its fitted plant
+};
+
+/// How --friction auto chose (model.json "model_choice"); empty candidates for an explicit model.
+struct ModelChoice {
+  std::vector<ModelCandidate> candidates;  ///< none, coulomb, stiction
+  FrictionModel chosen = FrictionModel::kCoulomb;
+  std::string criterion;                   ///< "bic" | "validation"
+  std::string reason;                      ///< for people: why this one
+};
+
 struct IdentifyResult {
   IdentifyStatus status = IdentifyStatus::kFailed;
   std::string termination;              ///< optimizer's message (Ceres termination)
@@ -270,6 +293,7 @@ struct IdentifyResult {
   FitFigures fit;                       ///< exact-model figures on the fitted data
   std::vector<Warning> warnings;        ///< advice for the user (identifiability, bounds, excitation)
   std::vector<FitTrace> traces;         ///< per experiment
+  ModelChoice model_choice;             ///< --friction auto: the candidates and why `friction` won
 
   /// Whether a warning of this kind (about `subject`, when given) was raised.
   bool has_warning(WarningKind kind, const std::string& subject = "") const {

@@ -113,13 +113,12 @@ void run(AutotuneArgs& a, Context& context) {
                           "e.g. --u-max 12; gains tuned for an unlimited actuator saturate on a real one");
 
   progress.stage("identifying the plant (Ceres)");
-  const IdentifyResult identified = identify(experiments, identify_opts);
+  ValidationFigures validation;
+  const IdentifyResult identified = identify_validated(experiments, held_out, identify_opts, a.identify, validation);
   if (identified.status == IdentifyStatus::kFailed)
     throw Error("identification failed: " + identified.termination + " (nothing written)");
   std::vector<std::string> sources;
   for (const Experiment& e : experiments) sources.push_back(e.source);
-  ValidationFigures validation;
-  if (!held_out.empty()) validation = validate_held_out(identified, held_out, identify_opts, a.identify);
   const ValidationFigures* validated = held_out.empty() ? nullptr : &validation;
   const MeasurementModel measurement = identify_measurement(experiments, identified, a.identify.measurement);
   const std::string model_text = io::dump_json_checked(

@@ -48,11 +48,10 @@ void run(const IdentifyArgs& a, const Context& context) {
   const std::vector<Experiment> experiments = read_experiments(a.log);
   std::vector<Experiment> held_out;
   if (!a.validate.empty()) held_out = read_experiments(a.log, a.validate);
-  const IdentifyResult result = identify(experiments, options);
+  ValidationFigures validation;
+  const IdentifyResult result = identify_validated(experiments, held_out, options, a.flags, validation);
   if (result.status == IdentifyStatus::kFailed)
     throw Error("identification failed: " + result.termination + " (no model written)");
-  ValidationFigures validation;
-  if (!held_out.empty()) validation = validate_held_out(result, held_out, options, a.flags);
   print_identify_summary(std::cout, result, held_out.empty() ? nullptr : &validation);
   {
     // The sampling told as it is (median, range), and hints when a constant is absurd in the units.

@@ -18,7 +18,10 @@ std::string format(const char* spec, double value) {
 }  // namespace
 
 void add_identify_flags(CLI::App& cmd, IdentifyFlags& flags, bool with_u_max) {
-  cmd.add_option("--friction", flags.friction, "none | coulomb | stiction | asymmetric")->capture_default_str();
+  cmd.add_option("--friction", flags.friction,
+                 "auto | none | coulomb | stiction | asymmetric (auto: none, coulomb and stiction fitted, the one "
+                 "the log supports kept: lowest BIC, or best prediction of the --validate log)")
+      ->capture_default_str();
   cmd.add_flag("--no-offset", flags.no_offset, "do not fit an input offset");
   cmd.add_option("--max-delay", flags.max_delay, "largest input delay searched [samples]")->capture_default_str();
   cmd.add_option("--delay", flags.delay, "fixed input delay [samples] (no search)");
@@ -46,7 +49,7 @@ void add_identify_flags(CLI::App& cmd, IdentifyFlags& flags, bool with_u_max) {
 IdentifyOptions identify_options(const IdentifyFlags& flags, const LogOptions& log) {
   IdentifyOptions options;
   if (!parse_friction_model(flags.friction, options.friction))
-    throw InvalidArgument("--friction: '" + flags.friction + "' is not none, coulomb, stiction or asymmetric");
+    throw InvalidArgument("--friction: '" + flags.friction + "' is not auto, none, coulomb, stiction or asymmetric");
   options.output_kind = log_output_kind(log);
   options.fit_offset = !flags.no_offset;
   options.max_delay_samples = flags.max_delay;
@@ -108,19 +111,21 @@ void print_measurement_summary(std::ostream& out, const MeasurementModel& m, con
       << "\n  noise: " << m.noise_method << "\n";
 }
 
-ValidationFigures validate_held_out(const IdentifyResult& result, const std::vector<Experiment>& held_out,
-                                    const IdentifyOptions& options, const IdentifyFlags& flags,
-                                    std::vector<FitTrace>* traces) {
-  IdentifyOptions validation_options = options;
-  validation_options.horizon = result.fit.horizon;
+IdentifyResult identify_validated(const std::vector<Experiment>& experiments, const std::vector<Experiment>& held_out,
+                                  const IdentifyOptions& options, const IdentifyFlags& flags,
+                                  ValidationFigures& validation) {
+  if (held_out.empty()) return identify(experiments, options);
   ValidationOptions v;
   v.horizon = flags.validate_horizon;
-  return validate_model(result.plant, held_out, validation_options, v, traces);
+  return identify(experiments, options, held_out, v, validation);
 }
 
 void print_identify_summary(std::ostream& out, const IdentifyResult& r, const ValidationFigures* validation) {
-  out << "identified (" << to_string(r.friction) << " friction, " << to_string(r.output_kind)
-            << " output, " << r.fit.samples << " samples, " << r.fit.segments << " segments of "
+  out << "identified (" << to_string(r.friction)
+      << (r.model_choice.candidates.empty() ? " friction, "
+          : r.model_choice.criterion == "validation" ? " friction chosen by validation, "
+                                                     : " friction chosen by BIC, ")
+      << to_string(r.output_kind) << " output, " << r.fit.samples << " samples, " << r.fit.segments << " segments of "
             << format("%.3g", r.fit.horizon) << " s): " << to_string(r.status) << "\n";
   for (std::size_t i = 0; i < r.names.size(); ++i) {
     out << "  " << r.names[i] << " = " << format("%.6g", r.values[i]);
@@ -146,6 +151,8 @@ void print_identify_summary(std::ostream& out, const IdentifyResult& r, const Va
         << format("%.3g", v.p_value) << ", " << format("%.0f", 100.0 * v.outside_fraction)
         << " % of the lags outside the noise band: " << v.verdict << "\n";
   }
+  if (!r.model_choice.candidates.empty())
+    out << "friction auto (" << r.model_choice.criterion << "): " << r.model_choice.reason << "\n";
   for (const Warning& w : r.warnings) out << "warning: " << w.message << "\n";
 }
 

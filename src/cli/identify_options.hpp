@@ -16,7 +16,7 @@
 namespace motortune::cli {
 
 struct IdentifyFlags {
-  std::string friction = "coulomb";
+  std::string friction = "auto";
   bool no_offset = false;
   int max_delay = 10;
   int delay = -1;
@@ -57,10 +57,10 @@ void print_measurement_summary(std::ostream& out, const MeasurementModel& measur
 /// Parameter ± σ, delay, fit figures and warnings.
 void print_identify_summary(std::ostream& out, const IdentifyResult& result, const ValidationFigures* validation);
 
-/// The held-out logs of --validate, validated (validate_model at the fit's horizon and
-/// --validate-horizon); `traces` optional.
-ValidationFigures validate_held_out(const IdentifyResult& result, const std::vector<Experiment>& held_out,
-                                    const IdentifyOptions& options, const IdentifyFlags& flags,
-                                    std::vector<FitTrace>* traces = nullptr);
+/// identify(), validated on the held-out logs of --validate when there are any (at the fit's horizon
+/// and --validate-horizon; with --friction auto the candidates are then compared there).
+IdentifyResult identify_validated(const std::vector<Experiment>& experiments, const std::vector<Experiment>& held_out,
+                                  const IdentifyOptions& options, const IdentifyFlags& flags,
+                                  ValidationFigures& validation);
 
 }  // namespace motortune::cli

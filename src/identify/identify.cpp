@@ -9,7 +9,8 @@
 //                      larger per parameter                                     empirical_covariance.hpp
 //   7. consistency     split-half refits                                        consistency.hpp
 //   8. diagnostics     typed warnings, exact-model figures, static probe        diagnostics.hpp
-//   9. model choice    stiction never worse than Coulomb                        model_choice.hpp
+//   9. model choice    stiction never worse than Coulomb; auto: none, Coulomb,  model_choice.hpp
+//                      stiction compared by BIC or validation
 //
 // Ceres appears only behind shooting_fit.hpp (shooting_fit.cpp, generated/). The method and its
 // constants: docs/identify.md.
@@ -18,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 
 #include "diagnostics.hpp"
@@ -78,21 +80,40 @@ struct Start {
   int delay_index = 0;  // [steps of delay_step]
 };
 
-// `as_stiction`: a Coulomb fit reported in the stiction model's terms (static = coulomb), its static
-// friction probed as a stiction fit's is (model choice).
-IdentifyResult identify_model(const std::vector<Experiment>& experiments, const IdentifyOptions& options,
-                              const Start* start, bool as_stiction = false) {
+// Stages 1–5 of one friction model: the data, the problem, the delay and the final fit, with its
+// exact-model figures (what the model choice compares before the rest is computed for the winner).
+struct ModelFit {
+  IdentifyOptions options;
+  std::unique_ptr<FitData> data;  // (the problems point into it: held by pointer, stable when moved)
+  InputRange range;
+  DelayRange delays;              // the searched range, as the warnings name it
+  double velocity_scale = 0.0;
+  CoarseFit coarse;
+  FinalFit final;
+  FitFigures figures;             // exact model, final fit
+};
+
+// `fixed_delay` ≥ 0: no delay search, that delay (steps of the median row interval; the model choice
+// keeps the simpler model's delay).
+ModelFit fit_model(const std::vector<Experiment>& experiments, const IdentifyOptions& options, const Start* start,
+                   int fixed_delay = -1) {
+  ModelFit m;
+  m.options = options;
   // 1. Fit data: checked and windowed experiments, the input's range, provisional segments.
-  FitData data = prepare(experiments, options);
-  const InputRange range = input_range(data);
-  check_input_varies(data, range, options);
+  m.data = std::make_unique<FitData>(prepare(experiments, options));
+  FitData& data = *m.data;
+  m.range = input_range(data);
+  check_input_varies(data, m.range, options);
   // (Before the guess τ is unknown: a fifth of the provisional horizon, as the final horizon is 5 τ.)
   const double provisional = guess_horizon(options, data.sample_time);
   set_segments(data, provisional, 0.2 * provisional);
 
   // 2. Initial guess (or the given start); its velocity estimate is the data's from here on.
-  const DelayRange delays = delay_range(options);
-  InitialGuess guess = initial_guess(data, options, delays);
+  m.delays = delay_range(options);
+  IdentifyOptions searched = options;
+  if (fixed_delay >= 0) searched.delay_samples = std::clamp(fixed_delay, m.delays.min, m.delays.max);
+  const DelayRange delays = delay_range(searched);
+  InitialGuess guess = initial_guess(data, searched, delays);
   if (start) {
     guess.p = start->p;
     guess.delay_index = std::clamp(start->delay_index, delays.min, delays.max);
@@ -100,21 +121,34 @@ IdentifyResult identify_model(const std::vector<Experiment>& experiments, const 
     guess.cost = shooting_cost(data, guess.derivatives, guess.delay, guess.p, options.friction, options.output_kind);
   }
   for (std::size_t i = 0; i < data.series.size(); ++i) data.series[i].omega = guess.derivatives.omega[i];
-  const double velocity_scale = guess.derivatives.velocity_scale;
+  m.velocity_scale = guess.derivatives.velocity_scale;
 
   // 3. The problem on the final segments, 4. the delay on the coarse fit, 5. the final fit.
   set_segments(data, std::max(fit_horizon(options, guess.p.tau, data.sample_time), 3.0 * data.sample_time),
                guess.p.tau);
   const ShootingProblem problem = shooting_problem(data, options, guess);
-  const CoarseFit coarse = search_delay(problem, guess, delays, options.max_iterations);
-  const FinalFit final = final_fit(problem, coarse, options.max_iterations);
+  m.coarse = search_delay(problem, guess, delays, options.max_iterations);
+  m.final = final_fit(problem, m.coarse, options.max_iterations);
+  const PlantModel plant = exact_plant(m.final.fit.p, options.friction);
+  m.figures = exact_figures(plant, data, m.coarse.delay, m.final.fit.omega0, options.output_kind, nullptr);
+  return m;
+}
+
+// Stages 6–8 on a fitted model: the result with its covariance, consistency check and diagnostics.
+// `as_stiction`: a Coulomb fit reported in the stiction model's terms (static = coulomb), its static
+// friction probed as a stiction fit's is (model choice).
+IdentifyResult finish_model(const ModelFit& m, bool as_stiction = false) {
+  const IdentifyOptions& options = m.options;
+  const FitData& data = *m.data;
+  const CoarseFit& coarse = m.coarse;
+  const FinalFit& final = m.final;
   const Fit& best = final.fit;
 
   IdentifyResult result;
   result.friction = options.friction;
   result.output_kind = options.output_kind;
   result.sample_time = data.sample_time;
-  result.epsilon = problem.reg.epsilon;
+  result.epsilon = final.problem.reg.epsilon;
   result.iterations = final.iterations;
   result.termination = final.failed ? "final fit failed: " + final.failure : best.message;
   result.status = fit_status(final);
@@ -146,13 +180,13 @@ IdentifyResult identify_model(const std::vector<Experiment>& experiments, const 
   covariance_warnings(u, result);
 
   // 7. Split-half consistency (widens the stddev of K and τ where the halves disagree: an empirical σ).
-  const std::vector<HalfDisagreement> halves = check_halves(final.problem, best, names, result.values, u, range,
-                                                            velocity_scale, options.max_iterations, result.stddev);
+  const std::vector<HalfDisagreement> halves = check_halves(final.problem, best, names, result.values, u, m.range,
+                                                            m.velocity_scale, options.max_iterations, result.stddev);
   for (std::size_t i = 0; i < names.size(); ++i)
     if (result.stddev[i] > u.stddev[i]) result.stddev_source[i] = StddevSource::kEmpirical;
 
   // 8. Diagnostics and the exact-model figures.
-  fit_warnings(final, halves, range, delays, velocity_scale, result);
+  fit_warnings(final, halves, m.range, m.delays, m.velocity_scale, result);
   result.sampling = sampling_summary(data);
   sampling_warnings(data, result);
   result.fit = exact_figures(result.plant, data, coarse.delay, best.omega0, options.output_kind, &result.traces);
@@ -160,6 +194,11 @@ IdentifyResult identify_model(const std::vector<Experiment>& experiments, const 
   if (result.friction == FrictionModel::kStiction)
     check_static_friction(result, result.plant, data, coarse.delay, best.omega0, options.output_kind, u.sigma2);
   return result;
+}
+
+IdentifyResult identify_model(const std::vector<Experiment>& experiments, const IdentifyOptions& options,
+                              const Start* start, bool as_stiction = false) {
+  return finish_model(fit_model(experiments, options, start), as_stiction);
 }
 
 // 9. Model choice: stiction never fits worse than the Coulomb model it contains (model_choice.hpp).
@@ -183,18 +222,106 @@ IdentifyResult not_worse_than_coulomb(const std::vector<Experiment>& experiments
   return std::move(r);
 }
 
-}  // namespace
-}  // namespace identification
+IdentifyOptions with_friction(const IdentifyOptions& options, FrictionModel friction) {
+  IdentifyOptions o = options;
+  o.friction = friction;
+  return o;
+}
 
-IdentifyResult identify(const std::vector<Experiment>& experiments, const IdentifyOptions& options_in) {
-  using namespace identification;
+// A fitted model's plant (with its delay and u_max), as finish_model reports it.
+PlantModel plant_of(const ModelFit& m) {
+  PlantModel plant = exact_plant(m.final.fit.p, m.options.friction);
+  plant.delay = m.coarse.delay;
+  plant.u_max = m.options.u_max;
+  return plant;
+}
+
+// A model's fit on a held-out log (the fit figures at the model's own horizon).
+ValidationFigures validated(const PlantModel& plant, double horizon, const std::vector<Experiment>& held_out,
+                            const IdentifyOptions& options, const ValidationOptions& validation) {
+  IdentifyOptions o = options;
+  o.horizon = horizon;
+  return validate_model(plant, held_out, o, validation);
+}
+
+// 9. Model choice for --friction auto (model_choice.hpp): none, Coulomb (from none's solution where its
+// own fit is worse), stiction from Coulomb's solution at its delay; compared on their final fits by
+// BIC, or by the prediction on `held_out` when given; only the chosen one gets stages 6–8.
+IdentifyResult auto_friction(const std::vector<Experiment>& experiments, const IdentifyOptions& options,
+                             const std::vector<Experiment>* held_out, const ValidationOptions& validation,
+                             ValidationFigures* figures) {
+  std::vector<ModelFit> fits;
+  fits.push_back(fit_model(experiments, with_friction(options, FrictionModel::kNone), nullptr));
+  ModelFit coulomb = fit_model(experiments, with_friction(options, FrictionModel::kCoulomb), nullptr);
+  if (fits_worse(coulomb.figures.rmse, fits[0].figures.rmse)) {
+    const Start start{parameters_of(plant_of(fits[0]), FrictionModel::kCoulomb), fits[0].coarse.delay_index};  // (Vc = 0)
+    ModelFit refit = fit_model(experiments, with_friction(options, FrictionModel::kCoulomb), &start);
+    if (!fits_worse(refit.figures.rmse, coulomb.figures.rmse)) coulomb = std::move(refit);
+  }
+  fits.push_back(std::move(coulomb));
+  const Start from_coulomb{parameters_of(plant_of(fits[1]), FrictionModel::kStiction), fits[1].coarse.delay_index};  // (Vs = Vc)
+  fits.push_back(fit_model(experiments, with_friction(options, FrictionModel::kStiction), &from_coulomb,
+                           fits[1].coarse.delay_index));
+  // Which fit's figures count for each: a superset that fits worse takes its subset's (never worse).
+  std::vector<std::size_t> stand = {0, 1, 2};
+  if (fits_worse(fits[1].figures.rmse, fits[0].figures.rmse)) stand[1] = 0;
+  if (fits_worse(fits[2].figures.rmse, fits[stand[1]].figures.rmse)) stand[2] = stand[1];
+  ModelChoice choice;
+  std::vector<ValidationFigures> checks;
+  for (std::size_t i = 0; i < fits.size(); ++i) {
+    const ModelFit& f = fits[stand[i]];
+    const int parameters = static_cast<int>(reported_parameters(fits[i].options.friction, options.fit_offset).size());
+    choice.candidates.push_back(candidate_of(fits[i].options.friction, parameters, f.figures, plant_of(f), stand[i] != i));
+    if (held_out) {
+      checks.push_back(validated(plant_of(f), f.data->horizon, *held_out, options, validation));
+      choice.candidates.back().prediction_rmse = checks.back().prediction_rmse;
+    }
+  }
+  // The chosen one, finished; one with friction above every drive it moved under is implausible, and
+  // the next is taken while another remains.
+  std::vector<bool> implausible(fits.size(), false);
+  for (;;) {
+    const std::size_t chosen = choose_model(choice, implausible);
+    IdentifyResult result = finish_model(fits[stand[chosen]]);
+    bool others = false;
+    for (std::size_t i = 0; i < fits.size(); ++i) others = others || (i != chosen && !implausible[i]);
+    if (result.has_warning(WarningKind::kStaticAboveDrive) && others) {
+      implausible[chosen] = true;
+      continue;
+    }
+    if (figures && held_out) *figures = checks[chosen];
+    result.model_choice = std::move(choice);
+    return result;
+  }
+}
+
+IdentifyResult identify_checked(const std::vector<Experiment>& experiments, const IdentifyOptions& options_in,
+                                const std::vector<Experiment>* held_out, const ValidationOptions& validation,
+                                ValidationFigures* figures) {
   const QuietSolverLog quiet;
   const IdentifyOptions options = normalized(options_in);
   if (experiments.empty()) throw InvalidArgument("identify needs at least one experiment");
+  if (options.friction == FrictionModel::kAuto)
+    return auto_friction(experiments, options, held_out, validation, figures);
   IdentifyResult result = identify_model(experiments, options, nullptr);
   if (options.friction == FrictionModel::kStiction)
     result = not_worse_than_coulomb(experiments, options, std::move(result));
+  if (held_out && figures) *figures = validated(result.plant, result.fit.horizon, *held_out, options, validation);
   return result;
+}
+
+}  // namespace
+}  // namespace identification
+
+IdentifyResult identify(const std::vector<Experiment>& experiments, const IdentifyOptions& options) {
+  return identification::identify_checked(experiments, options, nullptr, {}, nullptr);
+}
+
+IdentifyResult identify(const std::vector<Experiment>& experiments, const IdentifyOptions& options,
+                        const std::vector<Experiment>& held_out, const ValidationOptions& validation,
+                        ValidationFigures& figures) {
+  if (held_out.empty()) throw InvalidArgument("validation needs at least one experiment");
+  return identification::identify_checked(experiments, options, &held_out, validation, &figures);
 }
 
 FitFigures evaluate_fit(const PlantModel& plant, const std::vector<Experiment>& experiments,
@@ -264,6 +391,8 @@ std::vector<double> cramer_rao_stddev(const PlantModel& plant, const std::vector
   validate_options(options_in);
   check_plant(plant);
   if (experiments.empty()) throw InvalidArgument("the bound needs at least one experiment");
+  if (options_in.friction == FrictionModel::kAuto)
+    throw InvalidArgument("the bound needs an explicit friction model (not auto)");
   const IdentifyOptions options = normalized(options_in);
   FitData data = prepare(experiments, options);
   const ShootingProblem problem = known_plant_problem(data, plant, options, exact_fit(options.friction));

@@ -1,14 +1,20 @@
 // Identification stage "model choice" (model_choice.hpp).
 #include "model_choice.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
 namespace motortune::identification {
 
 bool fits_worse(const IdentifyResult& superset, const IdentifyResult& subset) {
-  return superset.fit.rmse > subset.fit.rmse * (1.0 + kNestedTolerance);
+  return fits_worse(superset.fit.rmse, subset.fit.rmse);
+}
+bool fits_worse(double superset_rmse, double subset_rmse) {
+  return superset_rmse > subset_rmse * (1.0 + kNestedTolerance);
 }
 
 IdentifyResult coulomb_as_stiction(const IdentifyResult& coulomb) {
@@ -41,6 +47,68 @@ IdentifyResult coulomb_as_stiction(const IdentifyResult& coulomb) {
   if (coulomb.correlation_linearized.size() == coulomb.names.size())
     r.correlation_linearized = widen(coulomb.correlation_linearized);
   return r;
+}
+
+ModelCandidate candidate_of(FrictionModel friction, int parameters, const FitFigures& figures, const PlantModel& plant,
+                            bool from_subset) {
+  ModelCandidate c;
+  c.friction = friction;
+  c.rmse = figures.rmse;
+  c.samples = figures.samples;
+  c.parameters = parameters;
+  const double n = static_cast<double>(std::max<std::size_t>(1, c.samples));
+  const double mse = std::max(c.rmse * c.rmse, std::numeric_limits<double>::min());
+  c.bic = n * std::log(mse) + c.parameters * std::log(n);
+  c.from_subset = from_subset;
+  c.plant = plant;
+  return c;
+}
+
+namespace {
+
+std::string figure(double v) {
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%.6g", v);
+  return buffer;
+}
+
+}  // namespace
+
+std::size_t choose_model(ModelChoice& choice, const std::vector<bool>& implausible) {
+  const std::vector<ModelCandidate>& c = choice.candidates;
+  bool validated = !c.empty();
+  for (const ModelCandidate& m : c) validated = validated && std::isfinite(m.prediction_rmse);
+  bool any_plausible = false;
+  for (std::size_t i = 0; i < c.size(); ++i) any_plausible = any_plausible || !implausible[i];
+  auto eligible = [&](std::size_t i) { return !any_plausible || !implausible[i]; };
+  std::size_t best = c.size();
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (!eligible(i)) continue;
+    if (best == c.size()) {
+      best = i;
+    } else if (validated) {
+      // (In order of complexity: a richer model must predict better than the tie margin.)
+      if (c[i].prediction_rmse < c[best].prediction_rmse * (1.0 - kValidationTie)) best = i;
+    } else if (c[i].bic < c[best].bic) {
+      best = i;
+    }
+  }
+  choice.chosen = c[best].friction;
+  choice.criterion = validated ? "validation" : "bic";
+  std::string list;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    list += (i ? ", " : "") + std::string(to_string(c[i].friction)) + " " +
+            figure(validated ? c[i].prediction_rmse : c[i].bic);
+    if (c[i].from_subset) list += " (fitted worse than the model it contains: that fit)";
+    if (implausible[i] && any_plausible) list += " (implausible: friction above the drive)";
+  }
+  choice.reason = std::string(to_string(choice.chosen)) + (validated ? " predicts the --validate log best (prediction rmse: "
+                                                                     : " has the lowest BIC (n ln(SSE/n) + k ln n: ") +
+                  list + ")";
+  if (!validated && best + 1 < c.size() && !c[best + 1].from_subset && eligible(best + 1))
+    choice.reason += "; " + std::string(to_string(c[best + 1].friction)) + "'s lower rmse (" + figure(c[best + 1].rmse) +
+                     " vs " + figure(c[best].rmse) + ") does not pay for its extra parameter";
+  return best;
 }
 
 }  // namespace motortune::identification

@@ -53,6 +53,7 @@ std::vector<ReportedParameter> reported_parameters(FrictionModel friction, bool 
       names.push_back({Slot::kCoulombPositive, "coulomb_positive"});
       names.push_back({Slot::kCoulombNegative, "coulomb_negative"});
       break;
+    case FrictionModel::kAuto: break;  // (resolved to a model before any stage)
   }
   if (fit_offset && friction != FrictionModel::kAsymmetric) names.push_back({Slot::kOffset, "offset"});
   return names;

@@ -72,6 +72,7 @@ constexpr ParameterLayout layout_of(FrictionModel friction) {
       return {5, {Slot::kGain, Slot::kTimeConstant, Slot::kCoulomb, Slot::kStaticExcess, Slot::kOffset}};
     case FrictionModel::kAsymmetric:
       return {4, {Slot::kGain, Slot::kTimeConstant, Slot::kCoulombPositive, Slot::kCoulombNegative}};
+    case FrictionModel::kAuto: break;  // (resolved to a model before any stage)
   }
   return {};
 }
@@ -109,6 +110,7 @@ SmoothPlant<T> smooth_plant(const Parameters<T>& p, FrictionModel friction) {
       plant.static_friction = plant.coulomb;
       plant.offset = p.offset + T(0.5) * (p.coulomb_positive - p.coulomb_negative);
       break;
+    case FrictionModel::kAuto: break;  // (resolved to a model before any stage)
   }
   return plant;
 }

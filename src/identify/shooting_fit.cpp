@@ -2,6 +2,7 @@
 #include "shooting_fit.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <memory>
 
@@ -79,6 +80,7 @@ void build(ceres::Problem& ceres_problem, const ShootingProblem& problem, const 
     case FrictionModel::kCoulomb: add_segment_costs<FrictionModel::kCoulomb>(ceres_problem, problem, plan, block, omega0); break;
     case FrictionModel::kStiction: add_segment_costs<FrictionModel::kStiction>(ceres_problem, problem, plan, block, omega0); break;
     case FrictionModel::kAsymmetric: add_segment_costs<FrictionModel::kAsymmetric>(ceres_problem, problem, plan, block, omega0); break;
+    case FrictionModel::kAuto: assert(false && "friction auto resolved before the fit"); break;
   }
   if (parameters_constant) {
     ceres_problem.SetParameterBlockConstant(block);

@@ -110,6 +110,21 @@ nlohmann::json identify_result_to_json(const IdentifyResult& r, const Units& uni
                      {"gaps", sm.gaps},
                      {"refresh_period", number_or_null(sm.refresh_period)}};
   if (validation) out["validation"] = validation_to_json(*validation);
+  if (!r.model_choice.candidates.empty()) {
+    nlohmann::json candidates = nlohmann::json::array();
+    for (const ModelCandidate& c : r.model_choice.candidates)
+      candidates.push_back({{"friction", to_string(c.friction)},
+                            {"rmse", c.rmse},
+                            {"samples", c.samples},
+                            {"parameters", c.parameters},
+                            {"bic", c.bic},
+                            {"prediction_rmse", number_or_null(c.prediction_rmse)},
+                            {"from_subset", c.from_subset}});
+    out["model_choice"] = {{"candidates", candidates},
+                           {"chosen", to_string(r.model_choice.chosen)},
+                           {"criterion", r.model_choice.criterion},
+                           {"reason", r.model_choice.reason}};
+  }
   nlohmann::json warnings = nlohmann::json::array();
   for (const Warning& w : r.warnings) warnings.push_back(warning_to_json(w));
   out["warnings"] = warnings;

@@ -22,6 +22,9 @@
 //                         "fit_rmse", "fit_nrmse_percent", "fit_samples", "fit_segments", "fit_horizon"
 //                         (states fitted per segment), "lags", "outside_fraction", "ljung_box_q",
 //                         "p_value", "white", "verdict" (whiteness of the fit residuals)};
+//   "model_choice"        --friction auto only: {"candidates": [{"friction", "rmse", "samples",
+//                         "parameters", "bic", "prediction_rmse" (null without --validate),
+//                         "from_subset"}, …], "chosen", "criterion" ("bic" | "validation"), "reason"};
 //   "warnings"            [{"kind": "halves_disagree", "subjects": ["K", "tau"],
 //                           "parameters": {"K_first": 4.1, …}, "message": "…"}, …] (typed warnings,
 //                         identify_types.hpp; files before the typed warnings hold plain strings, read
