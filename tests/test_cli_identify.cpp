@@ -189,6 +189,30 @@ TEST_F(CliIdentify, ColumnsByIndexScalesAndSegments) {
   EXPECT_EQ(doc.document["identification"]["sources"].size(), 2u);
 }
 
+TEST_F(CliIdentify, CurrentInputUnitIsRecordedWithTheParametersUnits) {
+  // The lab plant behind a current-controlled drive (issue #13 item 5): the logged command is the current,
+  // 0.5 A per lab volt, so K = 4.9/0.5 = 9.8 rad/(A*s) and the Coulomb friction 0.4 V reads 0.2 A.
+  PlantModel truth;
+  truth.coulomb = truth.static_friction = 0.4;
+  SimulationOptions options;
+  options.duration = 3.0;
+  options.measurement.noise_stddev = 1e-3;
+  options.measurement.seed = 3;
+  const Trajectory tr = simulate_open_loop(truth, make_staircase({2.0, -2.0, 4.0, -4.0, 6.0, -3.0}, 0.5), 0.001, options);
+  std::vector<double> amps = tr.input;
+  for (double& i : amps) i *= 0.5;
+  const std::string log = write("current.csv", io::format_csv({"time", "iq", "output"}, {&tr.time, &amps, &tr.output}));
+  const std::string model = path("model.json");
+  const CliRun r = run("\"" + log + "\" --input iq --input-unit A -o \"" + model + "\"");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const io::ModelDocument doc = io::read_model_file(model);
+  EXPECT_EQ(doc.units.input, "A");
+  EXPECT_NEAR(doc.plant.K, 9.8, 0.098);  // 1 %, as the voltage log's round trip
+  EXPECT_NEAR(doc.plant.coulomb, 0.2, 0.01);
+  EXPECT_EQ(doc.document["parameter_units"]["K"], "rad/(A*s)");
+  EXPECT_EQ(doc.document["parameter_units"]["coulomb"], "A");
+}
+
 TEST_F(CliIdentify, SampleTimeReplacesTheTimeColumn) {
   std::string csv = "u,y\n";
   PlantModel truth;

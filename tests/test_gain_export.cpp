@@ -725,9 +725,10 @@ TEST_F(GainExportCli, CurrentModelExportsToTheDrivesAndIsRefusedByVoltTargets) {
   const nlohmann::json gains = nlohmann::json::parse(testing::slurp(path("current_gains.json")));
   EXPECT_EQ(gains["feedforward"]["units"]["kS"], "A");
   EXPECT_EQ(gains["feedforward"]["units"]["kV"], "A*s/rad");
-  const auto odrive = testing::run_cli(quick + "--export odrive --torque-constant 0.08 --export-file '" +
+  const auto odrive = testing::run_cli(quick + "--export odrive --torque-constant 0.08 --resistance 1.2 --export-file '" +
                                        path("odrive.txt") + "'");
   ASSERT_TRUE(odrive.exit_code == 0 || odrive.exit_code == 3) << odrive.err;
+  EXPECT_NE(odrive.err.find("note: --resistance is not used: the model's input is 'A'"), std::string::npos) << odrive.err;
   EXPECT_NE(testing::slurp(path("odrive.txt")).find("motor.config.torque_constant = 0.08"), std::string::npos);
   const auto wpilib = testing::run_cli(quick + "--export wpilib --export-file '" + path("wpilib.java") + "'");
   EXPECT_EQ(wpilib.exit_code, 2);

@@ -72,7 +72,12 @@ void run(TuneArgs& a, Context& context) {
   export_context.bus_voltage = a.bus_voltage;
   export_context.torque_constant = a.torque_constant;
   export_context.resistance = a.resistance;
-  // An export the target cannot take (a per-rotation target and an unknown unit) fails before the search.
+  const io::InputQuantity input = io::input_kind(model.units.input).quantity;
+  if (!std::isnan(a.resistance) && (input == io::InputQuantity::kCurrent || input == io::InputQuantity::kTorque))
+    notes += "note: --resistance is not used: the model's input is '" + model.units.input +
+             "', a current or torque drive's (the winding resistance converts a voltage model only)\n";
+  // An export the target cannot take (a per-rotation target and an unknown unit, a volt target and a
+  // current or torque model) fails before the search.
   if (!a.export_format.empty()) (void)io::export_gains(PidGains{}, format, export_context);
 
   const TuneResult result = tune(plant, spec, a.flags.options);
