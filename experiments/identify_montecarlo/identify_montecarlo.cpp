@@ -10,13 +10,18 @@
 //   spread/CRB  efficiency: ≤ 1.2 required
 //   bias/σ      (mean − truth) / spread: |·| < 0.2 required
 //   reported/spread  mean reported stddev over the observed spread: within 20 % of 1 required
+//   lin/spread, emp/spread  the same for the two σ sources (stddev_linearized, stddev_empirical): the
+//               reported one is per parameter the larger
 // Usage: identify_montecarlo [seeds=200] [duration_s=3] [closed] [key=value ...]
 //   first_seed=1  noise=0.001 (rad)  counts=1303.8 (counts/rad; 0 = no quantization)
 //   coulomb=0.4 (V, the truth's)  horizon=0 (s, identify's; 0 = automatic)  verbose (one line per seed)
+//   ar=0 (AR(1) coefficient φ of the output noise: e_k = φ e_{k−1} + w_k, marginal σ `noise`; 0 = white)
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -33,6 +38,7 @@ int main(int argc, char** argv) {
   int first_seed = 1;
   double noise = 1e-3;                           // [rad]
   double counts_per_rad = 8192.0 / (2.0 * kPi);  // 2048-line encoder
+  double ar = 0.0;                                // AR(1) coefficient of the noise (0: white)
   PlantModel truth;
   truth.K = 4.9;
   truth.tau = 0.085;
@@ -52,6 +58,7 @@ int main(int argc, char** argv) {
     else if (key == "counts") counts_per_rad = value;
     else if (key == "coulomb") truth.coulomb = truth.static_friction = value;
     else if (key == "horizon") options.horizon = value;
+    else if (key == "ar") ar = value;
     else {
       std::fprintf(stderr, "identify_montecarlo: unknown argument '%s' (see the usage in the source)\n", argv[i]);
       return 2;
@@ -71,7 +78,7 @@ int main(int argc, char** argv) {
   auto log = [&](std::uint64_t seed) {
     SimulationOptions simulation;
     simulation.duration = duration;
-    simulation.measurement.noise_stddev = noise;
+    simulation.measurement.noise_stddev = ar > 0.0 ? 0.0 : noise;  // (coloured: added below)
     simulation.measurement.counts_per_unit = counts_per_rad;
     simulation.measurement.seed = seed;
     const Trajectory tr = closed ? simulate_closed_loop(truth, pd, reference, simulation)
@@ -81,11 +88,25 @@ int main(int argc, char** argv) {
     e.time = tr.time;
     e.input = tr.input;
     e.output = tr.output;
+    if (ar > 0.0) {  // (open loop: the noise does not feed back; Box–Muller on mt19937_64, seeded)
+      std::mt19937_64 engine(seed);
+      auto gauss = [&engine] {
+        const double u1 = (static_cast<double>(engine() >> 11) + 0.5) * 0x1.0p-53;
+        const double u2 = (static_cast<double>(engine() >> 11) + 0.5) * 0x1.0p-53;
+        return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+      };
+      double colour = noise * gauss();
+      for (double& y : e.output) {
+        y += colour;
+        colour = ar * colour + noise * std::sqrt(1.0 - ar * ar) * gauss();
+      }
+    }
     return e;
   };
   const double truth_values[4] = {truth.K, truth.tau, truth.coulomb, truth.offset};
   const char* names[4] = {"K", "tau", "coulomb", "offset"};
-  std::vector<double> sum(4, 0.0), sum2(4, 0.0), reported(4, 0.0);
+  std::vector<double> sum(4, 0.0), sum2(4, 0.0), reported(4, 0.0), linearized(4, 0.0), empirical(4, 0.0);
+  int empirical_count = 0;
   int converged = 0;
   for (int s = first_seed; s < first_seed + seeds; ++s) {
     const Experiment e = log(static_cast<std::uint64_t>(s));
@@ -94,25 +115,31 @@ int main(int argc, char** argv) {
     if (verbose) {
       // The fit's rmse beside the truth's (states refitted): a fit worse than the truth did not find
       // the optimum.
-      std::printf("seed %d %s K %.6f tau %.6f coulomb %.6f offset %.6f iterations %d rmse %.6g truth_rmse %.6g\n", s,
-                  to_string(r.status), r.values[0], r.values[1], r.values[2], r.values[3], r.iterations, r.fit.rmse,
-                  evaluate_fit(truth, {e}, options).rmse);
+      std::printf("seed %d %s K %.6f tau %.6f (σ %.3g %s) coulomb %.6f offset %.6f iterations %d rmse %.6g "
+                  "truth_rmse %.6g%s\n", s, to_string(r.status), r.values[0], r.values[1], r.stddev[1],
+                  to_string(r.stddev_source[1]), r.values[2], r.values[3], r.iterations, r.fit.rmse,
+                  evaluate_fit(truth, {e}, options).rmse,
+                  r.has_warning(WarningKind::kHalvesDisagree) ? " halves_disagree" : "");
     }
     for (int i = 0; i < 4; ++i) {
       sum[i] += r.values[i];
       sum2[i] += r.values[i] * r.values[i];
       reported[i] += r.stddev[i];
+      linearized[i] += r.stddev_linearized[i];
+      empirical[i] += std::isfinite(r.stddev_empirical[i]) ? r.stddev_empirical[i] : 0.0;
     }
+    empirical_count += std::isfinite(r.stddev_empirical[0]) ? 1 : 0;
   }
   // The bound at the truth, on the first seed's input (open loop: the same for all seeds).
   const double step = counts_per_rad > 0.0 ? 1.0 / counts_per_rad : 0.0;
   const double sigma = std::hypot(noise, step / std::sqrt(12.0));
   const std::vector<double> crb = cramer_rao_stddev(truth, {log(static_cast<std::uint64_t>(first_seed))}, options, sigma);
-  std::printf("identify Monte Carlo: seeds %d..%d, %s, %.1f s at 1 kHz, noise %.1e rad + %.3g rad quantization, "
-              "%d converged\n", first_seed, first_seed + seeds - 1, closed ? "closed-loop PD" : "open-loop staircase",
-              duration, noise, step, converged);
-  std::printf("%-8s %12s %12s %12s %12s %10s %8s %15s\n", "param", "truth", "mean", "spread", "CRB",
-              "spread/CRB", "bias/σ", "reported/spread");
+  std::printf("identify Monte Carlo: seeds %d..%d, %s, %.1f s at 1 kHz, noise %.1e rad%s + %.3g rad quantization, "
+              "%d converged, %d with an empirical σ\n", first_seed, first_seed + seeds - 1,
+              closed ? "closed-loop PD" : "open-loop staircase", duration, noise,
+              ar > 0.0 ? (" AR(1) " + std::to_string(ar).substr(0, 4)).c_str() : "", step, converged, empirical_count);
+  std::printf("%-8s %12s %12s %12s %12s %10s %8s %15s %10s %10s\n", "param", "truth", "mean", "spread", "CRB",
+              "spread/CRB", "bias/σ", "reported/spread", "lin/spread", "emp/spread");
   bool ok = true;
   for (int i = 0; i < 4; ++i) {
     const double n = seeds;
@@ -121,8 +148,10 @@ int main(int argc, char** argv) {
     const double efficiency = spread / crb[i];
     const double bias = (mean - truth_values[i]) / spread;
     const double honesty = reported[i] / n / spread;
-    std::printf("%-8s %12.6g %12.6g %12.4g %12.4g %10.3f %8.3f %15.3f\n", names[i], truth_values[i], mean,
-                spread, crb[i], efficiency, bias, honesty);
+    const double lin = linearized[i] / n / spread;
+    const double emp = empirical_count > 0 ? empirical[i] / empirical_count / spread : std::nan("");
+    std::printf("%-8s %12.6g %12.6g %12.4g %12.4g %10.3f %8.3f %15.3f %10.3f %10.3f\n", names[i], truth_values[i], mean,
+                spread, crb[i], efficiency, bias, honesty, lin, emp);
     ok = ok && efficiency <= 1.2 && std::fabs(bias) < 0.2 && std::fabs(honesty - 1.0) <= 0.2;
   }
   std::printf("criteria (spread/CRB <= 1.2, |bias| < 0.2 σ, reported within 20 %%): %s\n", ok ? "met" : "NOT met");
