@@ -1,5 +1,6 @@
 // Fuzz target: model.json (io::parse_model_json) and its uncertainty (io::read_plant_uncertainty,
-// used by tune --robust), with the plants drawn from it (sample_plants).
+// used by tune --robust, and the per-source σ sets, io::stddev_sets_from_json), with the plants drawn
+// from it (sample_plants).
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -7,6 +8,7 @@
 
 #include "fuzz_check.hpp"
 #include "motortune/error.hpp"
+#include "motortune/io/identify_json.hpp"
 #include "motortune/io/json_files.hpp"
 #include "motortune/io/tune_json.hpp"
 #include "motortune/plant.hpp"
@@ -41,6 +43,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* bytes, std::size_t siz
              model.units.time == again.units.time);
   // The whole document survives a dump (later stages rewrite documents they read).
   (void)motortune::io::parse_json_text(motortune::io::dump_json(model.document), "dump.json");
+
+  // The per-source σ (identify's stddev_source, stddev_linearized, stddev_empirical): absent, read, or a
+  // DataError; what is read is a σ ≥ 0 or NaN (null).
+  try {
+    motortune::io::StddevSets sets;
+    (void)motortune::io::stddev_sets_from_json(model.document, "fuzz.model.json", sets);
+    for (const auto* m : {&sets.linearized, &sets.empirical})
+      for (const auto& [name, sigma] : *m) FUZZ_CHECK(!(sigma < 0.0));
+  } catch (const motortune::DataError&) {
+  }
 
   motortune::PlantUncertainty uncertainty;
   bool correlated = false;
