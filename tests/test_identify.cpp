@@ -563,7 +563,9 @@ TEST(IdentifyDatasets, BundledLogsFitOrSayWhyNot) {
       for (const auto& [index, truth] : {std::pair<int, double>{0, kBundledK}, {1, kBundledTau}}) {
         const double sd = r.stddev[static_cast<std::size_t>(index)];
         // (No escape through a null σ: only where the covariance itself is unavailable.)
-        if (!r.has_warning(WarningKind::kCovarianceUnavailable)) EXPECT_TRUE(std::isfinite(sd)) << c.file;
+        if (!r.has_warning(WarningKind::kCovarianceUnavailable)) {
+          EXPECT_TRUE(std::isfinite(sd)) << c.file;
+        }
         if (std::isfinite(sd)) {
           EXPECT_LE(std::fabs(r.values[static_cast<std::size_t>(index)] - truth), 3.0 * sd) << c.file;
         }
