@@ -122,6 +122,34 @@ TEST(Report, MeasurementTableShowsEachFigureWithItsMethod) {
   EXPECT_NE(model.find("<td>u_max (given)</td><td>12</td><td>given, not fitted</td>"), std::string::npos);
 }
 
+// identify --validate and --friction auto: the model section states the open-loop prediction beside
+// the refitted fit, the whiteness verdict, and the friction model's candidates with the reason.
+TEST(Report, ModelSectionGivesValidationAndTheFrictionChoice) {
+  report::ReportInputs in = minimal_inputs();
+  in.model.document["validation"] = {{"prediction_rmse", 0.00195},  {"prediction_nrmse_percent", 91.5},
+                                     {"horizon", 1.0},              {"state_window", 0.085},
+                                     {"fit_rmse", 0.000586},        {"fit_nrmse_percent", 97.7},
+                                     {"lags", 20},                  {"outside_fraction", 0.85},
+                                     {"ljung_box_q", 812.5},        {"p_value", 0.0},
+                                     {"verdict", "residuals coloured: the model misses dynamics"}};
+  in.model.document["model_choice"] = {
+      {"chosen", "coulomb"},
+      {"criterion", "bic"},
+      {"reason", "coulomb has the lowest BIC"},
+      {"candidates",
+       {{{"friction", "none"}, {"rmse", 0.04}, {"bic", -38470.2}, {"prediction_rmse", nullptr}},
+        {{"friction", "coulomb"}, {"rmse", 0.001}, {"bic", -82905.6}, {"prediction_rmse", nullptr}},
+        {{"friction", "stiction"}, {"rmse", 0.001}, {"bic", -82896.9}, {"prediction_rmse", nullptr}}}}};
+  const std::string model = section(report::render_report(in), "model");
+  EXPECT_NE(model.find("open-loop prediction RMSE <b>0.00195 rad</b> (91.5 % fit) over 1 s"), std::string::npos);
+  EXPECT_NE(model.find("fit RMSE 0.000586 rad (97.7 %)"), std::string::npos);
+  EXPECT_NE(model.find("Ljung–Box Q 812.5 over 20 lags, p = 0, 85 % of the lags"), std::string::npos);
+  EXPECT_NE(model.find("<b>residuals coloured: the model misses dynamics</b>"), std::string::npos);
+  EXPECT_NE(model.find("Friction model: <b>coulomb</b>, chosen by BIC"), std::string::npos);
+  EXPECT_NE(model.find("none: RMSE 0.04, BIC -38470.2; coulomb: RMSE 0.001, BIC -82905.6"), std::string::npos);
+  EXPECT_NE(model.find("coulomb has the lowest BIC"), std::string::npos);
+}
+
 TEST(Report, ActuatorSectionGivesTheStandstillAndMovingFiguresAgainstTheLimit) {
   report::ReportInputs in = minimal_inputs();
   in.model.document["measurement"] = measurement_record();

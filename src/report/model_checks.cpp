@@ -1,5 +1,5 @@
-// The report's paragraphs on how far to trust the model: validation on a held-out log
-// (report_internal.hpp).
+// The report's paragraphs on how far to trust the model: validation on a held-out log and the
+// friction model choice (report_internal.hpp).
 #include <string>
 
 #include "report_internal.hpp"
@@ -25,6 +25,21 @@ std::string validation_paragraph(const nlohmann::json& md, const std::string& ou
          " over " + num(jnum(v, "lags"), 10) + " lags, p = " + num(jnum(v, "p_value"), 3) + ", " +
          num(100.0 * jnum(v, "outside_fraction"), 3) + " % of the lags outside the noise band: <b>" +
          escape(verdict.is_string() ? verdict.get<std::string>() : "") + "</b>.";
+}
+
+std::string model_choice_paragraph(const json& md) {
+  const json& c = at(md, "model_choice");
+  if (!c.is_object()) return "";
+  auto text = [](const json& j) { return j.is_string() ? escape(j.get<std::string>()) : std::string(); };
+  std::string rows;
+  for (const json& m : at(c, "candidates"))
+    rows += (rows.empty() ? "" : "; ") + text(at(m, "friction")) + ": RMSE " + num(jnum(m, "rmse")) + ", BIC " +
+            num(jnum(m, "bic"), 7) + (std::isfinite(jnum(m, "prediction_rmse"))
+                                          ? ", prediction RMSE " + num(jnum(m, "prediction_rmse"))
+                                          : std::string());
+  return "Friction model: <b>" + text(at(c, "chosen")) + "</b>, chosen by " +
+         (text(at(c, "criterion")) == "validation" ? std::string("validation") : std::string("BIC")) +
+         " among the nested candidates (" + rows + "): " + text(at(c, "reason")) + ".";
 }
 
 }  // namespace motortune::report::detail

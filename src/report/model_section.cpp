@@ -150,6 +150,7 @@ void model_section(Html& h, const ReportInputs& in, const io::Units& u) {
         escape(f.contains("termination") && f["termination"].is_string() ? f["termination"].get<std::string>() : "") +
         ".");
   }
+  if (const std::string c = model_choice_paragraph(md); !c.empty()) h.p(c);
   if (const std::string v = validation_paragraph(md, u.output); !v.empty()) h.p(v);
   if (md.contains("correlation") && md["correlation"].is_object() && md["correlation"].contains("names")) {
     const json& c = md["correlation"];

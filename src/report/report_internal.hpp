@@ -73,6 +73,8 @@ double plot_span(const TuneSpec& spec, const json& metrics);
 
 /// The "validation" paragraph of model.json (identify --validate, model_checks.cpp), "" when absent.
 std::string validation_paragraph(const json& model_document, const std::string& output_unit);
+/// The "model_choice" paragraph (identify --friction auto), "" when absent.
+std::string model_choice_paragraph(const json& model_document);
 
 // The sections, in page order.
 void data_section(Html& h, const ReportInputs& in, const io::Units& u);
