@@ -1,6 +1,7 @@
 // Tests of `motortune identify` as a user runs it (the executable at MOTORTUNE_CLI): a good log gives
 // a model file with the documented keys; every bad input gives a message naming file/line/column, a
 // non-zero exit code and no model file.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -116,7 +117,19 @@ TEST_F(CliIdentify, GoodLogWritesModelWithUncertaintyAndFit) {
   const io::ModelDocument doc = io::read_model_file(model);
   EXPECT_NEAR(doc.plant.K, 4.9, 0.049);       // 1 %, the issue's round-trip tolerance
   EXPECT_NEAR(doc.plant.tau, 0.085, 0.00085);
-  for (const char* key : {"K", "tau", "coulomb", "offset"}) EXPECT_TRUE(doc.document["stddev"][key].is_number()) << key;
+  for (const char* key : {"K", "tau", "coulomb", "offset"}) {
+    EXPECT_TRUE(doc.document["stddev"][key].is_number()) << key;
+    // Both σ sources, the reported one the larger, and which it is (issue 12 item 1; the halves of
+    // this log agree, so nothing widens it further).
+    const nlohmann::json& source = doc.document["stddev_source"][key];
+    ASSERT_TRUE(source.is_string()) << key;
+    EXPECT_TRUE(source == "empirical" || source == "linearized") << key << " " << source;
+    const double reported = doc.document["stddev"][key].get<double>();
+    const double linearized = doc.document["stddev_linearized"][key].get<double>();
+    const double empirical = doc.document["stddev_empirical"][key].get<double>();
+    EXPECT_DOUBLE_EQ(reported, std::max(linearized, empirical)) << key;
+    EXPECT_EQ(source == "empirical", empirical > linearized) << key;
+  }
   EXPECT_EQ(doc.document["correlation"]["names"].size(), 4u);
   for (const char* key : {"rmse", "nrmse_fit_percent", "samples", "iterations", "termination", "horizon"})
     EXPECT_TRUE(doc.document["fit"].contains(key)) << key;
