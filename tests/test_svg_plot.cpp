@@ -617,5 +617,152 @@ TEST(RenderSvg, TinyButNonZeroRangeStillGetsTicks) {
   EXPECT_GE(count(svg, "text-anchor=\"end\""), 4u);  // y tick labels
 }
 
+// --- titles, x bands, bars (issue 15: long paths clipped the titles at both ends) -----------------
+
+struct TitleLine {
+  double x = 0.0, y = 0.0;
+  std::string text;
+};
+
+std::vector<TitleLine> title_lines_of(const std::string& svg) {
+  const std::regex re("<text x=\"([0-9.]+)\" y=\"([0-9.]+)\" text-anchor=\"middle\" font-size=\"14\" font-weight=\"bold\">([^<]*)</text>");
+  std::vector<TitleLine> lines;
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), re); it != std::sregex_iterator(); ++it)
+    lines.push_back({std::stod((*it)[1]), std::stod((*it)[2]), (*it)[3]});
+  return lines;
+}
+
+std::size_t code_points(const std::string& s) {
+  return static_cast<std::size_t>(std::count_if(s.begin(), s.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+}
+
+// Bold 14 px sans-serif averages at most 0.6 em per character (Helvetica/Arial bold digits and
+// lower case: 0.56 em): the width a centred line needs, which must lie inside the viewBox.
+constexpr double kBoldAdvance = 0.6 * 14.0;  // [px per character]
+
+void expect_inside(const std::vector<TitleLine>& lines, double width) {
+  for (const TitleLine& l : lines) {
+    const double half = 0.5 * kBoldAdvance * static_cast<double>(code_points(l.text));
+    EXPECT_GE(l.x - half, 0.0) << l.text;
+    EXPECT_LE(l.x + half, width) << l.text;
+  }
+}
+
+std::string long_path() {  // 120 characters
+  std::string path = "/home/robot/experiments/2026-12-21/bench-3/motor-left/";
+  while (path.size() < 120 - 17) path += "nested/";
+  path.resize(120 - 17);
+  path += "/run_0042_log.csv";
+  return path;
+}
+
+TEST(RenderSvg, ShortTitleIsOneLine) {
+  const std::vector<TitleLine> lines = title_lines_of(render_svg(step_response_plot()));
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(lines[0].text, "Step response");
+}
+
+TEST(RenderSvg, TitleWithALongPathIsWrappedInsideTheViewBoxAndKeepsTheFileName) {
+  const std::string path = long_path();
+  ASSERT_EQ(path.size(), 120u);
+  Plot plot = step_response_plot();
+  plot.title = "identification: measured vs model — " + path;
+  const std::string svg = render_svg(plot);
+  EXPECT_EQ(xml_problem(svg), "");
+  const std::vector<TitleLine> lines = title_lines_of(svg);
+  ASSERT_GE(lines.size(), 2u);
+  ASSERT_LE(lines.size(), 3u);
+  expect_inside(lines, 760.0);
+  EXPECT_EQ(lines.front().text, "identification: measured vs model —");
+  EXPECT_NE(lines.back().text.find("run_0042_log.csv"), std::string::npos) << lines.back().text;
+  EXPECT_EQ(lines.back().text.rfind("\xE2\x80\xA6/", 0), 0u) << "shortened from the left after a '/'";
+  // The plot area starts below the last title line; the full title stays in the aria-label.
+  EXPECT_GT(element_box(svg, "class=\"frame\"").y, lines.back().y);
+  EXPECT_NE(svg.find("aria-label=\"identification: measured vs model — " + path + "\""), std::string::npos);
+  // A narrow plot wraps more and still fits.
+  plot.width = 300;
+  const std::vector<TitleLine> narrow = title_lines_of(render_svg(plot));
+  ASSERT_FALSE(narrow.empty());
+  expect_inside(narrow, 300.0);
+  EXPECT_NE(narrow.back().text.find("run_0042_log.csv"), std::string::npos) << narrow.back().text;
+}
+
+TEST(RenderSvg, ManyWordTitleKeepsAtMostThreeLinesAndItsEnd) {
+  Plot plot = step_response_plot();
+  plot.title.clear();
+  for (int i = 0; i < 60; ++i) plot.title += "word" + std::to_string(i) + " ";
+  plot.title += "the_end.csv";
+  const std::vector<TitleLine> lines = title_lines_of(render_svg(plot));
+  ASSERT_EQ(lines.size(), 3u);
+  expect_inside(lines, 760.0);
+  EXPECT_EQ(lines[0].text.rfind("word0 word1", 0), 0u);
+  EXPECT_EQ(lines[2].text.rfind("\xE2\x80\xA6", 0), 0u);
+  EXPECT_NE(lines[2].text.find("the_end.csv"), std::string::npos);
+}
+
+TEST(RenderSvg, XBandShadesItsSpanWithoutWideningTheAxis) {
+  Plot plot;
+  plot.series.push_back(line("measured", linspace(0.0, 10.0, 101), linspace(0.0, 1.0, 101)));
+  plot.xbands.push_back({2.0, 5.0, "fit window", "#56B4E9"});
+  plot.xbands.push_back({8.0, kInf, "", ""});  // open on the right: clipped to the axis
+  const std::string svg = render_svg(plot);
+  EXPECT_EQ(xml_problem(svg), "");
+  const Box frame = element_box(svg, "class=\"frame\"");
+  const Box band = element_box(svg, "class=\"xband\"");
+  // x from 0 to 10 over the frame: the band's left edge at 20 % and its width 30 % of the frame.
+  EXPECT_NEAR(band.x, frame.x + 0.2 * frame.width, 0.1);
+  EXPECT_NEAR(band.width, 0.3 * frame.width, 0.1);
+  EXPECT_NEAR(band.y, frame.y, 0.1);
+  EXPECT_NEAR(band.height, frame.height, 0.1);
+  const std::size_t second = svg.find("class=\"xband\"", svg.find("class=\"xband\"") + 1);
+  ASSERT_NE(second, std::string::npos);
+  const Box open = element_box(svg.substr(svg.rfind("<rect", second)), "class=\"xband\"");
+  EXPECT_NEAR(open.x + open.width, frame.x + frame.width, 0.1) << "an open side ends at the frame";
+  EXPECT_NE(svg.find(">fit window</text>"), std::string::npos) << "legend entry";
+  // The samples outside the band are drawn: the path still starts at x = 0 (the frame's left edge).
+  const std::vector<std::string> d = path_data(svg);
+  ASSERT_EQ(d.size(), 1u);
+  const ParsedPath path = parse_path(d[0]);
+  ASSERT_FALSE(path.vertices.empty());
+  EXPECT_NEAR(path.vertices.front().x, frame.x, kPixelTolerance);
+  EXPECT_NEAR(path.vertices.back().x, frame.x + frame.width, kPixelTolerance);
+}
+
+TEST(RenderSvg, BarsDrawOneRectPerBinFromZero) {
+  Plot plot;
+  plot.log_x = true;
+  plot.bars.push_back({{1e-3, 2e-3, 5e-3, 1e-2}, {10, 0, 3}, "intervals", ""});
+  const std::string svg = render_svg(plot);
+  EXPECT_EQ(xml_problem(svg), "");
+  const std::size_t g = svg.find("<g class=\"bars\"");
+  ASSERT_NE(g, std::string::npos);
+  const std::string group = svg.substr(g, svg.find("</g>", g) - g);
+  EXPECT_EQ(count(group, "<rect"), 3u);
+  const Box frame = element_box(svg, "class=\"frame\"");
+  const Box first = element_box(group, "<rect");
+  // The y axis includes 0 (bars stand on the frame's bottom) and the tallest bar's height.
+  EXPECT_NEAR(first.y + first.height, frame.y + frame.height, 0.1);
+  EXPECT_GT(first.height, 0.5 * frame.height);
+  EXPECT_NE(svg.find(">intervals</text>"), std::string::npos);
+}
+
+TEST(RenderSvg, RejectsInconsistentBandsAndBars) {
+  Plot plot;
+  plot.xbands.push_back({3.0, 2.0, "", ""});
+  EXPECT_THROW(render_svg(plot), InvalidArgument);
+  plot.xbands = {{kNaN, 2.0, "", ""}};
+  EXPECT_THROW(render_svg(plot), InvalidArgument);
+  plot.xbands.clear();
+  plot.bars.push_back({{0, 1}, {1, 2}, "", ""});  // two heights, one bin
+  EXPECT_THROW(render_svg(plot), InvalidArgument);
+  plot.bars = {{{0, 2, 1}, {1, 2}, "", ""}};  // edges not increasing
+  EXPECT_THROW(render_svg(plot), InvalidArgument);
+  plot.bars = {{{0, 1}, {kInf}, "", ""}};
+  EXPECT_THROW(render_svg(plot), InvalidArgument);
+  plot.bars = {{{0, 1}, {1}, "", ""}};
+  plot.log_x = true;  // 0 on a log axis
+  EXPECT_THROW(render_svg(plot), InvalidArgument);
+}
+
 }  // namespace
 }  // namespace motortune::report

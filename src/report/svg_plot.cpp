@@ -279,6 +279,72 @@ void validate(const Plot& plot) {
     require(usable_x(m.x, plot.log_x) && std::isfinite(m.y),
             "plot '" + plot.title + "': marker '" + m.label + "': coordinates must be finite");
   }
+  for (const XBand& b : plot.xbands) {
+    require(!std::isnan(b.x_low) && !std::isnan(b.x_high) && b.x_low < b.x_high,
+            "plot '" + plot.title + "': xband '" + b.label + "': edges must be numbers with x_low < x_high");
+  }
+  for (const Bars& b : plot.bars) {
+    bool ok = b.edges.size() == b.heights.size() + 1;
+    for (std::size_t i = 0; ok && i < b.edges.size(); ++i)
+      ok = usable_x(b.edges[i], plot.log_x) && (i == 0 || b.edges[i] > b.edges[i - 1]);
+    for (const double h : b.heights) ok = ok && std::isfinite(h);
+    require(ok, "plot '" + plot.title + "': bars '" + b.label +
+                    "': need heights + 1 increasing finite edges (positive on a log axis) and finite heights");
+  }
+}
+
+constexpr std::size_t kMaxTitleLines = 3;
+constexpr double kTitleCharWidth = 0.6 * kTitleFont;  // bold sans-serif average advance [px], layout only
+constexpr double kTitleLineGap = 3.0;                 // between wrapped title lines [px]
+
+// The last max_chars code points of s, the first one "…"; cut just after a '/' when one lies in the
+// first half of what is kept, so a path shows whole directories and its file name.
+std::string keep_end(const std::string& s, std::size_t max_chars) {
+  const std::size_t length = utf8_length(s);
+  if (length <= max_chars || max_chars < 2) return s;
+  std::size_t skip = length - (max_chars - 1), i = 0;  // code points to drop, byte index
+  for (std::size_t seen = 0; i < s.size(); ++i) {
+    if ((static_cast<unsigned char>(s[i]) & 0xC0) != 0x80) {
+      if (seen == skip) break;
+      ++seen;
+    }
+  }
+  std::string tail = s.substr(i);
+  const std::size_t slash = tail.find('/');
+  if (slash != std::string::npos && slash > 0 && utf8_length(tail.substr(0, slash)) <= (max_chars - 1) / 2)
+    tail = tail.substr(slash);
+  return "\xE2\x80\xA6" + tail;
+}
+
+// The title as it is drawn (svg_plot.hpp "Title"): lines of at most max_chars code points each.
+std::vector<std::string> title_lines(const std::string& title, std::size_t max_chars) {
+  if (title.empty()) return {};
+  if (utf8_length(title) <= max_chars) return {title};
+  std::vector<std::string> lines;
+  std::string line;
+  std::size_t from = 0;
+  while (from <= title.size()) {
+    std::size_t space = title.find(' ', from);
+    if (space == std::string::npos) space = title.size();
+    const std::string word = keep_end(title.substr(from, space - from), max_chars);
+    from = space + 1;
+    if (word.empty()) continue;
+    if (!line.empty() && utf8_length(line) + 1 + utf8_length(word) > max_chars) {
+      lines.push_back(line);
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+  }
+  if (!line.empty()) lines.push_back(line);
+  if (lines.size() > kMaxTitleLines) {
+    lines.erase(lines.begin() + static_cast<std::ptrdiff_t>(kMaxTitleLines - 1), lines.end() - 1);
+    lines.back() = keep_end("\xE2\x80\xA6 " + lines.back(), max_chars);
+  }
+  return lines;
+}
+
+std::size_t title_chars(const Plot& plot) {
+  return static_cast<std::size_t>(std::max(8.0, std::floor((plot.width - 16.0) / kTitleCharWidth)));
 }
 
 // The axes of a plot (svg_plot.hpp: "Axis range"): x over the usable samples, vlines and markers; y
@@ -297,6 +363,11 @@ Axes plot_axes(const Plot& plot) {
   }
   for (const VLine& v : plot.vlines) x_data.add(v.x);
   for (const Marker& m : plot.markers) x_data.add(m.x);
+  for (const Bars& b : plot.bars) {
+    if (b.edges.empty()) continue;
+    x_data.add(b.edges.front());
+    x_data.add(b.edges.back());
+  }
   Axes axes;
   axes.x = log_x ? log_axis(x_data, plot.x_min, plot.x_max) : linear_axis(x_data, plot.x_min, plot.x_max, false, "x");
   const auto in_x = [&](double x) { return x >= axes.x.data_lo && x <= axes.x.data_hi; };
@@ -312,6 +383,10 @@ Axes plot_axes(const Plot& plot) {
   }
   for (const HLine& h : plot.hlines) y_data.add(h.y);
   for (const Marker& m : plot.markers) y_data.add(m.y);
+  for (const Bars& b : plot.bars) {
+    if (!b.heights.empty()) y_data.add(0.0);
+    for (const double h : b.heights) y_data.add(h);
+  }
   axes.y = linear_axis(y_data, plot.y_min, plot.y_max, true, "y");
   return axes;
 }
@@ -325,7 +400,14 @@ std::vector<LegendEntry> legend_entries(const Plot& plot, std::vector<std::strin
     series_colors.push_back(s.color.empty() ? std::string(kPalette[palette_index++ % kPalette.size()]) : s.color);
     if (!s.label.empty()) entries.push_back({EntryKind::kLine, s.label, series_colors.back(), s.dashed, s.width});
   }
+  for (const Bars& b : plot.bars) {  // their colours follow the series' in series_colors
+    series_colors.push_back(b.color.empty() ? std::string(kPalette[palette_index++ % kPalette.size()]) : b.color);
+    if (!b.label.empty()) entries.push_back({EntryKind::kBand, b.label, series_colors.back()});
+  }
   for (const Band& b : plot.bands) {
+    if (!b.label.empty()) entries.push_back({EntryKind::kBand, b.label, b.color.empty() ? std::string(kBandColor) : b.color});
+  }
+  for (const XBand& b : plot.xbands) {
     if (!b.label.empty()) entries.push_back({EntryKind::kBand, b.label, b.color.empty() ? std::string(kBandColor) : b.color});
   }
   for (const HLine& h : plot.hlines) {
@@ -356,7 +438,8 @@ Layout plot_layout(const Plot& plot, const Axes& axes, const std::vector<LegendE
   Layout layout;
   Frame& f = layout.frame;
   f.left = 8.0 + (plot.y_label.empty() ? 0.0 : kLabelFont + 8.0) + static_cast<double>(y_label_chars) * kCharWidth + kTickLength + 4.0;
-  f.top = plot.title.empty() ? 12.0 : 12.0 + kTitleFont + 8.0;
+  const std::size_t title_rows = title_lines(plot.title, title_chars(plot)).size();
+  f.top = title_rows == 0 ? 12.0 : 12.0 + kTitleFont + 8.0 + static_cast<double>(title_rows - 1) * (kTitleFont + kTitleLineGap);
   const double bottom_margin = kTickLength + 4.0 + kTickFont + (plot.x_label.empty() ? 8.0 : 10.0 + kLabelFont + 6.0);
   std::size_t legend_chars = 0;
   for (const LegendEntry& e : entries) legend_chars = std::max(legend_chars, utf8_length(e.label));
@@ -395,6 +478,13 @@ void append_data(std::string& out, const Plot& plot, const Mapper& map, const st
   out += "<svg x=\"" + px(f.left) + "\" y=\"" + px(f.top) + "\" width=\"" + px(f.width) + "\" height=\"" +
          px(f.height) + "\" viewBox=\"" + px(f.left) + " " + px(f.top) + " " + px(f.width) + " " + px(f.height) +
          "\" overflow=\"hidden\">\n";
+  for (const XBand& b : plot.xbands) {  // behind everything; clipped to the x range
+    const double lo = std::max(b.x_low, map.x.data_lo), hi = std::min(b.x_high, map.x.data_hi);
+    if (!(lo < hi)) continue;
+    const double x1 = map.px(lo), x2 = map.px(hi);
+    out += "<rect x=\"" + px(x1) + "\" y=\"" + px(f.top) + "\" width=\"" + px(x2 - x1) + "\" height=\"" + px(f.height) +
+           "\" fill=\"" + escaped(b.color.empty() ? kBandColor : b.color) + "\" fill-opacity=\"0.15\" class=\"xband\"/>\n";
+  }
   for (const Band& b : plot.bands) {
     const double y1 = map.py(std::max(b.y_low, b.y_high)), y2 = map.py(std::min(b.y_low, b.y_high));
     out += "<rect x=\"" + px(f.left) + "\" y=\"" + px(y1) + "\" width=\"" + px(f.width) + "\" height=\"" +
@@ -409,6 +499,20 @@ void append_data(std::string& out, const Plot& plot, const Mapper& map, const st
     const double x = map.px(v.x);
     out += "<line x1=\"" + px(x) + "\" y1=\"" + px(f.top) + "\" x2=\"" + px(x) + "\" y2=\"" + px(f.bottom()) + "\"" +
            stroke_attributes(v.color.empty() ? kLineColor : v.color, 1.2, v.dashed) + "/>\n";
+  }
+  for (std::size_t k = 0; k < plot.bars.size(); ++k) {
+    const Bars& b = plot.bars[k];
+    out += "<g class=\"bars\" fill=\"" + escaped(series_colors[plot.series.size() + k]) +
+           "\" fill-opacity=\"0.8\" stroke=\"#ffffff\" stroke-width=\"1\"><title>";
+    append_escaped(out, b.label.empty() ? "bars " + std::to_string(k + 1) : b.label);
+    out += "</title>\n";
+    const double y0 = map.py(0.0);
+    for (std::size_t i = 0; i < b.heights.size(); ++i) {
+      const double x1 = map.px(b.edges[i]), x2 = map.px(b.edges[i + 1]), y1 = map.py(b.heights[i]);
+      out += "<rect x=\"" + px(x1) + "\" y=\"" + px(std::min(y0, y1)) + "\" width=\"" + px(x2 - x1) + "\" height=\"" +
+             px(std::fabs(y0 - y1)) + "\"/>\n";
+    }
+    out += "</g>\n";
   }
   for (std::size_t k = 0; k < plot.series.size(); ++k) {
     const Series& s = plot.series[k];
@@ -479,8 +583,10 @@ void append_frame_and_labels(std::string& out, const Plot& plot, const Mapper& m
     out += text_element(x, y, "middle", kLabelFont, plot.y_label,
                         " transform=\"rotate(-90 " + px(x) + " " + px(y) + ")\"");
   }
-  if (!plot.title.empty()) {
-    out += text_element(0.5 * plot.width, 12.0 + kTitleFont, "middle", kTitleFont, plot.title, " font-weight=\"bold\"");
+  const std::vector<std::string> title = title_lines(plot.title, title_chars(plot));
+  for (std::size_t i = 0; i < title.size(); ++i) {
+    out += text_element(0.5 * plot.width, 12.0 + kTitleFont + static_cast<double>(i) * (kTitleFont + kTitleLineGap), "middle",
+                        kTitleFont, title[i], " font-weight=\"bold\"");
   }
   out += "</g>\n";
 }

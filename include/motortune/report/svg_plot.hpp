@@ -36,12 +36,20 @@
 //  * staircase: zero-order hold — y_i is held until x_{i+1}, then the path steps vertically.
 //  * Escaping: every text and attribute value is XML-escaped (& < > " '); control characters other
 //    than tab/newline become spaces.
+//  * Title: one line when its estimated width (code points × 0.6 × 14 px) fits the width less 8 px on
+//    each side; otherwise wrapped at spaces into at most 3 centred lines (the top margin grows by one
+//    line each). A word longer than a line (a long path) keeps its end — "…" + the last characters,
+//    cut after a '/' where one is close enough — so the file name stays; lines beyond the third are
+//    dropped and the last kept line starts with "…" and ends with the title's end. The full title is
+//    the svg's aria-label.
 //  * Legend: to the right of the plot area (never over the data), one entry per labelled series, band,
 //    line and marker; long labels are shortened with "…" (the series' <title> keeps the full label).
-//    Each series is a <g> whose <title> (its label) shows on hover; each marker has a <title> with its
+//    Bars and x bands get a band swatch. Each series is a <g> whose <title> (its label) shows on hover; each marker has a <title> with its
 //    label and coordinates. Default colours: Okabe–Ito palette (colour-blind safe) in series order,
 //    yellow last because it is faint on white paper.
-// Errors: InvalidArgument for x/y of different lengths, non-finite or inverted explicit limits, log_x
+// Errors: InvalidArgument for x/y of different lengths, an xband with a NaN edge or x_low ≥ x_high,
+// bars whose edges are not heights + 1 increasing finite values (positive on a log axis) or whose
+// heights are not finite, non-finite or inverted explicit limits, log_x
 // with x_min ≤ 0, non-finite band/line/marker coordinates, width < 200 or height < 120 px, and data
 // whose range overflows a double (±1e308 on one axis).
 #pragma once
@@ -90,6 +98,24 @@ struct Marker {
   std::string color;   ///< "" = black
 };
 
+/// Shaded vertical span over the whole plot height, e.g. the fit window of an identification. Edges may
+/// be ±∞ (open on that side); they are clipped to the x range and do not widen it.
+struct XBand {
+  double x_low = 0.0;   ///< left edge [x-axis unit]
+  double x_high = 0.0;  ///< right edge [x-axis unit]
+  std::string label;    ///< legend text ("" = none)
+  std::string color;    ///< fill colour ("" = grey); drawn at 15 % opacity behind the data
+};
+
+/// A histogram: bar i spans [edges[i], edges[i+1]] from 0 to heights[i]. Edges and 0..height count as
+/// data for the axis ranges.
+struct Bars {
+  std::vector<double> edges;    ///< bin edges, increasing [x-axis unit]; heights.size() + 1 of them
+  std::vector<double> heights;  ///< bar heights [y-axis unit], finite
+  std::string label;            ///< legend text ("" = none)
+  std::string color;            ///< fill colour ("" = next palette colour)
+};
+
 struct Plot {
   std::string title;
   std::string x_label;            ///< with unit, e.g. "time [s]"
@@ -101,6 +127,8 @@ struct Plot {
   std::vector<HLine> hlines;
   std::vector<VLine> vlines;
   std::vector<Marker> markers;
+  std::vector<XBand> xbands;
+  std::vector<Bars> bars;
   int width = 760;                ///< nominal width [px] (viewBox); the element itself is 100 % wide
   int height = 340;               ///< nominal height [px]
 };
