@@ -15,6 +15,7 @@
 #include "motortune/error.hpp"
 #include "support/error_message.hpp"
 #include "motortune/io/files.hpp"
+#include "motortune/io/identify_json.hpp"
 #include "motortune/io/json_files.hpp"
 
 namespace {
@@ -323,6 +324,103 @@ TEST(JsonFiles, ReadsFilesWrittenAtomically) {
   const std::string wrong = data_error_message([&] { motortune::io::read_model_file(gains_path); });
   EXPECT_EQ(wrong, gains_path + ": format is 'motortune.gains/1', expected 'motortune.model/1'");
   fs::remove_all(folder);
+}
+
+// --- model.json written by identify: fit window, given parameters, sampling (issue 15) -------------
+
+motortune::IdentifyResult windowed_result() {
+  motortune::IdentifyResult r;
+  r.status = motortune::IdentifyStatus::kConverged;
+  r.plant.K = 4.9;
+  r.plant.tau = 0.085;
+  r.plant.u_max = 12.0;
+  r.names = {"K", "tau"};
+  r.values = {4.9, 0.085};
+  r.stddev = {0.01, 0.001};
+  r.correlation = {{1.0, 0.5}, {0.5, 1.0}};
+  r.window_start = 0.5;
+  r.window_end = 3.25;
+  r.given = {"u_max", "delay"};
+  motortune::SamplingSummary& s = r.sampling;
+  s.rows = 900;
+  s.fitted_samples = 700;
+  s.median_interval = 4e-4;
+  s.min_interval = 2.3e-4;
+  s.max_interval = 0.015;
+  s.histogram_edges = {2.3e-4, 1e-3, 4e-3, 0.015};
+  s.histogram_counts = {600, 50, 249};
+  s.gap_threshold = 0.17;
+  s.gaps = 3;
+  s.refresh_period = 0.02;
+  return r;
+}
+
+TEST(ModelJson, FitWindowGivenAndSamplingRoundTrip) {
+  const motortune::IdentifyResult r = windowed_result();
+  const std::string text = dump_json(motortune::io::identify_result_to_json(r, {}, {"log.csv"}));
+  const motortune::io::ModelDocument m = parse_model_json(text, "model.json");
+  EXPECT_EQ(m.fit_window_start, 0.5);
+  EXPECT_EQ(m.fit_window_end, 3.25);
+  EXPECT_EQ(m.given, (std::vector<std::string>{"u_max", "delay"}));
+  motortune::SamplingSummary s;
+  ASSERT_TRUE(motortune::io::sampling_from_json(m.document, "model.json", s));
+  EXPECT_EQ(s.rows, 900u);
+  EXPECT_EQ(s.fitted_samples, 700u);
+  EXPECT_EQ(s.median_interval, 4e-4);
+  EXPECT_EQ(s.min_interval, 2.3e-4);
+  EXPECT_EQ(s.max_interval, 0.015);
+  EXPECT_EQ(s.histogram_edges, r.sampling.histogram_edges);
+  EXPECT_EQ(s.histogram_counts, r.sampling.histogram_counts);
+  EXPECT_EQ(s.gap_threshold, 0.17);
+  EXPECT_EQ(s.gaps, 3u);
+  EXPECT_EQ(s.refresh_period, 0.02);
+}
+
+TEST(ModelJson, WholeLogFitHasANullWindowAndOpenSidesAreNull) {
+  motortune::IdentifyResult r = windowed_result();
+  r.window_start = -kInf;
+  r.window_end = kInf;
+  r.sampling.refresh_period = std::nan("");
+  json doc = motortune::io::identify_result_to_json(r, {}, {"log.csv"});
+  EXPECT_TRUE(doc["fit_window"].is_null());
+  motortune::io::ModelDocument m = parse_model_json(dump_json(doc), "model.json");
+  EXPECT_EQ(m.fit_window_start, -kInf);
+  EXPECT_EQ(m.fit_window_end, kInf);
+  motortune::SamplingSummary s;
+  ASSERT_TRUE(motortune::io::sampling_from_json(m.document, "model.json", s));
+  EXPECT_TRUE(std::isnan(s.refresh_period));
+  r.window_end = 2.0;  // --window can only give both, IdentifyOptions one
+  doc = motortune::io::identify_result_to_json(r, {}, {"log.csv"});
+  EXPECT_TRUE(doc["fit_window"]["start"].is_null());
+  m = parse_model_json(dump_json(doc), "model.json");
+  EXPECT_EQ(m.fit_window_start, -kInf);
+  EXPECT_EQ(m.fit_window_end, 2.0);
+  // A file from before the keys: whole log, nothing given, no sampling section.
+  m = parse_model_json(R"({"format": "motortune.model/1", "plant": {"K": 1, "tau": 0.1}})", "model.json");
+  EXPECT_EQ(m.fit_window_start, -kInf);
+  EXPECT_TRUE(m.given.empty());
+  EXPECT_FALSE(motortune::io::sampling_from_json(m.document, "model.json", s));
+}
+
+TEST(ModelJson, RejectsABadFitWindowGivenOrSamplingNamingTheKey) {
+  const std::string head = R"({"format": "motortune.model/1", "plant": {"K": 1, "tau": 0.1}, )";
+  EXPECT_EQ(model_error(head + R"("fit_window": [0, 1]})"), "model.json: fit_window: must be an object, found an array");
+  EXPECT_EQ(model_error(head + R"("fit_window": {"start": "0"}})"), "model.json: fit_window.start: must be a number, found a string \"0\"");
+  EXPECT_EQ(model_error(head + R"("fit_window": {"start": 2, "end": 1}})"), "model.json: fit_window.end: must be after fit_window.start");
+  EXPECT_EQ(model_error(head + R"("given": "u_max"})"), "model.json: given: must be an array of plant keys, found a string");
+  EXPECT_EQ(model_error(head + R"("given": ["u_max", "gain"]})"),
+            "model.json: given: \"gain\" is not a plant key (K, tau, coulomb, static, offset, delay, u_max)");
+  const auto sampling_error = [&](const std::string& section) {
+    motortune::SamplingSummary s;
+    const json doc = json::parse(head + R"("sampling": )" + section + "}");
+    return data_error_message([&] { motortune::io::sampling_from_json(doc, "model.json", s); });
+  };
+  EXPECT_EQ(sampling_error(R"({"gaps": -1})"), "model.json: sampling.gaps: must be a whole number >= 0");
+  EXPECT_EQ(sampling_error(R"({"median_interval": "1 ms"})"), "model.json: sampling.median_interval: must be a number >= 0");
+  EXPECT_EQ(sampling_error(R"({"histogram": {"edges": [1, 2], "counts": [1, 2]}})"),
+            "model.json: sampling.histogram.edges: must have one more entry than histogram.counts");
+  EXPECT_EQ(sampling_error(R"({"histogram": {"edges": [2, 1], "counts": [1]}})"),
+            "model.json: sampling.histogram.edges: must be non-decreasing finite numbers");
 }
 
 }  // namespace

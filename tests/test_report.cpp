@@ -119,7 +119,8 @@ TEST(Report, MeasurementTableShowsEachFigureWithItsMethod) {
   EXPECT_EQ(count(model, ">not detected<"), 2u);  // refresh period and velocity lag are null
   // What the controller sees: noise and quantization error added in variance.
   EXPECT_NE(model.find(g(std::sqrt(kNoise * kNoise + kQuantum * kQuantum / 12), 4) + " rad"), std::string::npos);
-  EXPECT_NE(model.find("<td>u_max (given)</td><td>12</td><td>given, not fitted</td>"), std::string::npos);
+  // A file without "given" (hand-written, or older): the saturation is given, no σ.
+  EXPECT_NE(model.find("<td>u_max (saturation)</td><td>12</td><td><b>given</b></td><td>—</td>"), std::string::npos);
 }
 
 // identify --validate and --friction auto: the model section states the open-loop prediction beside
@@ -293,6 +294,208 @@ TEST(Report, DocumentWithoutPlantIsADataError) {
   report::ReportInputs in = minimal_inputs();
   in.model.document = nlohmann::json::object();
   EXPECT_THROW(report::render_report(in), DataError);
+}
+
+// --- issue 15's report items and issue 13's tracking plot ------------------------------------------
+
+// The model document re-read as report's caller reads it (read_model_file), after a test edited it.
+void reparse(report::ReportInputs& in) { in.model = io::parse_model_json(in.model.document.dump(), "model.json"); }
+
+// The bold title lines of every plot, with the width of the plot's viewBox.
+struct Title {
+  double width = 0.0, x = 0.0;
+  std::string text;
+};
+std::vector<Title> titles(const std::string& html) {
+  std::vector<Title> out;
+  const std::string svg_start = "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 ";
+  for (std::size_t at = html.find(svg_start); at != std::string::npos; at = html.find(svg_start, at + 1)) {
+    const double width = std::stod(html.substr(at + svg_start.size()));
+    const std::size_t end = std::min(html.size(), html.find("<figcaption>", at));
+    const std::string svg = html.substr(at, end - at);
+    const std::string bold = " font-weight=\"bold\">";
+    for (std::size_t b = svg.find(bold); b != std::string::npos; b = svg.find(bold, b + 1)) {
+      const std::size_t open = svg.rfind("<text x=\"", b);
+      const double x = std::stod(svg.substr(open + 9));
+      const std::size_t text_end = svg.find("</text>", b);
+      out.push_back({width, x, svg.substr(b + bold.size(), text_end - b - bold.size())});
+    }
+  }
+  return out;
+}
+
+std::size_t code_points(const std::string& s) {
+  return static_cast<std::size_t>(std::count_if(s.begin(), s.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+}
+
+TEST(Report, LongLogPathTitlesStayInsideTheirPlotsAndKeepTheFileName) {
+  report::ReportInputs in = minimal_inputs();
+  std::string path = "/home/robot/experiments/2026-12-21/bench-3/motor-left/";
+  while (path.size() < 120 - 16) path += "nested/";
+  path.resize(120 - 16);
+  path += "/run_42_step.csv";
+  ASSERT_EQ(path.size(), 120u);
+  in.experiments[0].source = path;
+  const std::string html = report::render_report(in);
+  const std::vector<Title> all = titles(html);
+  ASSERT_GE(all.size(), 6u);
+  // Bold 14 px sans-serif: at most 0.6 em per character on average; each centred line inside the viewBox.
+  for (const Title& t : all) {
+    const double half = 0.5 * 0.6 * 14.0 * static_cast<double>(code_points(t.text));
+    EXPECT_GE(t.x - half, 0.0) << t.text;
+    EXPECT_LE(t.x + half, t.width) << t.text;
+  }
+  std::size_t with_file_name = 0;
+  for (const Title& t : all) with_file_name += t.text.find("run_42_step.csv") != std::string::npos;
+  EXPECT_EQ(with_file_name, 2u) << "the measured-vs-model and the residual plot of the one experiment";
+}
+
+TEST(Report, FitWindowIsShadedInTheTimePlotsAndTheWholeLogStillPlotted) {
+  report::ReportInputs in = minimal_inputs();
+  EXPECT_EQ(section(report::render_report(in), "model").find("class=\"xband\""), std::string::npos);
+  in.model.document["fit_window"] = {{"start", 0.5}, {"end", 1.25}};
+  reparse(in);
+  ASSERT_EQ(in.model.fit_window_start, 0.5);
+  const std::string model = section(report::render_report(in), "model");
+  EXPECT_EQ(count(model, "class=\"xband\""), 2u);  // measured vs model, residual
+  EXPECT_EQ(count(model, ">fit window</text>"), 2u);
+  EXPECT_NE(model.find("Fit window: 0.5 s to 1.25 s"), std::string::npos);
+  // The band covers 0.75 s of the 2 s log, and the measured trace still spans the frame.
+  const std::size_t band = model.find("class=\"xband\"");
+  const std::string rect = model.substr(model.rfind("<rect", band), band - model.rfind("<rect", band));
+  const std::size_t frame_at = model.find("class=\"frame\"");
+  const std::string frame = model.substr(model.rfind("<rect", frame_at), frame_at - model.rfind("<rect", frame_at));
+  const auto attr = [](const std::string& e, const std::string& name) {
+    const std::size_t a = e.find(" " + name + "=\"");
+    return a == std::string::npos ? std::nan("") : std::stod(e.substr(a + name.size() + 3));
+  };
+  EXPECT_NEAR(attr(rect, "width") / attr(frame, "width"), 0.75 / 2.0, 0.002);
+  EXPECT_NEAR((attr(rect, "x") - attr(frame, "x")) / attr(frame, "width"), 0.5 / 2.0, 0.002);
+  // One open side: from the log's start.
+  in.model.document["fit_window"] = {{"start", nullptr}, {"end", 1.0}};
+  reparse(in);
+  EXPECT_NE(section(report::render_report(in), "model").find("Fit window: the log's start to 1 s"), std::string::npos);
+}
+
+TEST(Report, VelocityLogsArePerSecondAndMetreOutputsArePositions) {
+  report::ReportInputs in = minimal_inputs();
+  in.model.document["identification"] = {{"output_kind", "velocity"}, {"friction", "coulomb"}};
+  in.model.document["units"] = {{"input", "V"}, {"output", "in"}, {"time", "s"}};
+  in.model.document["fit"] = {{"rmse", 0.0125}, {"nrmse_fit_percent", 97.5}, {"samples", 2001}, {"segments", 4}, {"horizon", 0.5}};
+  reparse(in);
+  std::string html = report::render_report(in);
+  const std::string model = section(html, "model");
+  EXPECT_NE(model.find(">velocity [in/s]</text>"), std::string::npos) << "the fit plot's y axis";
+  EXPECT_NE(model.find(">measured − model [in/s]</text>"), std::string::npos);
+  EXPECT_NE(model.find("RMSE 0.0125 in/s,"), std::string::npos);
+  EXPECT_EQ(model.find("output [in]"), std::string::npos);
+  EXPECT_NE(section(html, "data").find("<th>output: velocity [in/s]</th>"), std::string::npos);
+  // A unit that is already per second stays as it is.
+  in.model.document["units"]["output"] = "rad/s";
+  reparse(in);
+  EXPECT_NE(section(report::render_report(in), "model").find(">velocity [rad/s]</text>"), std::string::npos);
+  // A position in metres: the step plots say position; radians stay an angle.
+  report::ReportInputs metres = minimal_inputs();
+  metres.model.document["units"] = {{"input", "V"}, {"output", "m"}, {"time", "s"}};
+  reparse(metres);
+  html = report::render_report(metres);
+  EXPECT_EQ(html.find("angle [m]"), std::string::npos);
+  EXPECT_NE(section(html, "controller").find(">position [m]</text>"), std::string::npos);
+  EXPECT_NE(section(html, "model").find(">position [m]</text>"), std::string::npos);
+  const std::string radians = report::render_report(minimal_inputs());
+  EXPECT_NE(section(radians, "controller").find(">angle [rad]</text>"), std::string::npos);
+  EXPECT_EQ(radians.find("position [rad]"), std::string::npos);
+}
+
+TEST(Report, GivenParametersHaveNoSigmaAndFittedOnesDo) {
+  report::ReportInputs in = minimal_inputs();
+  in.model.document["stddev"] = {{"K", 0.02}, {"tau", 0.0004}, {"coulomb", 0.003}, {"offset", 0.001}};
+  in.model.document["given"] = {"u_max", "delay"};
+  in.model.document["identification"] = {{"output_kind", "position"}, {"friction", "coulomb"}};
+  reparse(in);
+  ASSERT_EQ(in.model.given.size(), 2u);
+  const std::string model = section(report::render_report(in), "model");
+  const std::string K = g(in.model.plant.K, 6), delay = g(in.model.plant.delay, 6);
+  EXPECT_NE(model.find("<td>K (velocity gain)</td><td>" + K + "</td><td>fitted</td><td>± 0.02</td>"), std::string::npos);
+  EXPECT_NE(model.find("<td>input delay</td><td>" + delay + "</td><td><b>given</b></td><td>—</td><td>—</td>"), std::string::npos);
+  EXPECT_NE(model.find("<td>u_max (saturation)</td><td>12</td><td><b>given</b></td><td>—</td>"), std::string::npos);
+  EXPECT_NE(model.find("<td>Vs (static friction)</td><td>" + g(in.model.plant.static_friction, 6) + "</td><td>= Vc (no separate static friction)</td>"),
+            std::string::npos);
+  EXPECT_EQ(count(model, "<td><b>given</b></td>"), 2u);
+  EXPECT_EQ(count(model, "<td>fitted</td>"), 4u);  // K, tau, coulomb, offset (the Coulomb model's Vs is Vc)
+  // The delay searched (not given): fitted, without a σ.
+  in.model.document["given"] = {"u_max"};
+  reparse(in);
+  EXPECT_NE(section(report::render_report(in), "model").find("<td>input delay</td><td>" + delay + "</td><td>fitted (searched on a grid, no σ)</td><td>—</td>"),
+            std::string::npos);
+}
+
+TEST(Report, SamplingIsDescribedWithMedianRangeRefreshGapsAndAHistogram) {
+  report::ReportInputs in = minimal_inputs();
+  EXPECT_EQ(section(report::render_report(in), "data").find("<g class=\"bars\""), std::string::npos);  // no "sampling"
+  // An Arduino-like log: 0.23 ms at rest, 7–15 ms at speed, a 20 ms refresh, 3 gaps.
+  std::vector<double> edges;
+  for (int i = 0; i <= 12; ++i) edges.push_back(0.23e-3 * std::pow(15.0 / 0.23, i / 12.0));
+  const std::vector<int> counts = {400, 120, 30, 0, 0, 0, 5, 10, 40, 80, 150, 60};
+  in.model.document["sampling"] = {{"rows", 900},          {"fitted_samples", 700}, {"median_interval", 0.0004},
+                                   {"min_interval", 0.23e-3}, {"max_interval", 0.015},
+                                   {"histogram", {{"edges", edges}, {"counts", counts}}},
+                                   {"gap_threshold", 0.17}, {"gaps", 3}, {"refresh_period", 0.02}};
+  const std::string data = section(report::render_report(in), "data");
+  EXPECT_NE(data.find("<td>median interval</td><td>0.4 ms (2500 Hz)</td>"), std::string::npos);
+  EXPECT_NE(data.find("<td>0.23 ms – 15 ms (non-uniform)</td>"), std::string::npos);
+  EXPECT_NE(data.find("<td>held samples: refresh period</td><td>20 ms</td>"), std::string::npos);
+  EXPECT_NE(data.find("<td>gaps (intervals over 170 ms)</td><td>3 (each starts a new shooting segment)</td>"), std::string::npos);
+  EXPECT_NE(data.find("<td>900 rows, 700 fresh samples fitted</td>"), std::string::npos);
+  const std::size_t bars = data.find("<g class=\"bars\"");
+  ASSERT_NE(bars, std::string::npos);
+  EXPECT_EQ(count(data.substr(bars, data.find("</g>", bars) - bars), "<rect"), 12u);
+  EXPECT_NE(data.find("Row intervals: 895 intervals in 12 log-spaced bins"), std::string::npos);
+  EXPECT_EQ(testing::well_formed(report::render_report(in)), "");
+  // A mistyped section is a DataError naming it, not a silent blank.
+  in.model.document["sampling"]["gaps"] = "three";
+  EXPECT_THROW(report::render_report(in), DataError);
+}
+
+json tracking_gains(const std::vector<double>& with, const std::vector<double>& without) {
+  std::vector<double> time;
+  for (std::size_t k = 0; k < with.size(); ++k) time.push_back(0.01 * static_cast<double>(k));
+  double w = 0, wo = 0;
+  for (std::size_t k = 0; k < with.size() && time[k] <= 0.05 + 1e-9; ++k) {
+    w = std::max(w, std::fabs(with[k]));
+    wo = std::max(wo, std::fabs(without[k]));
+  }
+  return {{"reference", {{"kind", "trapezoid"}, {"distance", 2.0}, {"velocity", 20.0}, {"acceleration", 400.0},
+                         {"duration", 0.05}, {"max_tracking_error", 0.02}}},
+          {"tracking", {{"feedforward", true}, {"convention", "u = PID + kG + kS*sign(v_ref) + kV*v_ref + kA*a_ref"},
+                        {"kS", 0.3}, {"kV", 0.204}, {"kA", 0.0173}, {"kG", 0.0},
+                        {"max_error_feedforward", w}, {"max_error_feedback_only", wo},
+                        {"time", time}, {"error_feedforward", with}, {"error_feedback_only", without}}}};
+}
+
+TEST(Report, TrackingErrorIsPlottedWithAndWithoutFeedforward) {
+  report::ReportInputs in = minimal_inputs();
+  EXPECT_EQ(report::render_report(in).find("id=\"tracking\""), std::string::npos);  // a step tuning
+  const json extra = tracking_gains({0.0, 0.004, 0.006, 0.005, 0.003, 0.001, 0.0005, 0.0},
+                                    {0.0, 0.08, 0.2, 0.27, 0.12, -0.13, -0.05, -0.01});
+  in.gains.document["reference"] = extra["reference"];
+  in.gains.document["tracking"] = extra["tracking"];
+  const std::string html = report::render_report(in);
+  EXPECT_EQ(testing::well_formed(html), "");
+  const std::string tracking = section(html, "tracking");
+  ASSERT_NE(tracking, "");
+  EXPECT_LT(html.find("id=\"controller\""), html.find("id=\"tracking\""));
+  EXPECT_EQ(count(tracking, "<figure class=\"plot\">"), 1u);
+  EXPECT_NE(tracking.find("<title>with feedforward</title>"), std::string::npos);
+  EXPECT_NE(tracking.find("<title>feedback only</title>"), std::string::npos);
+  EXPECT_NE(tracking.find(">end of the move</text>"), std::string::npos);
+  // Both largest errors during the move (t ≤ 0.05 s), the one over the 0.02 limit in red, and their ratio.
+  EXPECT_NE(tracking.find("<td>with feedforward</td><td>0.006</td><td>0.006</td><td>0.02</td>"), std::string::npos);
+  EXPECT_NE(tracking.find("<td>feedback only</td><td><span class=\"miss\">0.27</span></td><td>0.27</td>"), std::string::npos);
+  EXPECT_NE(tracking.find("<td>ratio with / without</td><td>" + g(0.006 / 0.27, 3) + "</td>"), std::string::npos);
+  // Arrays of different lengths (a damaged file) leave the section out rather than plot a mismatch.
+  in.gains.document["tracking"]["error_feedback_only"] = json::array({0.0});
+  EXPECT_EQ(report::render_report(in).find("id=\"tracking\""), std::string::npos);
 }
 
 }  // namespace

@@ -272,6 +272,11 @@ struct IdentifyResult {
   double delay_step = 0.0;              ///< the delay search's step: the median row interval [s]
   double sample_time = 0.0;             ///< median sampling interval [s]
   SamplingSummary sampling;             ///< the intervals as logged
+  double window_start = -std::numeric_limits<double>::infinity();  ///< the fit window as given [s] (IdentifyOptions)
+  double window_end = std::numeric_limits<double>::infinity();     ///< the fit window as given [s] (IdentifyOptions)
+  /// Plant parameters the options fixed instead of fitting, model.json names: "u_max" (a finite u_max),
+  /// "delay" (delay_samples ≥ 0), "offset" (fit_offset false and a friction model with an offset).
+  std::vector<std::string> given;
   double epsilon = 0.0;                 ///< friction regularization used [out/s]
   /// Fitted parameters in order, names as in model.json: "K", "tau", "coulomb", "static", "offset",
   /// or "coulomb_positive", "coulomb_negative".

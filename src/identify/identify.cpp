@@ -157,6 +157,11 @@ IdentifyResult finish_model(const ModelFit& m, bool as_stiction = false) {
   result.plant = exact_plant(best.p, options.friction);
   result.plant.delay = coarse.delay;
   result.plant.u_max = options.u_max;
+  result.window_start = options.window_start;
+  result.window_end = options.window_end;
+  if (std::isfinite(options.u_max)) result.given.push_back("u_max");
+  if (options.delay_samples >= 0) result.given.push_back("delay");
+  if (!options.fit_offset && options.friction != FrictionModel::kAsymmetric) result.given.push_back("offset");
   if (options.friction == FrictionModel::kAsymmetric) {
     result.coulomb_positive = best.p.coulomb_positive;
     result.coulomb_negative = best.p.coulomb_negative;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "motortune/error.hpp"
 #include "motortune/io/csv.hpp"
@@ -109,6 +110,11 @@ nlohmann::json identify_result_to_json(const IdentifyResult& r, const Units& uni
                      {"gap_threshold", sm.gap_threshold},
                      {"gaps", sm.gaps},
                      {"refresh_period", number_or_null(sm.refresh_period)}};
+  // The fit window as given (null: the whole log; an open side null), and the parameters the user fixed.
+  const bool windowed = std::isfinite(r.window_start) || std::isfinite(r.window_end);
+  out["fit_window"] = windowed ? nlohmann::json{{"start", number_or_null(r.window_start)}, {"end", number_or_null(r.window_end)}}
+                               : nlohmann::json();
+  out["given"] = r.given;
   if (validation) out["validation"] = validation_to_json(*validation);
   if (!r.model_choice.candidates.empty()) {
     nlohmann::json candidates = nlohmann::json::array();
@@ -218,6 +224,51 @@ std::vector<Warning> warnings_from_json(const nlohmann::json& document, const st
     out.push_back(std::move(w));
   }
   return out;
+}
+
+bool sampling_from_json(const nlohmann::json& document, const std::string& source, SamplingSummary& out) {
+  if (!document.is_object() || !document.contains("sampling") || document["sampling"].is_null()) return false;
+  const nlohmann::json& s = document["sampling"];
+  const auto fail = [&](const std::string& key, const std::string& message) {
+    throw DataError(source + ": sampling." + key + ": " + message);
+  };
+  if (!s.is_object()) fail("", "must be an object");
+  const auto number = [&](const char* key, bool nullable) {
+    if (!s.contains(key) || (nullable && s[key].is_null())) return std::numeric_limits<double>::quiet_NaN();
+    if (!s[key].is_number() || !std::isfinite(s[key].get<double>()) || s[key].get<double>() < 0.0)
+      fail(key, nullable ? "must be a number >= 0 or null" : "must be a number >= 0");
+    return s[key].get<double>();
+  };
+  const auto count = [&](const nlohmann::json& v, const std::string& key) {
+    if (!v.is_number_integer() || v.get<long long>() < 0) fail(key, "must be a whole number >= 0");
+    return v.get<std::size_t>();
+  };
+  SamplingSummary r;
+  if (s.contains("rows")) r.rows = count(s["rows"], "rows");
+  if (s.contains("fitted_samples")) r.fitted_samples = count(s["fitted_samples"], "fitted_samples");
+  if (s.contains("gaps")) r.gaps = count(s["gaps"], "gaps");
+  r.median_interval = number("median_interval", false);
+  r.min_interval = number("min_interval", false);
+  r.max_interval = number("max_interval", false);
+  r.gap_threshold = number("gap_threshold", false);
+  r.refresh_period = number("refresh_period", true);
+  for (double* v : {&r.median_interval, &r.min_interval, &r.max_interval, &r.gap_threshold})
+    if (std::isnan(*v)) *v = 0.0;  // absent
+  if (s.contains("histogram")) {
+    const nlohmann::json& h = s["histogram"];
+    if (!h.is_object() || !h.contains("edges") || !h.contains("counts") || !h["edges"].is_array() || !h["counts"].is_array())
+      fail("histogram", "must be {\"edges\": [...], \"counts\": [...]}");
+    for (const nlohmann::json& c : h["counts"]) r.histogram_counts.push_back(count(c, "histogram.counts"));
+    for (const nlohmann::json& e : h["edges"]) {
+      if (!e.is_number() || !std::isfinite(e.get<double>()) || (!r.histogram_edges.empty() && !(e.get<double>() >= r.histogram_edges.back())))
+        fail("histogram.edges", "must be non-decreasing finite numbers");
+      r.histogram_edges.push_back(e.get<double>());
+    }
+    if (r.histogram_edges.size() != (r.histogram_counts.empty() ? r.histogram_edges.size() : r.histogram_counts.size() + 1))
+      fail("histogram.edges", "must have one more entry than histogram.counts");
+  }
+  out = std::move(r);
+  return true;
 }
 
 std::string fit_traces_to_csv(const std::vector<FitTrace>& traces) {

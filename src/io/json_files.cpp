@@ -221,6 +221,27 @@ ModelDocument parse_model_json(std::string_view text, const std::string& source)
       if (out.refresh_period < 0.0) measurement.fail("refresh_period", "must be >= 0 (or null: not held)");
     }
   }
+  if (const auto w = out.document.find("fit_window"); w != out.document.end() && !w->is_null()) {
+    const Section window(require_object(out.document, source, "fit_window", "start, end [s]"), source, "fit_window");
+    for (const auto& [key, target] : {std::pair{"start", &out.fit_window_start}, std::pair{"end", &out.fit_window_end}}) {
+      if (const json* v = window.find(key); v != nullptr && !v->is_null()) *target = window.number(*v, key);
+    }
+    if (!(out.fit_window_start < out.fit_window_end)) window.fail("end", "must be after fit_window.start");
+  }
+  if (const auto given = out.document.find("given"); given != out.document.end()) {
+    static const char* const kKeys[] = {"K", "tau", "coulomb", "static", "offset", "delay", "u_max"};
+    if (!given->is_array()) throw DataError(source + ": given: must be an array of plant keys, found " + type_name(*given));
+    for (const json& name : *given) {
+      const bool known = name.is_string() && std::any_of(std::begin(kKeys), std::end(kKeys), [&](const char* k) {
+                           return name.get_ref<const std::string&>() == k;
+                         });
+      if (!known)
+        throw DataError(source + ": given: " +
+                        (name.is_string() ? "\"" + quote_for_message(name.get<std::string>()) + "\"" : std::string(type_name(name))) +
+                        " is not a plant key (K, tau, coulomb, static, offset, delay, u_max)");
+      out.given.push_back(name.get<std::string>());
+    }
+  }
   if (const auto id = out.document.find("identification"); id != out.document.end() && id->is_object()) {
     if (const auto ts = id->find("sample_time"); ts != id->end() && ts->is_number() && ts->get<double>() > 0.0 &&
                                                  std::isfinite(ts->get<double>()))

@@ -27,21 +27,49 @@ std::vector<FitTrace> fit_traces(const std::vector<Experiment>& experiments, con
   return traces;
 }
 
-void fit_plots(Html& h, const std::vector<FitTrace>& traces, const io::Units& u, const std::string& what) {
+constexpr const char* kWindowColor = "#56B4E9";
+
+/// The fit window as model.json records it (identify --window), when the model was fitted on part of
+/// the log: shaded in the identification's time plots, the samples outside still drawn.
+bool fit_window(const ReportInputs& in, XBand& band) {
+  const double start = in.model.fit_window_start, end = in.model.fit_window_end;
+  if (!std::isfinite(start) && !std::isfinite(end)) return false;
+  band = {start, end, "fit window", kWindowColor};
+  return true;
+}
+
+std::string window_text(const ReportInputs& in) {
+  const double start = in.model.fit_window_start, end = in.model.fit_window_end;
+  const std::string tu = escape(in.model.units.time);
+  return (std::isfinite(start) ? num(start, 6) + " " + tu : "the log's start") + " to " +
+         (std::isfinite(end) ? num(end, 6) + " " + tu : "the log's end");
+}
+
+void fit_plots(Html& h, const std::vector<FitTrace>& traces, const ReportInputs& in, const std::string& what,
+               bool windowed) {
+  const io::Units& u = in.model.units;
+  XBand window;
+  const bool shade = windowed && fit_window(in, window);
+  const std::string shaded = shade ? " The shaded span is the fit window (" + window_text(in) +
+                                         ", <code>fit_window</code> in the model file); the samples outside it were "
+                                         "not fitted and are drawn as the model predicts them."
+                                   : "";
   for (std::size_t i = 0; i < traces.size() && i < kMaxExperimentPlots; ++i) {
     const FitTrace& t = traces[i];
     Plot fit;
     fit.title = what + ": measured vs model — " + t.source;
     fit.x_label = "time [" + u.time + "]";
-    fit.y_label = "output [" + u.output + "]";
+    fit.y_label = output_label(in);
     fit.series.push_back({"measured", t.time, t.measured, kMeasuredColor});
     fit.series.push_back({"model", t.time, t.simulated, kTunedColor, true});
+    if (shade) fit.xbands.push_back(window);
     h.raw(figure(fit, "Measured output and the identified model simulated from each shooting segment's fitted "
-                      "initial state under the recorded input."));
+                      "initial state under the recorded input." + shaded));
     Plot residual;
     residual.title = what + ": residual — " + t.source;
     residual.x_label = fit.x_label;
-    residual.y_label = "measured − model [" + u.output + "]";
+    residual.y_label = "measured − model [" + output_unit(in) + "]";
+    if (shade) residual.xbands.push_back(window);
     std::vector<double> r(t.time.size());
     for (std::size_t k = 0; k < r.size(); ++k) r[k] = t.measured[k] - t.simulated[k];
     residual.series.push_back({"residual", t.time, r, "#CC79A7"});
@@ -56,9 +84,9 @@ void fit_plots(Html& h, const std::vector<FitTrace>& traces, const io::Units& u,
 /// The sensor identify recorded (model.json "measurement"): quantum and noise with how each was found.
 /// A model without the record (written before identify kept it, or by hand) gets one sentence on the
 /// plant's counts_per_unit, which is all the simulations use.
-void measurement_table(Html& h, const json& md, const PlantModel& plant, const io::Units& u) {
+void measurement_table(Html& h, const json& md, const PlantModel& plant, const io::Units& u, const std::string& measured) {
   const json& m = at(md, "measurement");
-  const std::string out = escape(u.output);
+  const std::string out = escape(u.output), mu = escape(measured);
   const std::string simulated =
       plant.counts_per_unit > 0
           ? "The simulations below quantize with the plant's counts_per_unit " + num(plant.counts_per_unit, 6) + " counts/" +
@@ -77,14 +105,16 @@ void measurement_table(Html& h, const json& md, const PlantModel& plant, const i
     return std::isnan(v) ? std::string("not detected") : num(v, 4) + " " + escape(u.time);
   };
   const double q = jnum(m, "quantum"), counts = jnum(m, "counts_per_unit"), sigma = jnum(m, "noise_stddev");
-  const std::string quantum = q > 0 ? num(q, 6) + " " + out + " (" + num(counts, 6) + " counts/" + out + ")" : "none detected";
+  // The lattice and the noise are in the logged output's unit (per time for a velocity log).
+  const std::string per = mu.find('/') == std::string::npos ? mu : "(" + mu + ")";
+  const std::string quantum = q > 0 ? num(q, 6) + " " + mu + " (" + num(counts, 6) + " counts/" + per + ")" : "none detected";
   // What the controller sees: noise and quantization error add in variance (q²/12 for a uniform error).
   const double seen = std::sqrt((std::isnan(sigma) ? 0.0 : sigma * sigma) + (q > 0 ? q * q / 12.0 : 0.0));
   h.p("Measurement (the sensor as the log shows it; <code>measurement</code> in the model file):");
   h.raw(table({"sensor", "value", "how it was found"},
               {{"quantum q (counts per unit)", quantum, text("quantum_method")},
-               {"noise σ", std::isnan(sigma) ? "—" : num(sigma, 4) + " " + out, text("noise_method")},
-               {"σ the controller sees √(σ² + q²/12)", num(seen, 4) + " " + out, "noise and quantization error"},
+               {"noise σ", std::isnan(sigma) ? "—" : num(sigma, 4) + " " + mu, text("noise_method")},
+               {"σ the controller sees √(σ² + q²/12)", num(seen, 4) + " " + mu, "noise and quantization error"},
                {"refresh period (the sensor's update interval)", detected("refresh_period"), "—"},
                {"velocity lag (a filtered velocity behind the angle)", detected("velocity_lag"), "—"}}));
   h.p(simulated);
@@ -107,9 +137,10 @@ void data_section(Html& h, const ReportInputs& in, const io::Units& u) {
     for (const auto& f : in.log_files) names += (names.empty() ? "" : ", ") + ("<code>" + escape(f) + "</code>");
     return names;
   }() + "; " + std::to_string(in.experiments.size()) + " experiment segment(s).");
-  h.raw(table({"experiment", "samples", "sample time", "time [" + escape(u.time) + "]",
-               "input [" + escape(u.input) + "]", "output [" + escape(u.output) + "]"},
+  h.raw(table({"experiment", "samples", "median interval", "time [" + escape(u.time) + "]",
+               "input [" + escape(u.input) + "]", "output: " + escape(output_label(in))},
               rows));
+  sampling_table(h, in, u);
 }
 
 void model_section(Html& h, const ReportInputs& in, const io::Units& u) {
@@ -119,6 +150,10 @@ void model_section(Html& h, const ReportInputs& in, const io::Units& u) {
   h.p("P(s) = K e<sup>−s·delay</sup> / (s (τ s + 1)) with Coulomb/static friction, input offset and saturation "
       "(model file <code>" + escape(in.model_source) + "</code>).");
   const json stddev = md.contains("stddev") ? md["stddev"] : json::object();
+  const bool has_given = md.contains("given") && md["given"].is_array();
+  const auto given = [&](const std::string& key) {
+    return std::find(in.model.given.begin(), in.model.given.end(), key) != in.model.given.end();
+  };
   struct Row { const char* key; const char* name; std::string unit; };
   const std::vector<Row> rows = {{"K", "K (velocity gain)", u.output + "/(" + u.input + "·" + u.time + ")"},
                                  {"tau", "τ (time constant)", u.time},
@@ -126,32 +161,43 @@ void model_section(Html& h, const ReportInputs& in, const io::Units& u) {
                                  {"static", "Vs (static friction)", u.input},
                                  {"offset", "offset", u.input},
                                  {"delay", "input delay", u.time},
-                                 {"u_max", "u_max (given)", u.input}};
+                                 {"u_max", "u_max (saturation)", u.input}};
   std::vector<std::vector<std::string>> cells;
   for (const Row& r : rows) {
+    const std::string key = r.key;
     const double value = jnum(plant_json, r.key);
     const double sigma = jnum(stddev, r.key);
     std::string shown = plant_json.contains(r.key) && plant_json[r.key].is_null() ? "none" : num(value, 6);
-    // The saturation is never fitted: identify takes it from --u-max (a hand-written model states it).
-    const bool given = std::string(r.key) == "u_max" && std::isnan(sigma);
-    cells.push_back({r.name, shown, given ? "given, not fitted" : std::isnan(sigma) ? "—" : "± " + num(sigma, 2),
-                     std::isnan(sigma) || value == 0 ? "—" : num(100 * sigma / std::fabs(value), 2) + " %",
-                     escape(r.unit)});
+    // model.json "given" names what the user fixed (--u-max, --delay, --no-offset); a file without the
+    // key (older, or hand-written) has the saturation given, as identify never fits it.
+    const bool is_given = has_given ? given(key) : key == "u_max";
+    const bool fitted = !is_given && stddev.is_object() && stddev.contains(r.key);
+    std::string basis = "not fitted";
+    if (is_given) basis = "<b>given</b>";
+    else if (fitted) basis = "fitted";
+    else if (key == "delay" && md.contains("identification")) basis = "fitted (searched on a grid, no σ)";
+    else if (key == "static" && jnum(plant_json, "static") == jnum(plant_json, "coulomb")) basis = "= Vc (no separate static friction)";
+    const bool show_sigma = fitted && !std::isnan(sigma);
+    cells.push_back({r.name, shown, basis, show_sigma ? "± " + num(sigma, 2) : fitted ? "unavailable" : "—",
+                     show_sigma && value != 0 ? num(100 * sigma / std::fabs(value), 2) + " %" : "—", escape(r.unit)});
   }
-  h.raw(table({"parameter", "value", "σ", "σ / value", "unit"}, cells));
-  measurement_table(h, md, in.model.plant, u);
+  h.raw(table({"parameter", "value", "", "σ", "σ / value", "unit"}, cells));
+  if (has_given || md.contains("stddev"))
+    h.p("<b>fitted</b>: identified from the log, ± one standard deviation; <b>given</b>: fixed by the user (<code>given</code> "
+        "in the model file: --u-max, --delay, --no-offset), no σ.");
+  measurement_table(h, md, in.model.plant, u, output_unit(in));
 
   if (md.contains("fit") && md["fit"].is_object()) {
     const json& f = md["fit"];
     h.p("Fit: <b>" + num(jnum(f, "nrmse_fit_percent"), 4) + " %</b> (NRMSE fit 100·(1 − ‖y − ŷ‖/‖y − ȳ‖)), RMSE " +
-        num(jnum(f, "rmse")) + " " + escape(u.output) + ", " + num(jnum(f, "samples"), 10) + " samples in " +
+        num(jnum(f, "rmse")) + " " + escape(output_unit(in)) + ", " + num(jnum(f, "samples"), 10) + " samples in " +
         num(jnum(f, "segments"), 10) + " shooting segments of " + num(jnum(f, "horizon"), 3) + " s; " +
         num(jnum(f, "iterations"), 10) + " iterations, " +
         escape(f.contains("termination") && f["termination"].is_string() ? f["termination"].get<std::string>() : "") +
         ".");
   }
   if (const std::string c = model_choice_paragraph(md); !c.empty()) h.p(c);
-  if (const std::string v = validation_paragraph(md, u.output); !v.empty()) h.p(v);
+  if (const std::string v = validation_paragraph(md, output_unit(in)); !v.empty()) h.p(v);
   if (md.contains("correlation") && md["correlation"].is_object() && md["correlation"].contains("names")) {
     const json& c = md["correlation"];
     std::vector<std::string> header = {""};
@@ -181,11 +227,13 @@ void model_section(Html& h, const ReportInputs& in, const io::Units& u) {
   }
   FitFigures figures;
   const auto traces = fit_traces(in.experiments, in.model.plant, md, figures);
-  fit_plots(h, traces, u, "identification");
+  if (std::isfinite(in.model.fit_window_start) || std::isfinite(in.model.fit_window_end))
+    h.p("Fit window: " + window_text(in) + " (<code>fit_window</code>); the fit figures above are over that span only.");
+  fit_plots(h, traces, in, "identification", true);
   if (!in.validation.empty()) {
     FitFigures validation;
     const auto v = fit_traces(in.validation, in.model.plant, md, validation);
-    fit_plots(h, v, u, "validation");
+    fit_plots(h, v, in, "validation", false);
   }
 }
 

@@ -136,7 +136,7 @@ void controller_section(Html& h, const ReportInputs& in, const io::Units& u, con
   Plot step;
   step.title = "Closed-loop step response with the spec envelope";
   step.x_label = "time [" + u.time + "]";
-  step.y_label = "angle [" + u.output + "]";
+  step.y_label = position_label(u);
   step.series.push_back({"reference", time, r, "#555555", true, 1.2, true});
   step.series.push_back({"tuned controller", time, y, kTunedColor});
   const double a = spec.step;
@@ -198,7 +198,7 @@ void baselines_section(Html& h, const ReportInputs& in, const io::Units& u, cons
   Plot overlay;
   overlay.title = "Step responses: tuned vs the lab's designs and the rule-based tuning";
   overlay.x_label = "time [" + u.time + "]";
-  overlay.y_label = "angle [" + u.output + "]";
+  overlay.y_label = position_label(u);
   const char* palette[] = {"#E69F00", "#56B4E9", "#009E73", "#F0E442", "#CC79A7", "#D55E00", "#999999"};
   std::vector<std::vector<std::string>> rows;
   // A figure that misses its spec limit is marked in red, so the table shows where each design fails.
@@ -312,7 +312,7 @@ void robustness_section(Html& h, const ReportInputs& in, const io::Units& u, con
       Plot spread;
       spread.title = "Step responses over " + std::to_string(plants.size()) + " plants drawn from the model's uncertainty";
       spread.x_label = "time [" + u.time + "]";
-      spread.y_label = "angle [" + u.output + "]";
+      spread.y_label = position_label(u);
       for (std::size_t i = 0; i < plants.size(); ++i) {
         const Trajectory t = step_run(plants[i], g, spec, span, false);
         spread.series.push_back({i == 0 ? "sampled plants" : "", t.time, t.output, "#999999", false, 0.8});
@@ -382,6 +382,7 @@ std::string render_report(const ReportInputs& in) {
   data_section(h, in, u);
   model_section(h, in, u);
   controller_section(h, in, u, spec);
+  tracking_section(h, in, u);
   actuator_section(h, in, u, spec);
   tradeoff_section(h, in, u);
   baselines_section(h, in, u, spec);

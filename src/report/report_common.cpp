@@ -1,5 +1,6 @@
 // motortune report — the helpers every section uses (report_internal.hpp).
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -89,6 +90,35 @@ std::string table(const std::vector<std::string>& header, const std::vector<std:
   s << "</tbody></table>\n";
   return s.str();
 }
+
+bool velocity_output(const ReportInputs& in) {
+  const json& kind = at(at(in.model.document, "identification"), "output_kind");
+  return kind.is_string() && kind.get<std::string>() == "velocity";
+}
+
+std::string output_unit(const ReportInputs& in) {
+  const io::Units& u = in.model.units;
+  if (!velocity_output(in)) return u.output;
+  const std::string per_time = "/" + u.time;
+  const bool already = u.output.size() > per_time.size() &&
+                       u.output.compare(u.output.size() - per_time.size(), per_time.size(), per_time) == 0;
+  return already ? u.output : u.output + per_time;
+}
+
+std::string position_quantity(const std::string& unit) {
+  std::string lower;
+  for (const char c : unit) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* angular : {"rad", "mrad", "deg", "degree", "degrees", "°", "rev", "revs", "revolution", "revolutions",
+                              "rot", "rotation", "rotations", "turn", "turns"})
+    if (lower == angular) return "angle";
+  return "position";
+}
+
+std::string output_label(const ReportInputs& in) {
+  return (velocity_output(in) ? "velocity" : position_quantity(in.model.units.output)) + " [" + output_unit(in) + "]";
+}
+
+std::string position_label(const io::Units& u) { return position_quantity(u.output) + " [" + u.output + "]"; }
 
 std::string requirement_label(const std::string& name) {
   std::string s = name;

@@ -63,6 +63,19 @@ struct Html {
 std::string table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
                   const std::string& css_class = "");
 
+/// Whether the log's output is a velocity (model.json identification.output_kind "velocity").
+bool velocity_output(const ReportInputs& in);
+/// The unit of the logged output: the model's output unit, per time unit for a velocity log ("in" →
+/// "in/s"; a unit already per time, "rad/s", stays).
+std::string output_unit(const ReportInputs& in);
+/// "angle" for an angular unit (rad, mrad, deg, degree(s), °, rev, revolution(s), rot, rotation(s),
+/// turn(s), case-insensitive), "position" for any other (m, mm, in, counts, …).
+std::string position_quantity(const std::string& unit);
+/// The axis label of the logged output: "velocity [in/s]", "angle [rad]", "position [m]".
+std::string output_label(const ReportInputs& in);
+/// The axis label of a simulated position: "angle [rad]" or "position [m]".
+std::string position_label(const io::Units& u);
+
 std::string requirement_label(const std::string& name);
 /// gains.json's spec, resolved on the model (a file without one: the controller's Ts).
 TuneSpec spec_of(const ReportInputs& in);
@@ -78,8 +91,12 @@ std::string model_choice_paragraph(const json& model_document);
 
 // The sections, in page order.
 void data_section(Html& h, const ReportInputs& in, const io::Units& u);
+/// Part of the data section: model.json "sampling" (median, range, refresh period, gaps, histogram).
+void sampling_table(Html& h, const ReportInputs& in, const io::Units& u);
 void model_section(Html& h, const ReportInputs& in, const io::Units& u);
 void controller_section(Html& h, const ReportInputs& in, const io::Units& u, const TuneSpec& spec);
+/// gains.json "tracking" (a profile reference): the tracking error with and without feedforward.
+void tracking_section(Html& h, const ReportInputs& in, const io::Units& u);
 void actuator_section(Html& h, const ReportInputs& in, const io::Units& u, const TuneSpec& spec);
 void tradeoff_section(Html& h, const ReportInputs& in, const io::Units& u);
 void baselines_section(Html& h, const ReportInputs& in, const io::Units& u, const TuneSpec& spec);

@@ -16,6 +16,12 @@
 //   "identification"      {"friction", "output_kind", "delay_samples", "sample_time", "epsilon",
 //                         "stddev_groups" (the sandwich's time blocks, 0 = none),
 //                         "sources": [...], optional "coulomb_positive"/"coulomb_negative"};
+//   "sampling"            {"rows", "fitted_samples", "median_interval", "min_interval", "max_interval",
+//                         "histogram": {"edges": [s…], "counts": […]}, "gap_threshold", "gaps",
+//                         "refresh_period" (null: fresh)} (identify_types.hpp SamplingSummary);
+//   "fit_window"          {"start", "end"} [s] as --window gave them (a side null: open), null when the
+//                         whole log was fitted;
+//   "given"               ["u_max", "delay", "offset"]: the plant keys the options fixed (not fitted);
 //   "validation"          optional, a held-out log (identify.hpp validate_model): {"prediction_rmse",
 //                         "prediction_nrmse_percent", "prediction_samples", "prediction_segments",
 //                         "horizon", "state_window" (the open-loop prediction, nothing refitted),
@@ -76,6 +82,12 @@ std::vector<Warning> warnings_from_json(const nlohmann::json& document, const st
 
 /// CSV with header experiment,time,measured,simulated,residual (experiment: 1-based index).
 std::string fit_traces_to_csv(const std::vector<FitTrace>& traces);
+
+/// model.json's "sampling" section read back (what identify_result_to_json writes from
+/// IdentifyResult::sampling): false when the document has no such section (or it is null); a DataError
+/// "SOURCE: sampling.KEY: …" for a key of the wrong type or a negative interval, or a histogram whose
+/// edges are not counts + 1 non-decreasing numbers (a uniform log's one bin may have equal edges).
+bool sampling_from_json(const nlohmann::json& document, const std::string& source, SamplingSummary& sampling);
 
 /// model.json's "measurement" section: counts_per_unit, quantum, quantum_method, noise_stddev,
 /// noise_method, refresh_period, velocity_lag (NaN → null).

@@ -5,7 +5,8 @@
 //                "units": {"input": "V", "output": "rad", "time": "s"}, "parameter_units": {"K", …}, ...}
 //               u_max null or absent = no saturation; "counts_per_unit" optional (0 = none);
 //               optional "measurement": {"counts_per_unit", "quantum", "quantum_method", "noise_stddev",
-//               "noise_method", "refresh_period", "velocity_lag"} (measurement.hpp; identify writes it).
+//               "noise_method", "refresh_period", "velocity_lag"} (measurement.hpp; identify writes it);
+//               optional "fit_window": {"start", "end"} (null = the whole log) and "given": [plant keys].
 //   gains.json  {"format": "motortune.gains/1",
 //                "controller": {"kp", "ki", "kd", "Tf", "Ts", "u_max", "anti_windup",
 //                               "setpoint_weight", "derivative_on"}, ...}
@@ -19,8 +20,10 @@
 // file and the key (e.g. "model.json: plant.tau: must be a number > 0").
 #pragma once
 
+#include <limits>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -44,6 +47,13 @@ struct ModelDocument {
   double noise_stddev = 0.0;     ///< measurement.noise_stddev [out]; 0 when absent
   double refresh_period = 0.0;   ///< measurement.refresh_period [s]; 0 when absent or null (not held)
   double log_sample_time = 0.0;  ///< identification.sample_time of the log [s]; 0 when absent
+  /// "fit_window": {"start", "end"} [s], the span identify fitted (--window); ∓∞ for a side that is
+  /// null or absent, and for a document without the key or with null (the whole log).
+  double fit_window_start = -std::numeric_limits<double>::infinity();
+  double fit_window_end = std::numeric_limits<double>::infinity();
+  /// "given": plant keys the user fixed rather than identify fitted ("u_max", "delay", "offset");
+  /// empty when absent (a file from before the key, or a hand-written model).
+  std::vector<std::string> given;
   nlohmann::json document;  ///< the whole parsed file (extra keys for later stages)
 };
 
