@@ -325,5 +325,41 @@ TEST_F(CliIdentify, DigitHeaderNameNamesItsOwnColumnInMessages) {
   expect_refused("\"" + write("digits.csv", csv) + "\" --time 2", kExitDataError, "digits.csv:32:1: time");
 }
 
+// Issue 15: the fit window and the fixed parameters are recorded in model.json, and the report shades
+// the window and marks the given parameters.
+TEST_F(CliIdentify, WindowAndFixedParametersAreRecordedAndTheReportShowsThem) {
+  const std::string log = good_log();
+  const std::string model = path("model.json");
+  const CliRun r = run("\"" + log + "\" --window 0.5,2.5 --delay 0 --u-max 12 -o \"" + model + "\"");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const io::ModelDocument doc = io::read_model_file(model);
+  EXPECT_EQ(doc.document["fit_window"], nlohmann::json({{"start", 0.5}, {"end", 2.5}}));
+  EXPECT_EQ(doc.fit_window_start, 0.5);
+  EXPECT_EQ(doc.fit_window_end, 2.5);
+  EXPECT_EQ(doc.given, (std::vector<std::string>{"u_max", "delay"}));
+  EXPECT_EQ(doc.document["sampling"]["rows"].get<std::size_t>(), 2001u);  // 0.5..2.5 s at 1 kHz
+  // The whole log, nothing fixed: no window, nothing given.
+  const std::string whole = path("whole.json");
+  ASSERT_EQ(run("\"" + log + "\" -o \"" + whole + "\"").exit_code, 0);
+  const io::ModelDocument plain = io::read_model_file(whole);
+  EXPECT_TRUE(plain.document["fit_window"].is_null());
+  EXPECT_TRUE(plain.given.empty());
+
+  const std::string html = path("report.html"), out = path("report.txt");
+  const std::string gains = std::string(MOTORTUNE_SOURCE_DIR) + "/datasets/gains/pd_z06_wn15.json";
+  const std::string command = std::string("\"") + MOTORTUNE_CLI + "\" report \"" + log + "\" --model \"" + model +
+                              "\" --gains \"" + gains + "\" -o \"" + html + "\" > \"" + out + "\" 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << slurp(out);
+  const std::string page = slurp(html);
+  std::size_t shaded = 0;
+  for (std::size_t at = page.find("class=\"xband\""); at != std::string::npos; at = page.find("class=\"xband\"", at + 1)) ++shaded;
+  EXPECT_EQ(shaded, 2u) << "the measured-vs-model and the residual plot";
+  EXPECT_NE(page.find("Fit window: 0.5 s to 2.5 s"), std::string::npos);
+  EXPECT_NE(page.find("<td>input delay</td><td>0</td><td><b>given</b></td><td>—</td>"), std::string::npos);
+  EXPECT_NE(page.find("<td>u_max (saturation)</td><td>12</td><td><b>given</b></td><td>—</td>"), std::string::npos);
+  EXPECT_NE(page.find("<td>rows fitted (inside the fit window)</td><td>2001</td>"), std::string::npos);
+  EXPECT_NE(page.find("<g class=\"bars\""), std::string::npos);
+}
+
 }  // namespace
 }  // namespace motortune

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -191,6 +192,34 @@ TEST_F(TuneCliMeasurement, TradeoffWritesTheFrontWithTheChosenPoint) {
   for (const auto& p : j["tradeoff"]) chosen += p["chosen"].get<bool>() ? 1 : 0;
   EXPECT_EQ(chosen, 1);
   EXPECT_EQ(run_cli("tune '" + path("model.json") + "' --tradeoff 1 -q").exit_code, 2);
+}
+
+// Issue 13 item 4: a profile tune's report plots the tracking error with and without feedforward and
+// quotes both largest errors as gains.json states them.
+TEST_F(TuneCli, ProfileTuneReportPlotsTheTrackingErrorWithAndWithoutFeedforward) {
+  const auto t = run_cli("tune '" + kLabPlant + "' --reference 'trapezoid:distance=2,velocity=20,acceleration=400' "
+                         "--max-tracking-error 0.02 -o '" + path("gains.json") + "'");
+  ASSERT_TRUE(t.exit_code == 0 || t.exit_code == 3) << t.err << t.out;
+  const nlohmann::json j = read_json(path("gains.json"));
+  const double with = j["tracking"]["max_error_feedforward"].get<double>();
+  const double without = j["tracking"]["max_error_feedback_only"].get<double>();
+  EXPECT_LE(with, 0.5 * without) << "the issue's acceptance: feedforward at least halves the error";
+  const std::string log = std::string(MOTORTUNE_SOURCE_DIR) + "/datasets/open_loop_staircase.csv";
+  const auto r = run_cli("report '" + log + "' --model '" + kLabPlant + "' --gains '" + path("gains.json") + "' -o '" +
+                         path("report.html") + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string html = testing::slurp(path("report.html"));
+  const std::size_t begin = html.find("<h2 id=\"tracking\"");
+  ASSERT_NE(begin, std::string::npos);
+  const std::string section = html.substr(begin, html.find("<h2 ", begin + 1) - begin);
+  EXPECT_NE(section.find("<title>with feedforward</title>"), std::string::npos);
+  EXPECT_NE(section.find("<title>feedback only</title>"), std::string::npos);
+  char cell[64];
+  std::snprintf(cell, sizeof cell, "<td>with feedforward</td><td>%.4g</td>", with);
+  EXPECT_NE(section.find(cell), std::string::npos) << cell;
+  std::snprintf(cell, sizeof cell, "%.4g", without);
+  EXPECT_NE(section.find(std::string("<td>feedback only</td><td><span class=\"miss\">") + cell + "</span></td>"), std::string::npos)
+      << "over the 0.02 limit: " << cell;
 }
 
 }  // namespace

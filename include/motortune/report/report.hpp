@@ -4,18 +4,26 @@
 // svg_plot.hpp, each in its own <figure class="plot">. Sections, numbered in the order they appear (one
 // whose keys are absent is left out; the navigation bar lists the sections present), each robust to the
 // keys an older document lacks:
-//   1. data        per experiment: source, samples, median sample time, time/input/output ranges;
-//   2. model       parameters ± σ (u_max marked given: identify takes it from --u-max), correlation matrix
+//   1. data        per experiment: source, samples, median row interval, time/input/output ranges (the
+//                  output as "velocity [in/s]" for a velocity log, "angle [rad]" for an angular unit,
+//                  "position [m]" otherwise); model.json "sampling": rows fitted, median interval, range,
+//                  held-sample refresh period, gaps, and a histogram of the row intervals (bars);
+//   2. model       parameters, each "fitted" (± σ) or "given" (model.json "given": --u-max, --delay,
+//                  --no-offset; no σ; a file without the key: u_max given), correlation matrix
 //                  (|ρ| > 0.99 flagged), warnings, fit % and RMSE; the sensor (model.json "measurement":
 //                  quantum and counts per unit, noise σ, each with its method sentence, refresh period and
-//                  velocity lag or "not detected"); measured vs simulated output and residuals (exact
-//                  model on the identification's shooting segments, identify.hpp evaluate_fit), and the
-//                  validation logs if given;
+//                  velocity lag or "not detected"); measured vs simulated output and residuals over the
+//                  whole log (exact model on the identification's shooting segments, identify.hpp
+//                  evaluate_fit) with model.json "fit_window" shaded, and the validation logs if given;
+//                  RMSE and residuals in the logged output's unit (per second for a velocity log);
 //   3. controller  the tuner's notes (gains on a search bound) first, gains in parallel and standard form
 //                  (Ti = kp/ki, Td = kd/kp), requirements, export snippets; closed-loop step with the spec
 //                  envelope (overshoot bound, ±band around the final value, steady-state band around r,
 //                  rise/settling limits), control input with ±u_max, the load-disturbance response when
 //                  the spec has one;
+//   3b. tracking   with gains.json "tracking" (a --reference profile): the tracking error r − y with and
+//                  without feedforward (two curves, the limit, the end of the move) and both largest
+//                  errors during the move;
 //   4. actuator    what the actuator will see: the gains re-simulated through the identified sensor (noise
 //                  σ from model.json "measurement", else the spec's; quantization from plant.counts_per_unit;
 //                  seed 1): u over the busiest 0.5 s of the standstill hold (second half of the step run,
