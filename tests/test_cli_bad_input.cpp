@@ -443,6 +443,10 @@ std::vector<BadInputCase> model_file_cases(const std::string& command, const std
        "bad\\.json:1:\\d+: number '4\\.9e999' is not a finite double"},
       {"ModelUnitsNotAnObject", R"({"format": "motortune.model/1", "plant": {"K": 4.9, "tau": 0.085}, "units": "V"})",
        "bad\\.json: units: must be an object"},
+      {"ModelFitWindowReversed", R"({"format": "motortune.model/1", "plant": {"K": 4.9, "tau": 0.085}, "fit_window": {"start": 3, "end": 1}})",
+       "bad\\.json: fit_window\\.end: must be after fit_window\\.start"},
+      {"ModelGivenUnknownKey", R"({"format": "motortune.model/1", "plant": {"K": 4.9, "tau": 0.085}, "given": ["u_max", "Kp"]})",
+       "bad\\.json: given: \"Kp\" is not a plant key"},
   };
   return json_file_cases(command, prefix, suffix, "bad.json", "Model", rows, out, kept);
 }

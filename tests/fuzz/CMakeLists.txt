@@ -2,7 +2,7 @@
 # the same entry functions over the seed corpus and the regression inputs (any compiler).
 #
 #   fuzz_csv          CSV log reader + log options (identify, report, autotune; metrics' reader)
-#   fuzz_model_json   model.json + its uncertainty (tune --robust)
+#   fuzz_model_json   model.json (fit_window, given, sampling) + its uncertainty (tune --robust)
 #   fuzz_gains_json   gains.json + exports
 #   fuzz_spec_json    spec.json (tune --spec) + validate/resolve
 #   fuzz_signal_spec  simulate --input/--reference

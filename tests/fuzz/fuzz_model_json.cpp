@@ -1,4 +1,5 @@
-// Fuzz target: model.json (io::parse_model_json) and its uncertainty (io::read_plant_uncertainty,
+// Fuzz target: model.json (io::parse_model_json, with its fit_window and given keys; the sampling
+// section by io::sampling_from_json) and its uncertainty (io::read_plant_uncertainty,
 // used by tune --robust, and the per-source σ sets, io::stddev_sets_from_json), with the plants drawn
 // from it (sample_plants).
 #include <cstddef>
@@ -43,6 +44,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* bytes, std::size_t siz
              model.units.time == again.units.time);
   // The whole document survives a dump (later stages rewrite documents they read).
   (void)motortune::io::parse_json_text(motortune::io::dump_json(model.document), "dump.json");
+
+  // The fit window and the given keys (issue 15) as read: an ordered window, known keys only.
+  FUZZ_CHECK(!(model.fit_window_start >= model.fit_window_end));
+  // The sampling section read back (the report's): absent, read, or a DataError; what is read has
+  // non-negative intervals and one more histogram edge than counts (or no counts).
+  try {
+    motortune::SamplingSummary sampling;
+    if (motortune::io::sampling_from_json(model.document, "fuzz.model.json", sampling)) {
+      FUZZ_CHECK(sampling.median_interval >= 0.0 && sampling.min_interval >= 0.0 && sampling.max_interval >= 0.0);
+      FUZZ_CHECK(sampling.histogram_counts.empty() || sampling.histogram_edges.size() == sampling.histogram_counts.size() + 1);
+    }
+  } catch (const motortune::DataError&) {
+  }
 
   // The per-source σ (identify's stddev_source, stddev_linearized, stddev_empirical): absent, read, or a
   // DataError; what is read is a σ ≥ 0 or NaN (null).
