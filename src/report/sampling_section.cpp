@@ -47,6 +47,10 @@ void sampling_table(Html& h, const ReportInputs& in, const io::Units& u) {
     bars.heights = {static_cast<double>(intervals)};
   }
   p.log_x = bars.edges.front() > 0 && bars.edges.back() > 3.0 * bars.edges.front();
+  if (p.log_x) {  // the bins' own span, not out to whole decades
+    p.x_min = bars.edges.front() / 1.25;
+    p.x_max = bars.edges.back() * 1.25;
+  }
   p.bars.push_back(bars);
   if (s.median_interval > 0) p.vlines.push_back({s.median_interval * scale, "median " + interval(s.median_interval), "#D55E00"});
   if (!std::isnan(s.refresh_period) && s.refresh_period * scale >= bars.edges.front() && s.refresh_period * scale <= bars.edges.back())
