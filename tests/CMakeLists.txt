@@ -29,6 +29,8 @@ endforeach()
 
 # The screenshot test decodes Chromium's PNG with zlib.
 find_package(ZLIB REQUIRED)
+# In-process runs of run_cli (the streams it is given): the command-line layer without main().
+target_link_libraries(test_cli_streams PRIVATE motortune_cli_lib)
 if(TARGET test_cli_autotune)
   target_link_libraries(test_cli_autotune PRIVATE ZLIB::ZLIB)
 endif()

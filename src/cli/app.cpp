@@ -16,11 +16,13 @@ int (*stdout_check)() = nullptr;
 
 void set_stdout_check(int (*check)()) { stdout_check = check; }
 
-void flush_stdout() {
-  std::cout.flush();
-  const int error = stdout_check != nullptr ? stdout_check() : 0;
+void flush_stdout(const Context& context) {
+  std::ostream& out = context.out();
+  out.flush();
+  // The process's stdout (main's stream) also reports write(2)'s errors, which its state cannot show.
+  const int error = stdout_check != nullptr && &out == &std::cout ? stdout_check() : 0;
   if (error != 0) throw DataError(std::string("stdout: cannot write: ") + std::strerror(error));
-  if (!std::cout) throw DataError("stdout: cannot write");
+  if (!out) throw DataError("stdout: cannot write");
 }
 
 int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& err, bool parse_only) {
@@ -29,6 +31,8 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   app.set_version_flag("--version", "motortune 0.1.0");
   Context context;
   context.parse_only = parse_only;
+  context.out_stream = &out;
+  context.err_stream = &err;
   add_design_command(app, context);
   add_simulate_command(app, context);
   add_metrics_command(app, context);

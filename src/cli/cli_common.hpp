@@ -13,6 +13,7 @@
 // checked; what goes to stdout is checked with flush_stdout() before the files, and again at exit.
 #pragma once
 
+#include <iostream>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -24,15 +25,20 @@ enum ExitCode : int { kExitOk = 0, kExitDataError = 1, kExitUsage = 2, kExitInfe
 /// State shared by the commands of one invocation.
 struct Context {
   int exit_code = kExitOk;  ///< a command sets this for a non-error outcome such as kExitInfeasible
+  std::ostream* out_stream = &std::cout;  ///< run_cli's `out`: results and summaries
+  std::ostream* err_stream = &std::cerr;  ///< run_cli's `err`: notes, warnings, progress
+  std::ostream& out() const { return *out_stream; }
+  std::ostream& err() const { return *err_stream; }
   /// Stop after parsing and validating the options: read no file, write none, compute nothing (the
   /// option-parsing fuzzer). Checks that need a file's content are skipped.
   bool parse_only = false;
 };
 
-/// Pushes out what the command has printed on std::cout and throws DataError "stdout: cannot write: …"
-/// when it could not be written (a full disk, a closed stdout). A command whose result goes to stdout
-/// calls it before it writes its files, so a lost result leaves no files; main() checks again at exit.
-void flush_stdout();
+/// Pushes out what the command has printed on context.out() and throws DataError "stdout: cannot
+/// write: …" when it could not be written (a full disk, a closed stdout). A command whose result goes
+/// to stdout calls it before it writes its files, so a lost result leaves no files; main() checks
+/// again at exit.
+void flush_stdout(const Context& context);
 
 /// Installed by main(): writes out the process's stdout buffer and returns the first write error
 /// (errno), 0 if none. Without it (the fuzzer's streams) flush_stdout only looks at std::cout's state.

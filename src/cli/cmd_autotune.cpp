@@ -39,16 +39,19 @@ struct AutotuneArgs {
 /// Progress on stderr unless --quiet: one line per stage; on a terminal also a live evaluation count
 /// (a log file or a pipe gets the stage lines only, without control characters).
 struct Progress {
+  std::ostream* err = &std::cerr;
   bool enabled = false;
   bool terminal = false;
   void stage(const std::string& text) const {
-    if (enabled) std::cerr << (terminal ? "\r\033[K" : "") << "[autotune] " << text << "\n";
+    if (enabled) *err << (terminal ? "\r\033[K" : "") << "[autotune] " << text << "\n";
   }
   static void on_tune(void* user, int evaluations, double best_cost) {
     const auto* self = static_cast<const Progress*>(user);
     if (!self->enabled || !self->terminal) return;
-    std::fprintf(stderr, "\r\033[K[autotune] tuning: %d evaluations, best cost %.6g", evaluations, best_cost);
-    std::fflush(stderr);
+    char line[128];
+    std::snprintf(line, sizeof line, "\r\033[K[autotune] tuning: %d evaluations, best cost %.6g", evaluations,
+                  best_cost);
+    *self->err << line << std::flush;
   }
 };
 
@@ -56,8 +59,10 @@ bool follow_needed(const TuneFlags& flags, const TuneResult& result) { return !r
 
 void run(AutotuneArgs& a, Context& context) {
   Progress progress;
+  progress.err = &context.err();
   progress.enabled = !a.quiet;
-  progress.terminal = ::isatty(STDERR_FILENO) == 1;
+  // The live count only on the process's own terminal (a caller's stream gets the stage lines).
+  progress.terminal = &context.err() == &std::cerr && ::isatty(STDERR_FILENO) == 1;
   namespace fs = std::filesystem;
   const fs::path dir(a.out_dir);
   // The non-throwing status: a path the system refuses (too long, no permission) is the user's to fix,
@@ -125,8 +130,8 @@ void run(AutotuneArgs& a, Context& context) {
       identified_model_json(identified, measurement, identify_units(a.identify), sources, validated), model_path);
   const io::ModelDocument model = io::parse_model_json(model_text, model_path);
   if (!a.quiet) {
-    print_identify_summary(std::cout, identified, validated);
-    print_measurement_summary(std::cout, measurement, identify_units(a.identify));
+    print_identify_summary(context.out(), identified, validated);
+    print_measurement_summary(context.out(), measurement, identify_units(a.identify));
   }
 
   std::string notes;
@@ -136,9 +141,9 @@ void run(AutotuneArgs& a, Context& context) {
   a.tune.options.progress = &Progress::on_tune;
   a.tune.options.progress_user = &progress;
   const PlantModel plant = tuning_plant(a.tune, model.plant, notes);
-  std::cerr << notes;
+  context.err() << notes;
   const TuneResult tuned = tune(plant, spec, a.tune.options);
-  if (progress.enabled && progress.terminal) std::cerr << "\n";
+  if (progress.enabled && progress.terminal) context.err() << "\n";
   if (follow_needed(a.tune, tuned)) progress.stage("re-tuning: the binding trade-off / the trade-off front");
   const TuneFollowUp follow = follow_up(plant, spec, a.tune, tuned);
   nlohmann::json gains = tuned_gains_json(tuned, a.tune, correlated, follow);
@@ -146,8 +151,8 @@ void run(AutotuneArgs& a, Context& context) {
       io::feedforward_to_json(model_feedforward(model, model_path), model.units.input, model.units.output);
   const std::string gains_text = io::dump_json_checked(gains, gains_path);
   if (!a.quiet) {
-    std::cout << "\n";
-    print_tune_summary(std::cout, model_path, model, tuned);
+    context.out() << "\n";
+    print_tune_summary(context.out(), model_path, model, tuned);
   }
 
   progress.stage("writing the report");
@@ -162,7 +167,7 @@ void run(AutotuneArgs& a, Context& context) {
   inputs.title = a.title.empty() ? "motortune report: " + a.log.files.front() : a.title;
   const std::string html = report::render_report(inputs);
 
-  flush_stdout();  // the summaries lost (a full disk): an error, and no files (not even the folder)
+  flush_stdout(context);  // the summaries lost (a full disk): an error, and no files (not even the folder)
   std::error_code created;
   fs::create_directories(dir, created);
   if (created) throw DataError(a.out_dir + ": cannot write: cannot create the folder: " + created.message());
@@ -174,8 +179,8 @@ void run(AutotuneArgs& a, Context& context) {
   outputs.add(gains_path, gains_text);
   outputs.add(report_path, html);
   outputs.commit();
-  std::cout << "\nwrote " << model_path << ", " << gains_path << " and " << report_path << "\n";
-  if (const int code = report_infeasible(tuned, model.units, follow.diagnosis); code != kExitOk) context.exit_code = code;
+  context.out() << "\nwrote " << model_path << ", " << gains_path << " and " << report_path << "\n";
+  if (const int code = report_infeasible(context.err(), tuned, model.units, follow.diagnosis); code != kExitOk) context.exit_code = code;
 }
 
 }  // namespace

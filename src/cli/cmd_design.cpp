@@ -241,12 +241,12 @@ void run(const DesignArgs& a, const Context& context) {
                           {"margins_sampled", margins_to_json(analysis.sampled)}};
   const std::string text = io::dump_json_checked(document, a.output_path.empty() ? "gains.json" : a.output_path);
   // The result on stdout first, checked: if it cannot be written, neither is the file.
-  if (a.json) std::cout << text;
-  else print_table(std::cout, a, plant, gains, analysis);
-  flush_stdout();
+  if (a.json) context.out() << text;
+  else print_table(context.out(), a, plant, gains, analysis);
+  flush_stdout(context);
   if (!a.output_path.empty()) {
     io::write_file_atomic(a.output_path, text);
-    if (!a.json) std::cout << "\nwrote " << a.output_path << "\n";
+    if (!a.json) context.out() << "\nwrote " << a.output_path << "\n";
   }
 }
 

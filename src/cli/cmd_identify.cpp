@@ -52,7 +52,7 @@ void run(const IdentifyArgs& a, const Context& context) {
   const IdentifyResult result = identify_validated(experiments, held_out, options, a.flags, validation);
   if (result.status == IdentifyStatus::kFailed)
     throw Error("identification failed: " + result.termination + " (no model written)");
-  print_identify_summary(std::cout, result, held_out.empty() ? nullptr : &validation);
+  print_identify_summary(context.out(), result, held_out.empty() ? nullptr : &validation);
   {
     // The sampling told as it is (median, range), and hints when a constant is absurd in the units.
     std::vector<const std::vector<double>*> times;
@@ -62,16 +62,16 @@ void run(const IdentifyArgs& a, const Context& context) {
       if (!e.time.empty()) sanity.duration = std::max(sanity.duration, e.time.back() - e.time.front());
     }
     const io::SamplingSummary sampling = io::describe_sampling(times);
-    std::cout << "sampling: " << sampling.description << "\n";
+    context.out() << "sampling: " << sampling.description << "\n";
     sanity.K = result.plant.K;
     sanity.tau = result.plant.tau;
     sanity.median_dt = sampling.median;
     sanity.time_scale = io::parse_scale_expression(a.log.time_scale, "--time-scale");
     sanity.output_unit = a.flags.output_unit;
-    for (const std::string& hint : io::sanity_hints(sanity)) std::cout << "hint: " << hint << "\n";
+    for (const std::string& hint : io::sanity_hints(sanity)) context.out() << "hint: " << hint << "\n";
   }
   const MeasurementModel measurement = identify_measurement(experiments, result, a.flags.measurement);
-  print_measurement_summary(std::cout, measurement, identify_units(a.flags));
+  print_measurement_summary(context.out(), measurement, identify_units(a.flags));
   io::OutputSet outputs;
   if (!a.model_path.empty()) {
     std::vector<std::string> sources;
@@ -81,10 +81,10 @@ void run(const IdentifyArgs& a, const Context& context) {
     outputs.add(a.model_path, io::dump_json_checked(doc, a.model_path));
   }
   if (!a.fit_data_path.empty()) outputs.add(a.fit_data_path, io::fit_traces_to_csv(result.traces));
-  flush_stdout();  // the summary lost (a full disk): an error, and no files
+  flush_stdout(context);  // the summary lost (a full disk): an error, and no files
   outputs.commit();
-  if (!a.model_path.empty()) std::cout << "wrote " << a.model_path << "\n";
-  if (!a.fit_data_path.empty()) std::cout << "wrote " << a.fit_data_path << "\n";
+  if (!a.model_path.empty()) context.out() << "wrote " << a.model_path << "\n";
+  if (!a.fit_data_path.empty()) context.out() << "wrote " << a.fit_data_path << "\n";
 }
 
 }  // namespace

@@ -76,10 +76,10 @@ void check_log(const io::CsvData& data, const std::string& time_selector) {
   }
 }
 
-void print_row(const std::string& label, const std::string& value) {
+void print_row(std::ostream& out, const std::string& label, const std::string& value) {
   char line[256];
   std::snprintf(line, sizeof line, "  %-26s %s\n", label.c_str(), value.c_str());
-  std::cout << line;
+  out << line;
 }
 
 std::string with_unit(double value, const std::string& unit) {
@@ -137,35 +137,35 @@ void run(const MetricsArgs& a, const Context& context) {
                           {"initial_value", m.initial_value},
                           {"final_value", m.final_value},
                           {"notes", m.notes}};
-    std::cout << io::dump_json(out);  // NaN → null
-    flush_stdout();
+    context.out() << io::dump_json(out);  // NaN → null
+    flush_stdout(context);
     return;
   }
 
   const std::string& y = a.output_unit;
-  std::cout << "step response of " << a.log_path << " (" << data.rows() << " samples; output '"
+  context.out() << "step response of " << a.log_path << " (" << data.rows() << " samples; output '"
             << data.numeric_names[2] << "', reference '" << data.numeric_names[1] << "')\n";
-  print_row("step at", with_unit(m.step_time, "s"));
-  print_row("initial -> final value", fmt(m.initial_value) + " -> " + with_unit(m.final_value, y));
-  print_row("rise time (" + fmt(100.0 * options.rise_low, "%g") + "-" + fmt(100.0 * options.rise_high, "%g") +
+  print_row(context.out(), "step at", with_unit(m.step_time, "s"));
+  print_row(context.out(), "initial -> final value", fmt(m.initial_value) + " -> " + with_unit(m.final_value, y));
+  print_row(context.out(), "rise time (" + fmt(100.0 * options.rise_low, "%g") + "-" + fmt(100.0 * options.rise_high, "%g") +
                 " %)",
             with_unit(m.rise_time, "s"));
-  print_row("settling time (" + fmt(100.0 * options.settling_band, "%g") + " %)", with_unit(m.settling_time, "s"));
-  print_row("overshoot", with_unit(m.overshoot_percent, "%"));
-  print_row("peak", with_unit(m.peak, y) + (std::isnan(m.peak_time) ? "" : " at " + with_unit(m.peak_time, "s")));
-  print_row("steady-state error", with_unit(m.steady_state_error, y));
-  print_row("IAE", with_unit(m.iae, y + "*s"));
-  print_row("ISE", with_unit(m.ise, y + "^2*s"));
-  print_row("ITAE", with_unit(m.itae, y + "*s^2"));
-  print_row("max |input|", with_input ? with_unit(m.max_abs_input, a.input_unit) : "n/a (no input column)");
+  print_row(context.out(), "settling time (" + fmt(100.0 * options.settling_band, "%g") + " %)", with_unit(m.settling_time, "s"));
+  print_row(context.out(), "overshoot", with_unit(m.overshoot_percent, "%"));
+  print_row(context.out(), "peak", with_unit(m.peak, y) + (std::isnan(m.peak_time) ? "" : " at " + with_unit(m.peak_time, "s")));
+  print_row(context.out(), "steady-state error", with_unit(m.steady_state_error, y));
+  print_row(context.out(), "IAE", with_unit(m.iae, y + "*s"));
+  print_row(context.out(), "ISE", with_unit(m.ise, y + "^2*s"));
+  print_row(context.out(), "ITAE", with_unit(m.itae, y + "*s^2"));
+  print_row(context.out(), "max |input|", with_input ? with_unit(m.max_abs_input, a.input_unit) : "n/a (no input column)");
   if (std::isfinite(a.u_max))
-    print_row("saturated (|u| >= " + fmt(a.u_max) + ")",
+    print_row(context.out(), "saturated (|u| >= " + fmt(a.u_max) + ")",
               std::isnan(m.saturated_fraction) ? "n/a" : fmt(100.0 * m.saturated_fraction, "%.2f") + " % of samples");
   if (with_input)
-    print_row("input noise (second half)", "sigma " + with_unit(m.hold_input_stddev, a.input_unit) +
+    print_row(context.out(), "input noise (second half)", "sigma " + with_unit(m.hold_input_stddev, a.input_unit) +
                                                ", total variation " +
                                                with_unit(m.hold_input_total_variation, a.input_unit + "/s"));
-  for (const std::string& note : m.notes) std::cout << "note: " << note << "\n";
+  for (const std::string& note : m.notes) context.out() << "note: " << note << "\n";
 }
 
 }  // namespace

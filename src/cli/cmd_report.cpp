@@ -49,7 +49,7 @@ void run(ReportArgs& a, const Context& context) {
   // Rendered completely before anything is written: a failure leaves no report behind.
   const std::string html = report::render_report(in);
   io::write_file_atomic(a.output_path, html);
-  std::cout << "wrote " << a.output_path << " (" << html.size() / 1024 << " KiB)\n";
+  context.out() << "wrote " << a.output_path << " (" << html.size() / 1024 << " KiB)\n";
 }
 
 }  // namespace

@@ -126,11 +126,11 @@ void run(const SimulateArgs& a, const Context& context) {
                                          {&trajectory.time, &trajectory.reference, &trajectory.input,
                                           &trajectory.output, &trajectory.velocity});
   if (a.output_path == "-") {
-    std::cout << csv;
-    flush_stdout();  // a full disk or a closed stdout is an error, not a lost log with exit 0
+    context.out() << csv;
+    flush_stdout(context);  // a full disk or a closed stdout is an error, not a lost log with exit 0
   } else {
     io::write_file_atomic(a.output_path, csv);
-    std::cout << "wrote " << trajectory.size() << " samples (" << a.duration << " s) to " << a.output_path
+    context.out() << "wrote " << trajectory.size() << " samples (" << a.duration << " s) to " << a.output_path
               << "\n";
   }
 }

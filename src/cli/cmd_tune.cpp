@@ -94,15 +94,15 @@ void run(TuneArgs& a, Context& context) {
       a.export_format.empty() ? std::string() : io::export_gains(result.gains, format, export_context);
   // The export on stdout first: if it cannot be written (a full disk), no gains.json appears either.
   if (export_to_stdout) {
-    std::cout << export_text;
-    flush_stdout();
+    context.out() << export_text;
+    flush_stdout(context);
   }
   // With the export on stdout the summary would corrupt it: it goes to stderr instead. It is printed
   // (and stdout checked) before the files are written: a lost summary is an error that writes nothing.
-  std::ostream& summary = export_to_stdout ? std::cerr : std::cout;
-  std::cerr << notes;  // warnings go to stderr even with --quiet
+  std::ostream& summary = export_to_stdout ? context.err() : context.out();
+  context.err() << notes;  // warnings go to stderr even with --quiet
   if (!a.quiet) print_tune_summary(summary, a.model_path, model, result);
-  flush_stdout();
+  flush_stdout(context);
   io::OutputSet outputs;
   if (!a.output_path.empty()) outputs.add(a.output_path, gains_text);
   if (!a.export_format.empty() && !export_to_stdout) outputs.add(a.export_path, export_text);
@@ -111,7 +111,7 @@ void run(TuneArgs& a, Context& context) {
     if (!a.output_path.empty()) summary << "\nwrote " << a.output_path << "\n";
     if (!a.export_format.empty() && !export_to_stdout) summary << "wrote " << a.export_path << "\n";
   }
-  if (const int code = report_infeasible(result, model.units, follow.diagnosis); code != kExitOk) context.exit_code = code;
+  if (const int code = report_infeasible(context.err(), result, model.units, follow.diagnosis); code != kExitOk) context.exit_code = code;
 }
 
 }  // namespace

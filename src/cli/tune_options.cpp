@@ -435,11 +435,12 @@ nlohmann::json tuned_gains_json(const TuneResult& result, const TuneFlags& flags
   return doc;
 }
 
-int report_infeasible(const TuneResult& result, const io::Units& units, const InfeasibilityDiagnosis& diagnosis) {
+int report_infeasible(std::ostream& err, const TuneResult& result, const io::Units& units,
+                      const InfeasibilityDiagnosis& diagnosis) {
   if (result.satisfied) return kExitOk;
-  std::cerr << "motortune: the spec cannot be met:" << describe_misses(result, units)
+  err << "motortune: the spec cannot be met:" << describe_misses(result, units)
             << " best compromise written with \"satisfied\": false\n";
-  if (!diagnosis.message.empty()) std::cerr << "motortune: " << diagnosis.message << "\n";
+  if (!diagnosis.message.empty()) err << "motortune: " << diagnosis.message << "\n";
   return kExitInfeasible;
 }
 

@@ -98,6 +98,7 @@ nlohmann::json tuned_gains_json(const TuneResult& result, const TuneFlags& flags
 
 /// When the spec is not met: says which requirements miss and by how much on stderr, and the binding
 /// trade-off, and returns the exit code for it (kExitInfeasible); kExitOk otherwise.
-int report_infeasible(const TuneResult& result, const io::Units& units, const InfeasibilityDiagnosis& diagnosis);
+int report_infeasible(std::ostream& err, const TuneResult& result, const io::Units& units,
+                      const InfeasibilityDiagnosis& diagnosis);
 
 }  // namespace motortune::cli
