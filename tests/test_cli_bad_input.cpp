@@ -562,6 +562,10 @@ std::vector<BadInputCase> tune_cases() {
   spec("SpecUnknownKey", R"({"max_overshot": 3})", "spec\\.json: max_overshot");
   spec("SpecWrongType", R"({"max_overshoot": "3 %"})", "spec\\.json: max_overshoot: must be a number");
   spec("SpecNegativeOvershoot", R"({"max_overshoot": -3})", "spec\\.json: max_overshoot");
+  // Issue #14: these passed the reader and failed validation with exit 2 and no file name.
+  spec("SpecZeroPenaltyWeight", R"({"penalty_weight": 0})", "spec\\.json: penalty_weight: must be > 0");
+  spec("SpecAllWeightsZero", R"({"weight_iae": 0, "weight_itae": 0, "weight_effort": 0})",
+       "spec\\.json: weight_iae, weight_itae, weight_effort: at least one objective weight must be > 0");
   spec("SpecWrongFormat", R"({"format": "motortune.model/1"})", "spec\\.json: format");
   spec("SpecBadDisturbance", R"({"disturbance": [1]})", "spec\\.json: disturbance");
   c.push_back({"Tune_GainsInMissingFolder", "tune @/model.json --max-evaluations 20 -o @/no_such_dir/gains.json", {},

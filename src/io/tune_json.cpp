@@ -139,6 +139,9 @@ TuneSpec parse_tune_spec_json(std::string_view text, const std::string& source, 
       if (s.hunting_threshold < 0.0) r.fail(it.key(), "must be >= 0 (0 = automatic)");
     } else if (key == "weight_iae" || key == "weight_itae" || key == "weight_effort" || key == "penalty_weight") {
       const double x = r.number(v, it.key());
+      // (The penalty must stay positive, or a miss would cost nothing: validate_spec's domain, here so
+      // that the message names the file and the exit code is a file's.)
+      if (key == "penalty_weight" && !(x > 0.0)) r.fail(it.key(), "must be > 0");
       if (x < 0.0) r.fail(it.key(), "must be >= 0");
       if (key == "weight_iae") s.weight_iae = x;
       else if (key == "weight_itae") s.weight_itae = x;
@@ -196,6 +199,8 @@ TuneSpec parse_tune_spec_json(std::string_view text, const std::string& source, 
              "counts_per_unit, noise_realizations, measurement_refresh, max_input_noise, max_rail_fraction, uncertainty)");
     }
   }
+  if (!(s.weight_iae + s.weight_itae + s.weight_effort > 0.0))
+    r.fail("weight_iae, weight_itae, weight_effort", "at least one objective weight must be > 0");
   return s;
 }
 
