@@ -17,6 +17,7 @@
 #include "motortune/io/json_files.hpp"
 #include "motortune/pid.hpp"
 #include "motortune/simulation.hpp"
+#include "support/lab_truth.hpp"
 
 namespace motortune {
 namespace {
@@ -28,16 +29,7 @@ constexpr double kOffsetTolerance = 0.02;   // offset within 0.02 V
 constexpr double kPi = 3.14159265358979323846;
 
 // The lab's plant (lab report: K 4.9 rad/(V·s), τ 0.085 s) with the friction and offset of a small
-// gear motor.
-PlantModel lab_truth() {
-  PlantModel truth;
-  truth.K = 4.9;
-  truth.tau = 0.085;
-  truth.coulomb = 0.4;
-  truth.static_friction = 0.4;
-  truth.offset = 0.1;
-  return truth;
-}
+using test_support::lab_truth;
 
 // 2048-line quadrature encoder: 8192 counts/rev; noise 1 mrad.
 constexpr double kCountsPerRad = 8192.0 / (2.0 * kPi);

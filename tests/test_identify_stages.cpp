@@ -24,22 +24,14 @@
 #include "motortune/identify.hpp"
 #include "motortune/io/csv.hpp"
 #include "motortune/simulation.hpp"
+#include "support/lab_truth.hpp"
 
 namespace motortune::identification {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// The lab plant with the friction and offset of a small gear motor (as test_identify.cpp).
-PlantModel lab_truth() {
-  PlantModel truth;
-  truth.K = 4.9;
-  truth.tau = 0.085;
-  truth.coulomb = 0.4;
-  truth.static_friction = 0.4;
-  truth.offset = 0.1;
-  return truth;
-}
+using test_support::lab_truth;
 
 Experiment staircase_log(const PlantModel& truth, std::uint64_t seed, double duration = 6.0) {
   SimulationOptions options;

@@ -19,21 +19,14 @@
 #include "motortune/io/tune_json.hpp"
 #include "motortune/tune.hpp"
 #include "motortune/simulation.hpp"
+#include "support/lab_truth.hpp"
 
 namespace motortune {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// The lab's plant (lab report: K 4.9 rad/(V·s), τ 0.085 s) with a small gear motor's friction and offset.
-PlantModel lab_truth() {
-  PlantModel truth;
-  truth.K = 4.9;
-  truth.tau = 0.085;
-  truth.coulomb = truth.static_friction = 0.4;
-  truth.offset = 0.1;
-  return truth;
-}
+using test_support::lab_truth;
 
 // The open-loop staircase of both polarities (identify_montecarlo's), repeated to fill `duration`.
 Signal staircase(double duration) {

@@ -11,21 +11,14 @@
 #include "motortune/error.hpp"
 #include "motortune/identify.hpp"
 #include "motortune/simulation.hpp"
+#include "support/lab_truth.hpp"
 
 namespace motortune {
 namespace {
 
 constexpr double kNoise = 1e-3;  // [rad]
 
-// The lab's plant (K 4.9 rad/(V·s), τ 0.085 s) with Coulomb friction and an offset.
-PlantModel truth() {
-  PlantModel p;
-  p.K = 4.9;
-  p.tau = 0.085;
-  p.coulomb = p.static_friction = 0.4;
-  p.offset = 0.1;
-  return p;
-}
+using test_support::lab_truth;
 
 Experiment held_out_log(const PlantModel& plant, std::uint64_t seed) {
   SimulationOptions options;
@@ -47,7 +40,7 @@ Experiment held_out_log(const PlantModel& plant, std::uint64_t seed) {
 constexpr double kRightModelPrediction = 1.3;
 
 TEST(ValidateModel, RightModelPredictsToTheNoiseAndItsResidualsAreWhite) {
-  const ValidationFigures v = validate_model(truth(), {held_out_log(truth(), 31)}, IdentifyOptions{});
+  const ValidationFigures v = validate_model(lab_truth(), {held_out_log(lab_truth(), 31)}, IdentifyOptions{});
   std::printf("right: prediction rmse %.4g (%.2f %%), fit rmse %.4g, p %.3g\n", v.prediction_rmse,
               v.prediction_nrmse_percent, v.fit.rmse, v.p_value);
   EXPECT_LT(v.prediction_rmse, kRightModelPrediction * kNoise);
@@ -63,10 +56,10 @@ TEST(ValidateModel, RightModelPredictsToTheNoiseAndItsResidualsAreWhite) {
 
 TEST(ValidateModel, FrictionlessModelWithGainTwiceOffPredictsBadlyAndIsColoured) {
   // The example: such a model still scored a 97.7 % fit with its states refitted.
-  PlantModel wrong = truth();
+  PlantModel wrong = lab_truth();
   wrong.K *= 2.0;
   wrong.coulomb = wrong.static_friction = 0.0;
-  const ValidationFigures v = validate_model(wrong, {held_out_log(truth(), 31)}, IdentifyOptions{});
+  const ValidationFigures v = validate_model(wrong, {held_out_log(lab_truth(), 31)}, IdentifyOptions{});
   std::printf("wrong: prediction rmse %.4g (%.2f %%), fit rmse %.4g (%.2f %%), Q %.4g p %.3g outside %.2f\n",
               v.prediction_rmse, v.prediction_nrmse_percent, v.fit.rmse, v.fit.nrmse_fit_percent, v.ljung_box_q,
               v.p_value, v.outside_fraction);
@@ -78,14 +71,14 @@ TEST(ValidateModel, FrictionlessModelWithGainTwiceOffPredictsBadlyAndIsColoured)
 }
 
 TEST(ValidateModel, HorizonZeroPredictsEachStretchToItsEnd) {
-  const ValidationFigures v = validate_model(truth(), {held_out_log(truth(), 32)}, IdentifyOptions{}, {0.0, 20});
+  const ValidationFigures v = validate_model(lab_truth(), {held_out_log(lab_truth(), 32)}, IdentifyOptions{}, {0.0, 20});
   EXPECT_EQ(v.prediction_segments, 1u);
   EXPECT_EQ(v.prediction_samples, 6001u - 86u);  // all rows after the 86-sample window (0 … 0.085 s)
 }
 
 TEST(ValidateModel, RejectsANegativeHorizonAndNoLags) {
-  EXPECT_THROW(validate_model(truth(), {held_out_log(truth(), 1)}, IdentifyOptions{}, {-1.0, 20}), InvalidArgument);
-  EXPECT_THROW(validate_model(truth(), {held_out_log(truth(), 1)}, IdentifyOptions{}, {1.0, 0}), InvalidArgument);
+  EXPECT_THROW(validate_model(lab_truth(), {held_out_log(lab_truth(), 1)}, IdentifyOptions{}, {-1.0, 20}), InvalidArgument);
+  EXPECT_THROW(validate_model(lab_truth(), {held_out_log(lab_truth(), 1)}, IdentifyOptions{}, {1.0, 0}), InvalidArgument);
 }
 
 }  // namespace

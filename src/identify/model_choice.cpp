@@ -3,10 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
+
+#include "fit_data.hpp"  // format_number
 
 namespace motortune::identification {
 
@@ -64,16 +65,6 @@ ModelCandidate candidate_of(FrictionModel friction, int parameters, const FitFig
   return c;
 }
 
-namespace {
-
-std::string figure(double v) {
-  char buffer[48];
-  std::snprintf(buffer, sizeof buffer, "%.6g", v);
-  return buffer;
-}
-
-}  // namespace
-
 std::size_t choose_model(ModelChoice& choice, const std::vector<bool>& implausible) {
   const std::vector<ModelCandidate>& c = choice.candidates;
   bool validated = !c.empty();
@@ -98,7 +89,7 @@ std::size_t choose_model(ModelChoice& choice, const std::vector<bool>& implausib
   std::string list;
   for (std::size_t i = 0; i < c.size(); ++i) {
     list += (i ? ", " : "") + std::string(to_string(c[i].friction)) + " " +
-            figure(validated ? c[i].prediction_rmse : c[i].bic);
+            format_number(validated ? c[i].prediction_rmse : c[i].bic);
     if (c[i].from_subset) list += " (fitted worse than the model it contains: that fit)";
     if (implausible[i] && any_plausible) list += " (implausible: friction above the drive)";
   }
@@ -106,8 +97,8 @@ std::size_t choose_model(ModelChoice& choice, const std::vector<bool>& implausib
                                                                      : " has the lowest BIC (n ln(SSE/n) + k ln n: ") +
                   list + ")";
   if (!validated && best + 1 < c.size() && !c[best + 1].from_subset && eligible(best + 1))
-    choice.reason += "; " + std::string(to_string(c[best + 1].friction)) + "'s lower rmse (" + figure(c[best + 1].rmse) +
-                     " vs " + figure(c[best].rmse) + ") does not pay for its extra parameter";
+    choice.reason += "; " + std::string(to_string(c[best + 1].friction)) + "'s lower rmse (" + format_number(c[best + 1].rmse) +
+                     " vs " + format_number(c[best].rmse) + ") does not pay for its extra parameter";
   return best;
 }
 
