@@ -44,7 +44,7 @@ target_link_libraries(motortune_io PUBLIC motortune_core nlohmann_json::nlohmann
 # shooting_fit.cpp and the cost functions' instantiations, one per friction model in generated/ so
 # that they compile in parallel. They form an object library of their own, the only target that
 # compiles with Ceres; the stages link Ceres only (LINK_ONLY), and ctest's CeresConfinement check
-# (cmake/check_ceres_confinement.cmake) fails on an #include <ceres/...> anywhere else.
+# (cmake/check_confinement.cmake) fails on an #include <ceres/...> anywhere else.
 set(identify_ceres_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/identify/shooting_fit.cpp)
 file(GLOB identify_generated_sources CONFIGURE_DEPENDS src/identify/generated/*.cpp)
 list(REMOVE_ITEM identify_sources ${identify_ceres_sources})
@@ -54,9 +54,16 @@ add_library(motortune_identify STATIC ${identify_sources} $<TARGET_OBJECTS:motor
 target_link_libraries(motortune_identify PUBLIC motortune_core
                       PRIVATE motortune_warnings $<LINK_ONLY:Ceres::ceres>)
 
-# Layer 3b — tuning: the only code that includes NLopt.
-add_library(motortune_tune STATIC ${tune_sources})
-target_link_libraries(motortune_tune PUBLIC motortune_core PRIVATE NLopt::nlopt motortune_warnings)
+# Layer 3b — tuning. Only its search (tune.cpp) includes NLopt: an object library of its own, the only
+# target that compiles with NLopt; the rest of the layer (spec, scoring, baselines, presets) links it
+# only (LINK_ONLY), and ctest's NloptConfinement fails on an #include <nlopt...> anywhere else.
+set(tune_nlopt_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/tune/tune.cpp)
+list(REMOVE_ITEM tune_sources ${tune_nlopt_sources})
+add_library(motortune_search OBJECT ${tune_nlopt_sources})
+target_link_libraries(motortune_search PRIVATE motortune_core NLopt::nlopt motortune_warnings)
+add_library(motortune_tune STATIC ${tune_sources} $<TARGET_OBJECTS:motortune_search>)
+target_link_libraries(motortune_tune PUBLIC motortune_core
+                      PRIVATE motortune_warnings $<LINK_ONLY:NLopt::nlopt>)
 
 # Layer 4 — the HTML report (SVG plots drawn here: no plotting package needed at run time). It sits on
 # top: it re-simulates and re-evaluates the documents it reports on.
@@ -133,7 +140,9 @@ if(MOTORTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
   add_test(NAME CeresConfinement COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-           -P ${PROJECT_SOURCE_DIR}/cmake/check_ceres_confinement.cmake)
+           -DCHECK=ceres -P ${PROJECT_SOURCE_DIR}/cmake/check_confinement.cmake)
+  add_test(NAME NloptConfinement COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+           -DCHECK=nlopt -P ${PROJECT_SOURCE_DIR}/cmake/check_confinement.cmake)
 endif()
 # libFuzzer targets (clang; scripts/fuzz.sh). Off: tests/ replays their corpora as ordinary tests.
 option(MOTORTUNE_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)

@@ -20,9 +20,27 @@ jobs=$(nproc 2>/dev/null || echo 2)
 export ASAN_OPTIONS="detect_leaks=1:exitcode=86:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=87"
 args=()
-# (IdentifyDatasets, SysIdJsonDatasets: the shared-dataset fits inside test_identify and test_sysid_json,
-# slow like the labelled programs: the FRC JSON fit alone took 206 s under the sanitizers.)
-[ "$all" = 1 ] || args+=(-LE slow -E '^(IdentifyDatasets|SysIdJsonDatasets)[.]')
+# Left out besides the `slow` programs (all of them run in the Release tier):
+# - IdentifyDatasets, SysIdJsonDatasets: the shared-dataset fits inside test_identify and test_sysid_json,
+#   slow like the labelled programs (the FRC JSON fit alone took 206 s under the sanitizers);
+# - the statistical tests that repeat one fit over many seeds or candidates (Monte-Carlo coverage, nested
+#   models on several logs): under the sanitizers they took 463 of the tier's 780 test-seconds, and each
+#   runs code a single-fit test of the same program also runs (a sanitizer finds a bad access on the
+#   first repetition, not the thirtieth).
+statistical=(
+  'IdentifyModelChoice[.]StictionNeverFitsWorseThanCoulomb'            # 120 s: 6 logs x 3 models
+  'IdentifyUncertainty[.]EmpiricalStddevOfGainCoversSpreadWithTheDelaySearched'  # 114 s: 30 seeds
+  'ModelChoice[.]NestedCandidatesNeverFitWorse'                        #  60 s
+  'IdentifySampling[.]ArduinoCommandLineRecoversTauAndSteadySpeed'     #  50 s: the CLI on 2 resamplings
+  'IdentifyUncertainty[.]EmpiricalStddevCoversSpreadUnderColouredNoise'  # 39 s: 30 seeds
+  'ModelChoice[.]StictionLogChoosesStiction'                           #  24 s
+  'Identify[.]StictionModelSeesBreakAwayAboveCoulomb'                  #  22 s
+  'IdentifyUncertainty[.]WhiteNoiseStaysTight'                         #  20 s: 30 seeds
+  'IdentifyConsistency[.]FlagsALogWhoseHalvesDiffer'                   #  14 s
+)
+excluded='^(IdentifyDatasets|SysIdJsonDatasets)[.]'
+for name in "${statistical[@]}"; do excluded+="|^$name\$"; done
+[ "$all" = 1 ] || args+=(-LE slow -E "$excluded")
 [ $# -ge 1 ] && args+=(-R "$1")
 # Under ASan the fits run several times slower than in Release: a longer per-test timeout.
 ctest --test-dir "$build" --output-on-failure -j"$jobs" --timeout 2400 "${args[@]}"

@@ -8,6 +8,31 @@ include(GoogleTest)
 # MOTORTUNE_BUILD_SLOW_TESTS=OFF leaves them out of the build (the sanitizer tier, which would not run them).
 set(motortune_slow_test_programs test_datasets test_cli_autotune test_identify_golden)
 option(MOTORTUNE_BUILD_SLOW_TESTS "Build the test programs labelled slow" ON)
+
+# The layer each test program links: its module's own layer and those below it, so that a test of the
+# numerics cannot lean on identification or tuning, nor an I/O test on either (a test that needs more
+# fails to link). Programs not listed — the CLI tests, which run the built command line and read its
+# files, and the report's — link the whole library.
+set(motortune_tests_of_core test_cascade test_design test_feedforward test_identify_integrators
+    test_measurement test_metrics test_pid test_plant test_simulation test_whiteness)
+set(motortune_tests_of_io test_csv test_json_files test_long_csv test_reference test_sampling
+    test_scale_expr test_signal_spec test_sysid_json)
+set(motortune_tests_of_identify test_identify test_identify_golden test_identify_model_choice
+    test_identify_sampling test_identify_stages test_identify_validation test_wpilog)
+set(motortune_tests_of_tune test_gain_export test_presets test_tune)
+function(motortune_test_layer name out)
+  if(name IN_LIST motortune_tests_of_core)
+    set(${out} motortune_core PARENT_SCOPE)
+  elseif(name IN_LIST motortune_tests_of_io)
+    set(${out} motortune_io PARENT_SCOPE)
+  elseif(name IN_LIST motortune_tests_of_identify)
+    set(${out} motortune_identify motortune_io PARENT_SCOPE)
+  elseif(name IN_LIST motortune_tests_of_tune)
+    set(${out} motortune_tune motortune_io PARENT_SCOPE)
+  else()
+    set(${out} motortune_all PARENT_SCOPE)
+  endif()
+endfunction()
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(source ${test_sources})
   get_filename_component(name ${source} NAME_WE)
@@ -15,7 +40,8 @@ foreach(source ${test_sources})
     continue()
   endif()
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE motortune_all GTest::gtest GTest::gtest_main motortune_warnings)
+  motortune_test_layer(${name} layer)
+  target_link_libraries(${name} PRIVATE ${layer} GTest::gtest GTest::gtest_main motortune_warnings)
   target_compile_definitions(${name} PRIVATE
     MOTORTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MOTORTUNE_SHARED_DATASETS="${PROJECT_SOURCE_DIR}/../shared/datasets"
