@@ -65,12 +65,14 @@ add_library(motortune_tune STATIC ${tune_sources} $<TARGET_OBJECTS:motortune_sea
 target_link_libraries(motortune_tune PUBLIC motortune_core
                       PRIVATE motortune_warnings $<LINK_ONLY:NLopt::nlopt>)
 
-# Layer 4 — the HTML report (SVG plots drawn here: no plotting package needed at run time). It sits on
-# top: it re-simulates and re-evaluates the documents it reports on.
+# Layer 4 — the HTML report (SVG plots drawn here: no plotting package needed at run time): analysis and
+# rendering over the documents (io) and the vocabulary (core: tune_spec.hpp, identify_types.hpp). It
+# re-simulates with the core simulator; what only identify or tune can compute (the fit traces, the robust
+# tuning's sampled plants) its caller passes in (report.hpp ReportInputs). It links neither Ceres nor
+# NLopt: ctest's ReportConfinement check (cmake/check_report_confinement.cmake) fails otherwise.
 file(GLOB report_sources CONFIGURE_DEPENDS src/report/*.cpp)
 add_library(motortune_report STATIC ${report_sources})
-target_link_libraries(motortune_report PUBLIC motortune_io motortune_identify motortune_tune
-                      PRIVATE motortune_warnings)
+target_link_libraries(motortune_report PUBLIC motortune_io PRIVATE motortune_warnings)
 
 # Thin command-line layer: the commands as a library (run_cli, also driven by the CLI fuzz target in
 # parse-only mode) and main() on top, so the commands compile once.
@@ -78,7 +80,8 @@ set(cli_library_sources ${cli_sources})
 list(FILTER cli_library_sources EXCLUDE REGEX "/main\\.cpp$")
 add_library(motortune_cli_lib STATIC ${cli_library_sources})
 target_include_directories(motortune_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
-target_link_libraries(motortune_cli_lib PUBLIC motortune_report CLI11::CLI11 PRIVATE motortune_warnings)
+target_link_libraries(motortune_cli_lib PUBLIC motortune_report motortune_identify motortune_tune CLI11::CLI11
+                      PRIVATE motortune_warnings)
 add_executable(motortune_cli src/cli/main.cpp)
 set_target_properties(motortune_cli PROPERTIES OUTPUT_NAME motortune)
 target_link_libraries(motortune_cli PRIVATE motortune_cli_lib motortune_warnings)
@@ -136,6 +139,44 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/motortune-config.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/motortune-config-version.cmake
         DESTINATION ${motortune_cmake_dir})
 
+# Every library `target` links, directly or through the libraries it links (their INTERFACE_LINK_LIBRARIES,
+# $<LINK_ONLY:…> unwrapped, aliases resolved): what ReportConfinement checks.
+function(motortune_link_closure target out)
+  set(seen "")
+  set(queue ${target})
+  while(queue)
+    list(POP_FRONT queue item)
+    string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" item "${item}")
+    if(item STREQUAL "" OR item MATCHES "^\\$<" OR item IN_LIST seen)
+      continue()
+    endif()
+    list(APPEND seen ${item})
+    if(NOT TARGET ${item})
+      continue()
+    endif()
+    get_target_property(aliased ${item} ALIASED_TARGET)
+    if(aliased)
+      list(APPEND queue ${aliased})
+      continue()
+    endif()
+    get_target_property(type ${item} TYPE)
+    set(deps "")
+    if(NOT type STREQUAL "INTERFACE_LIBRARY")
+      get_target_property(direct ${item} LINK_LIBRARIES)
+      if(direct)
+        list(APPEND deps ${direct})
+      endif()
+    endif()
+    get_target_property(interface ${item} INTERFACE_LINK_LIBRARIES)
+    if(interface)
+      list(APPEND deps ${interface})
+    endif()
+    list(APPEND queue ${deps})
+  endwhile()
+  list(REMOVE_ITEM seen ${target})
+  set(${out} ${seen} PARENT_SCOPE)
+endfunction()
+
 if(MOTORTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -143,6 +184,10 @@ if(MOTORTUNE_BUILD_TESTS)
            -DCHECK=ceres -P ${PROJECT_SOURCE_DIR}/cmake/check_confinement.cmake)
   add_test(NAME NloptConfinement COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
            -DCHECK=nlopt -P ${PROJECT_SOURCE_DIR}/cmake/check_confinement.cmake)
+  motortune_link_closure(motortune_report report_links)
+  string(REPLACE ";" "," report_links "${report_links}")
+  add_test(NAME ReportConfinement COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+           -DREPORT_LINKS=${report_links} -P ${PROJECT_SOURCE_DIR}/cmake/check_report_confinement.cmake)
 endif()
 # libFuzzer targets (clang; scripts/fuzz.sh). Off: tests/ replays their corpora as ordinary tests.
 option(MOTORTUNE_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "motortune/error.hpp"
+#include "motortune/identify.hpp"
 #include "motortune/io/json_files.hpp"
 #include "motortune/simulation.hpp"
 #include "support/html.hpp"
@@ -38,6 +39,9 @@ report::ReportInputs minimal_inputs() {
   e.output = t.output;
   in.experiments = {e};
   in.log_files = {"synthetic"};
+  // What the command line computes for the report (cli/report_analysis.hpp): the model's fit traces (the
+  // hand-written model has no identification keys: the default options).
+  evaluate_fit(in.model.plant, in.experiments, IdentifyOptions{}, &in.fit_traces);
   return in;
 }
 
@@ -336,6 +340,7 @@ TEST(Report, LongLogPathTitlesStayInsideTheirPlotsAndKeepTheFileName) {
   path += "/run_42_step.csv";
   ASSERT_EQ(path.size(), 120u);
   in.experiments[0].source = path;
+  in.fit_traces[0].source = path;  // the traces the caller computed are named after their experiment
   const std::string html = report::render_report(in);
   const std::vector<Title> all = titles(html);
   ASSERT_GE(all.size(), 6u);

@@ -21,6 +21,7 @@
 #include "motortune/io/json_files.hpp"
 #include "motortune/io/tune_json.hpp"
 #include "motortune/report/report.hpp"
+#include "report_analysis.hpp"
 #include "tune_options.hpp"
 
 namespace motortune::cli {
@@ -165,6 +166,12 @@ void run(AutotuneArgs& a, Context& context) {
   inputs.model_source = model_path;
   inputs.gains_source = gains_path;
   inputs.title = a.title.empty() ? "motortune report: " + a.log.files.front() : a.title;
+  // The fit traces as `report` computes them from model.json (identify's own differ in the last digits:
+  // the report of autotune and that of `motortune report` on its files are the same page), and the
+  // plants the robust tuning drew.
+  inputs.fit_traces = report_fit_traces(experiments, model.plant, model.document);
+  if (!held_out.empty()) inputs.validation_traces = report_fit_traces(held_out, model.plant, model.document);
+  if (inputs.gains.document.contains("robust")) inputs.robust_plants = a.tune.options.robust_plants;
   const std::string html = report::render_report(inputs);
 
   flush_stdout(context);  // the summaries lost (a full disk): an error, and no files (not even the folder)

@@ -6,6 +6,7 @@
 
 #include "cli_common.hpp"
 #include "log_options.hpp"
+#include "report_analysis.hpp"
 #include "motortune/error.hpp"
 #include "motortune/io/files.hpp"
 #include "motortune/io/json_files.hpp"
@@ -46,6 +47,7 @@ void run(ReportArgs& a, const Context& context) {
   in.title = a.title;
   in.experiments = read_experiments(a.log);
   if (!a.validate.empty()) in.validation = read_experiments(a.log, a.validate);
+  add_report_analysis(in);  // the fit traces and sampled plants the report plots
   // Rendered completely before anything is written: a failure leaves no report behind.
   const std::string html = report::render_report(in);
   io::write_file_atomic(a.output_path, html);

@@ -9,6 +9,7 @@
 #include "motortune/error.hpp"
 #include "motortune/io/files.hpp"
 #include "motortune/io/json_files.hpp"
+#include "motortune/tune.hpp"
 
 namespace motortune::io {
 namespace {

@@ -5,27 +5,11 @@
 #include <string>
 #include <vector>
 
-#include "motortune/identify.hpp"
 #include "report_internal.hpp"
 
 namespace motortune::report::detail {
 namespace {
 
-
-std::vector<FitTrace> fit_traces(const std::vector<Experiment>& experiments, const PlantModel& plant,
-                                 const json& md, FitFigures& figures) {
-  IdentifyOptions options;
-  const json& id = md.contains("identification") ? md["identification"] : json::object();
-  if (id.contains("output_kind") && id["output_kind"].is_string())
-    parse_output_kind(id["output_kind"].get<std::string>(), options.output_kind);
-  if (id.contains("friction") && id["friction"].is_string())
-    parse_friction_model(id["friction"].get<std::string>(), options.friction);
-  const double horizon = md.contains("fit") ? jnum(md["fit"], "horizon") : kNaN;
-  if (std::isfinite(horizon) && horizon > 0) options.horizon = horizon;
-  std::vector<FitTrace> traces;
-  figures = evaluate_fit(plant, experiments, options, &traces);
-  return traces;
-}
 
 constexpr const char* kWindowColor = "#56B4E9";
 
@@ -225,16 +209,10 @@ void model_section(Html& h, const ReportInputs& in, const io::Units& u) {
     }
     h.raw("</ul>\n");
   }
-  FitFigures figures;
-  const auto traces = fit_traces(in.experiments, in.model.plant, md, figures);
   if (std::isfinite(in.model.fit_window_start) || std::isfinite(in.model.fit_window_end))
     h.p("Fit window: " + window_text(in) + " (<code>fit_window</code>); the fit figures above are over that span only.");
-  fit_plots(h, traces, in, "identification", true);
-  if (!in.validation.empty()) {
-    FitFigures validation;
-    const auto v = fit_traces(in.validation, in.model.plant, md, validation);
-    fit_plots(h, v, in, "validation", false);
-  }
+  fit_plots(h, in.fit_traces, in, "identification", true);
+  if (!in.validation.empty()) fit_plots(h, in.validation_traces, in, "validation", false);
 }
 
 }  // namespace motortune::report::detail

@@ -15,7 +15,6 @@
 #include "motortune/io/tune_json.hpp"
 #include "motortune/report/svg_plot.hpp"
 #include "motortune/simulation.hpp"
-#include "motortune/tune.hpp"
 #include "report_internal.hpp"
 
 namespace motortune::report {
@@ -302,12 +301,8 @@ void robustness_section(Html& h, const ReportInputs& in, const io::Units& u, con
 
   if (gd.contains("robust") && gd["robust"].is_object()) {
     const json& r = gd["robust"];
-    const int count = r.value("plants", 0);
-    PlantUncertainty uncertainty;
-    bool correlated = false;
-    if (count > 0 && io::read_plant_uncertainty(in.model.document, in.model_source, uncertainty, correlated)) {
-      const std::uint64_t seed = gd.contains("search") ? gd["search"].value("seed", std::uint64_t{1}) : 1;
-      const auto plants = sample_plants(in.model.plant, uncertainty, count, seed);
+    const std::vector<PlantModel>& plants = in.robust_plants;
+    if (!plants.empty()) {
       const double span = plot_span(spec, gd.contains("metrics") ? gd["metrics"] : json::object());
       Plot spread;
       spread.title = "Step responses over " + std::to_string(plants.size()) + " plants drawn from the model's uncertainty";

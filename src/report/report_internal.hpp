@@ -16,7 +16,7 @@
 #include "motortune/report/report.hpp"
 #include "motortune/report/svg_plot.hpp"
 #include "motortune/simulation.hpp"
-#include "motortune/tune.hpp"
+#include "motortune/tune_spec.hpp"
 
 namespace motortune::report::detail {
 

@@ -402,23 +402,6 @@ bool CandidateEvaluator::run_disturbance(const Law& law, TuneMetrics& m) {
   return true;
 }
 
-PidGains make_controller(const TuneSpec& spec, const PlantModel& plant, double kp, double ki, double kd,
-                         double Tf) {
-  PidGains g;
-  g.kp = kp;
-  g.ki = ki;
-  g.kd = kd;
-  g.Tf = Tf;
-  g.Ts = spec.sample_time;
-  g.u_max = effective_u_max(spec, plant);
-  g.anti_windup = spec.anti_windup;
-  g.derivative_on = spec.derivative_on;
-  // Tracking a profile, the derivative acts on the error (WPILib's PIDController): on the measurement
-  // it would brake the move by kd·v_ref, against the feedforward.
-  if (profile_run(spec)) g.derivative_on = DerivativeOn::kError;
-  return g;
-}
-
 CascadeGains make_cascade(const TuneSpec& spec, const PlantModel& plant, double position_p, double velocity_i,
                           double velocity_p, double velocity_filter_tf) {
   CascadeGains c;

@@ -25,10 +25,22 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "motortune/tune.hpp"
+#include "motortune/design.hpp"
+#include "motortune/tune_spec.hpp"
+
+namespace motortune {
+// The tuner's result types (tune.hpp), by reference only: this header, and the report that reads the
+// spec through it, need not include the tuner.
+struct PlantUncertainty;
+struct TuneMetrics;
+struct TuneOptions;
+struct TuneResult;
+struct TradeoffPoint;
+}  // namespace motortune
 
 namespace motortune::io {
 

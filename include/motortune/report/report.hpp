@@ -13,8 +13,9 @@
 //                  (|ρ| > 0.99 flagged), warnings, fit % and RMSE; the sensor (model.json "measurement":
 //                  quantum and counts per unit, noise σ, each with its method sentence, refresh period and
 //                  velocity lag or "not detected"); measured vs simulated output and residuals over the
-//                  whole log (exact model on the identification's shooting segments, identify.hpp
-//                  evaluate_fit) with model.json "fit_window" shaded, and the validation logs if given;
+//                  whole log (ReportInputs::fit_traces: the caller's identify.hpp evaluate_fit, the exact
+//                  model on the identification's shooting segments) with model.json "fit_window" shaded,
+//                  and the validation logs if given (ReportInputs::validation_traces);
 //                  RMSE and residuals in the logged output's unit (per second for a velocity log);
 //   3. controller  the tuner's notes (gains on a search bound) first, gains in parallel and standard form
 //                  (Ti = kp/ki, Td = kd/kp), requirements, export snippets; closed-loop step with the spec
@@ -37,19 +38,24 @@
 //                  spec misses marked;
 //   7. robustness  Bode magnitude and phase of L(jω)·e^{−jωTs/2} with the margins marked; the
 //                  uncertainty set (gains.json "uncertainty_set": K, τ, delay, lag, step figures, missed
-//                  requirements in red); with a robust tuning, the step responses of the sampled plants;
+//                  requirements in red); with a robust tuning, the step responses of the sampled plants
+//                  (ReportInputs::robust_plants, drawn by the caller);
 //   8. convergence best cost vs evaluation.
 // Every figure printed in a table is read from the model and gains documents (the JSON files), so the
 // report and the files agree by construction — except the actuator table's columns headed
 // "re-simulated", which the report computes itself; the plots are re-simulations of those documents
-// with the library's simulator (the same step, horizon and controller).
+// with the core simulator (the same step, horizon and controller), and the fit traces and sampled plants
+// the caller passes in. The report is analysis and rendering only: it links io and core, neither the
+// identification (Ceres) nor the tuner (NLopt); the command line fills the inputs it cannot compute
+// (src/cli/report_analysis.hpp), `report` and `autotune` alike.
 #pragma once
 
 #include <string>
 #include <vector>
 
-#include "motortune/identify.hpp"
+#include "motortune/identify_types.hpp"
 #include "motortune/io/json_files.hpp"
+#include "motortune/plant.hpp"
 
 namespace motortune::report {
 
@@ -59,6 +65,16 @@ struct ReportInputs {
   std::vector<Experiment> validation;     ///< held-out experiments (optional)
   io::ModelDocument model;                ///< model.json (with identify's stddev/fit keys if present)
   io::GainsDocument gains;                ///< gains.json (with tune's metrics/baselines keys if present)
+  // What the report shows but does not compute (it links neither the identification nor the tuner):
+  // the caller fills these (the command line: cli/report_analysis.hpp). Empty: the plots are left out.
+  /// The model on `experiments` (identify.hpp evaluate_fit with model.json's identification.friction,
+  /// output_kind and fit.horizon), one trace per experiment: the fit plots.
+  std::vector<FitTrace> fit_traces;
+  /// The same on `validation`: the validation plots.
+  std::vector<FitTrace> validation_traces;
+  /// With gains.json "robust" {"plants": N}: the N plants tune drew (tune.hpp sample_plants of model.json's
+  /// stddev/correlation with search.seed), whose step responses the robustness section plots.
+  std::vector<PlantModel> robust_plants;
   std::string model_source = "model.json";  ///< file name shown in the report
   std::string gains_source = "gains.json";  ///< file name shown in the report
   std::string title = "motortune report";
