@@ -57,6 +57,8 @@ endforeach()
 find_package(ZLIB REQUIRED)
 # In-process runs of run_cli (the streams it is given): the command-line layer without main().
 target_link_libraries(test_cli_streams PRIVATE motortune_cli_lib)
+# The field table's flags (tune's flags parsed in process).
+target_link_libraries(test_tune_fields PRIVATE motortune_cli_lib)
 if(TARGET test_cli_autotune)
   target_link_libraries(test_cli_autotune PRIVATE ZLIB::ZLIB)
 endif()

@@ -552,6 +552,7 @@ std::vector<BadInputCase> tune_cases() {
   usage("UncertaintyTooLarge", "--uncertainty K=95%", "--uncertainty: .*below 90");
   usage("NegativeNoise", "--noise -1", "noise_stddev must be");
   usage("ZeroMaxInputNoise", "--max-input-noise 0", "max_input_noise must be > 0");
+  usage("NegativeOvershootFlag", "--max-overshoot -3", "motortune: error: --max-overshoot: max_overshoot must be >= 0");
   auto spec = [&](const std::string& name, const std::string& content, const std::string& message) {
     c.push_back({"Tune_" + name, run + "--spec @/spec.json", {{"spec.json", content}}, kExitDataError, message, out, {}});
   };
@@ -563,6 +564,8 @@ std::vector<BadInputCase> tune_cases() {
   spec("SpecWrongType", R"({"max_overshoot": "3 %"})", "spec\\.json: max_overshoot: must be a number");
   spec("SpecNegativeOvershoot", R"({"max_overshoot": -3})", "spec\\.json: max_overshoot");
   // Issue #14: these passed the reader and failed validation with exit 2 and no file name.
+  spec("SpecZeroVelocityLimit", R"({"velocity_limit": 0})",
+       "spec\\.json: velocity_limit: must be > 0 \\(null = none\\)");
   spec("SpecZeroPenaltyWeight", R"({"penalty_weight": 0})", "spec\\.json: penalty_weight: must be > 0");
   spec("SpecAllWeightsZero", R"({"weight_iae": 0, "weight_itae": 0, "weight_effort": 0})",
        "spec\\.json: weight_iae, weight_itae, weight_effort: at least one objective weight must be > 0");

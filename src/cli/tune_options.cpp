@@ -14,6 +14,7 @@
 #include "motortune/io/signal_spec.hpp"
 #include "motortune/io/tune_json.hpp"
 #include "motortune/presets.hpp"
+#include "motortune/tune_fields.hpp"
 
 namespace motortune::cli {
 namespace {
@@ -61,51 +62,18 @@ void add_tune_flags(CLI::App& cmd_ref, TuneFlags& flags, bool log_flags_too) {
                       "; sets its loop period, derivative form, filter, integral and measurement delay "
                       "(--spec and the flags override each)");
   const TuneSpec defaults;
-  struct Def {
-    const char* name;
-    double TuneSpec::*field;
-    const char* help;
-  };
-  const Def defs[] = {
-      {"--max-overshoot", &TuneSpec::max_overshoot, "overshoot limit [%] (default 5)"},
-      {"--max-rise-time", &TuneSpec::max_rise_time, "10-90 % rise-time limit [s] (default none)"},
-      {"--max-settling-time", &TuneSpec::max_settling_time, "2 % settling-time limit [s] (default 5 tau + 10 delay of the model)"},
-      {"--max-steady-state-error", &TuneSpec::max_steady_state_error,
-       "steady-state error limit [output units] (default 1 % of the step)"},
-      {"--step", &TuneSpec::step, "reference step amplitude [output units] (default 1)"},
-      {"--horizon", &TuneSpec::horizon, "simulated time of the step run [s] (default 10 x settling limit)"},
-      {"--sample-time", &TuneSpec::sample_time, "controller sample time [s] (default 0.001)"},
-      {"--u-max", &TuneSpec::u_max, "controller output limit [input units] (default: the model's u_max)"},
-      {"--max-disturbance-peak", &TuneSpec::max_disturbance_peak, "limit on |r - y| after the load step [output units]"},
-      {"--max-recovery-time", &TuneSpec::max_recovery_time, "limit on the recovery into the 2 % band [s]"},
-      {"--min-phase-margin", &TuneSpec::min_phase_margin, "phase-margin floor of the sampled linear loop [deg]"},
-      {"--max-sensitivity", &TuneSpec::max_sensitivity, "peak-sensitivity limit Ms [-]"},
-      {"--hunting-threshold", &TuneSpec::hunting_threshold, "smallest swing counted as hunting [output units]"},
-      {"--weight-iae", &TuneSpec::weight_iae, "objective weight of IAE/|step| (default 1)"},
-      {"--weight-itae", &TuneSpec::weight_itae, "objective weight of ITAE/|step| (default 0)"},
-      {"--weight-effort", &TuneSpec::weight_effort, "objective weight of sum(u^2) Ts / u_max^2 (default 0)"},
-      {"--noise", &TuneSpec::noise_stddev,
-       "sensor noise sigma the tuning simulates [output units] (default: the model's measurement.noise_stddev)"},
-      {"--counts-per-unit", &TuneSpec::counts_per_unit,
-       "sensor quantization [counts per output unit] (default: the model's; 0 = none)"},
-      {"--max-input-noise", &TuneSpec::max_input_noise,
-       "limit on the controller output's noise sigma at standstill [input units] (default 4 % of u_max)"},
-      {"--max-tracking-error", &TuneSpec::max_tracking_error,
-       "with --reference: limit on max |r - y| while the profile moves [output units] (default none)"},
-      {"--velocity-limit", &TuneSpec::velocity_limit,
-       "--structure cascade: velocity set-point limit [output units/s] (default none)"},
-      {"--output-ramp", &TuneSpec::output_ramp,
-       "--structure cascade / --loop velocity: output slew limit [input units/s] (default 0 = none)"},
-  };
-  flags.numbers.reserve(std::size(defs));
-  for (const Def& d : defs) {
-    flags.numbers.push_back({nullptr, defaults.*d.field, d.field});
+  // CLI11 keeps a reference to each value: no reallocation after the first add_option.
+  flags.numbers.reserve(spec_fields().size());
+  for (const SpecField& field : spec_fields()) {
+    if (field.flag == nullptr) continue;
     // Beside the log's flags (autotune) two names would clash: the log's --sample-time (no time column)
     // and identify's --horizon (shooting segments).
-    std::string name = d.name;
+    std::string name = field.flag;
     if (log_flags_too && name == "--horizon") name = "--step-horizon";
     if (log_flags_too && name == "--sample-time") name = "--controller-sample-time";
-    flags.numbers.back().option = cmd->add_option(name, flags.numbers.back().value, d.help);
+    flags.numbers.push_back({nullptr, defaults.*field.number, field.number, &field});
+    flags.numbers.back().option =
+        cmd->add_option(name, flags.numbers.back().value, std::string(field.help) + " " + field_help(field));
   }
   flags.tf_option = cmd->add_option("--tf", flags.tf, "derivative filter time constant [s], or 'auto' to tune it (default auto)");
   flags.uncertainty_option = cmd->add_option(
@@ -200,8 +168,13 @@ TuneSpec build_spec(const TuneFlags& flags, bool read_spec_file) {
     spec = apply_target(*preset, spec);
   }
   if (!flags.spec_path.empty() && read_spec_file) spec = io::read_tune_spec_file(flags.spec_path, spec);
-  for (const TuneFlags::NumberFlag& flag : flags.numbers)
-    if (flag.option->count() > 0) spec.*flag.field = flag.value;
+  for (const TuneFlags::NumberFlag& flag : flags.numbers) {
+    if (flag.option->count() == 0) continue;
+    // The row's domain, named by the flag typed (validate_spec would name the field only).
+    if (const std::string problem = field_problem(*flag.row, flag.value); !problem.empty())
+      throw InvalidArgument(flag.option->get_name() + ": " + flag.row->key + " " + problem);
+    spec.*flag.field = flag.value;
+  }
   if (flags.tf_option->count() > 0) {
     if (flags.tf == "auto") {
       spec.tune_filter = true;

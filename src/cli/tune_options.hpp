@@ -14,6 +14,7 @@
 #include "motortune/feedforward.hpp"
 #include "motortune/io/json_files.hpp"
 #include "motortune/tune.hpp"
+#include "motortune/tune_fields.hpp"
 
 namespace motortune::cli {
 
@@ -22,6 +23,7 @@ struct TuneFlags {
     CLI::Option* option = nullptr;
     double value = 0.0;
     double TuneSpec::*field = nullptr;
+    const SpecField* row = nullptr;  ///< the field table's row (tune_fields.hpp): help and domain
   };
   std::string spec_path;
   std::string tf;

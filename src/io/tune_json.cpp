@@ -10,6 +10,7 @@
 #include "motortune/io/files.hpp"
 #include "motortune/io/json_files.hpp"
 #include "motortune/tune.hpp"
+#include "motortune/tune_fields.hpp"
 
 namespace motortune::io {
 namespace {
@@ -42,11 +43,14 @@ class SpecReader {
     return x;
   }
 
-  // A limit: null = none (+∞); otherwise a number satisfying `positive` (> 0) or ≥ 0.
-  double limit(const json& v, const std::string& key, bool positive) const {
-    if (v.is_null()) return kInf;
-    const double x = number(v, key);
-    if (positive ? !(x > 0.0) : !(x >= 0.0)) fail(key, positive ? "must be > 0 (or null)" : "must be >= 0 (or null)");
+  // A row of the field table (tune_fields.hpp): null as the row says, a number within its domain.
+  double field(const SpecField& f, const json& v, const std::string& key) const {
+    double x = 0.0;
+    if (!v.is_null() || f.null_means == NullMeans::kRejected) x = number(v, key);
+    else if (f.null_means == NullMeans::kInfinity) x = kInf;
+    else if (f.null_means == NullMeans::kAutomatic) x = TuneSpec::kNaN;
+    const std::string problem = field_problem(f, x, FieldSource::kJson);
+    if (!problem.empty()) fail(key, problem);
     return x;
   }
 
@@ -63,6 +67,14 @@ std::string normalized(const std::string& key) {
 
 json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
+// spec.json's keys: the table's rows, then the structured keys read by hand.
+std::string known_keys() {
+  std::string keys;
+  for (const SpecField& f : spec_fields())
+    if (f.json) keys += std::string(keys.empty() ? "" : ", ") + f.key;
+  return keys + ", tf, anti_windup, disturbance, uncertainty, format";
+}
+
 
 }  // namespace
 
@@ -74,31 +86,11 @@ TuneSpec parse_tune_spec_json(std::string_view text, const std::string& source, 
   for (auto it = document.begin(); it != document.end(); ++it) {
     const std::string key = normalized(it.key());
     const json& v = it.value();
-    if (key == "format") {
+    if (const SpecField* field = find_spec_field(key); field != nullptr && field->json) {
+      set_field(*field, s, r.field(*field, v, it.key()));
+    } else if (key == "format") {
       if (!v.is_string() || v.get<std::string>() != kSpecFormat)
         r.fail(it.key(), std::string("must be \"") + kSpecFormat + "\"");
-    } else if (key == "step") {
-      s.step = r.number(v, it.key());
-      if (s.step == 0.0) r.fail(it.key(), "must be non-zero");
-    } else if (key == "max_overshoot") {
-      s.max_overshoot = r.limit(v, it.key(), false);
-    } else if (key == "max_rise_time") {
-      s.max_rise_time = r.limit(v, it.key(), true);
-    } else if (key == "max_settling_time") {
-      s.max_settling_time = r.limit(v, it.key(), true);
-    } else if (key == "max_steady_state_error") {
-      s.max_steady_state_error = r.limit(v, it.key(), false);
-    } else if (key == "settling_band") {
-      s.settling_band = r.number(v, it.key());
-      if (!(s.settling_band > 0.0 && s.settling_band < 1.0)) r.fail(it.key(), "must be in (0, 1)");
-    } else if (key == "horizon") {
-      s.horizon = r.number(v, it.key());
-      if (s.horizon < 0.0) r.fail(it.key(), "must be >= 0 (0 = automatic)");
-    } else if (key == "sample_time") {
-      s.sample_time = r.number(v, it.key());
-      if (!(s.sample_time > 0.0)) r.fail(it.key(), "must be > 0");
-    } else if (key == "u_max") {
-      s.u_max = r.limit(v, it.key(), true);
     } else if (key == "tf") {
       if (v.is_string() && v.get<std::string>() == "auto") {
         s.tune_filter = true;
@@ -106,66 +98,27 @@ TuneSpec parse_tune_spec_json(std::string_view text, const std::string& source, 
         if (!v.is_number()) r.fail(it.key(), std::string("must be a number >= 0 or \"auto\", found ") + type_name(v));
         s.Tf = r.number(v, it.key());
         s.tune_filter = false;
-        if (s.Tf < 0.0) r.fail(it.key(), "must be >= 0 or \"auto\"");
+        const std::string problem = field_problem(*find_spec_field(&TuneSpec::Tf), s.Tf, FieldSource::kJson);
+        if (!problem.empty()) r.fail(it.key(), problem + " or \"auto\"");
       }
     } else if (key == "anti_windup") {
       if (!v.is_string() || !parse_anti_windup(v.get<std::string>(), s.anti_windup))
         r.fail(it.key(), "must be \"none\", \"clamping\" or \"back-calculation\"");
     } else if (key == "disturbance") {
+      const SpecField& time = *find_spec_field(&TuneSpec::disturbance_time);
+      const SpecField& amplitude = *find_spec_field(&TuneSpec::disturbance_amplitude);
       if (v.is_null()) {
         s.disturbance_time = kInf;
         s.disturbance_amplitude = 0.0;
       } else if (v.is_array() && v.size() == 2) {
-        s.disturbance_time = r.number(v[0], it.key() + "[0]");
-        s.disturbance_amplitude = r.number(v[1], it.key() + "[1]");
+        s.disturbance_time = r.field(time, v[0], it.key() + "[0]");
+        s.disturbance_amplitude = r.field(amplitude, v[1], it.key() + "[1]");
       } else if (v.is_object() && v.contains("time") && v.contains("amplitude") && v.size() == 2) {
-        s.disturbance_time = r.number(v["time"], it.key() + ".time");
-        s.disturbance_amplitude = r.number(v["amplitude"], it.key() + ".amplitude");
+        s.disturbance_time = r.field(time, v["time"], it.key() + ".time");
+        s.disturbance_amplitude = r.field(amplitude, v["amplitude"], it.key() + ".amplitude");
       } else {
         r.fail(it.key(), "must be [TIME, AMPLITUDE] or {\"time\": T, \"amplitude\": A}");
       }
-      if (s.disturbance_time < 0.0) r.fail(it.key(), "time must be >= 0");
-    } else if (key == "max_disturbance_peak") {
-      s.max_disturbance_peak = r.limit(v, it.key(), true);
-    } else if (key == "max_recovery_time") {
-      s.max_recovery_time = r.limit(v, it.key(), true);
-    } else if (key == "min_phase_margin") {
-      s.min_phase_margin = v.is_null() ? 0.0 : r.number(v, it.key());
-      if (s.min_phase_margin < 0.0 || s.min_phase_margin >= 180.0) r.fail(it.key(), "must be in [0, 180) degrees");
-    } else if (key == "max_sensitivity") {
-      s.max_sensitivity = v.is_null() ? kInf : r.number(v, it.key());
-      if (!(s.max_sensitivity > 1.0)) r.fail(it.key(), "must be > 1 (or null)");
-    } else if (key == "hunting_threshold") {
-      s.hunting_threshold = r.number(v, it.key());
-      if (s.hunting_threshold < 0.0) r.fail(it.key(), "must be >= 0 (0 = automatic)");
-    } else if (key == "weight_iae" || key == "weight_itae" || key == "weight_effort" || key == "penalty_weight") {
-      const double x = r.number(v, it.key());
-      // (The penalty must stay positive, or a miss would cost nothing: validate_spec's domain, here so
-      // that the message names the file and the exit code is a file's.)
-      if (key == "penalty_weight" && !(x > 0.0)) r.fail(it.key(), "must be > 0");
-      if (x < 0.0) r.fail(it.key(), "must be >= 0");
-      if (key == "weight_iae") s.weight_iae = x;
-      else if (key == "weight_itae") s.weight_itae = x;
-      else if (key == "weight_effort") s.weight_effort = x;
-      else s.penalty_weight = x;
-    } else if (key == "noise_stddev") {
-      s.noise_stddev = r.number(v, it.key());
-      if (s.noise_stddev < 0.0) r.fail(it.key(), "must be >= 0");
-    } else if (key == "counts_per_unit") {
-      s.counts_per_unit = v.is_null() ? TuneSpec::kNaN : r.number(v, it.key());
-      if (s.counts_per_unit < 0.0) r.fail(it.key(), "must be >= 0 (0 = no quantization, null = the model's)");
-    } else if (key == "noise_realizations") {
-      const double x = r.number(v, it.key());
-      if (!(x >= 1.0 && x <= 64.0 && x == std::floor(x))) r.fail(it.key(), "must be a whole number in 1..64");
-      s.noise_realizations = static_cast<int>(x);
-    } else if (key == "measurement_refresh") {
-      s.measurement_refresh = v.is_null() ? 0.0 : r.number(v, it.key());
-      if (s.measurement_refresh < 0.0) r.fail(it.key(), "must be >= 0 (0 or null: a fresh value every sample)");
-    } else if (key == "max_input_noise") {
-      s.max_input_noise = r.limit(v, it.key(), true);
-    } else if (key == "max_rail_fraction") {
-      s.max_rail_fraction = r.number(v, it.key());
-      if (!(s.max_rail_fraction >= 0.0 && s.max_rail_fraction <= 1.0)) r.fail(it.key(), "must be in [0, 1]");
     } else if (key == "uncertainty") {
       if (v.is_string()) {
         try {
@@ -179,25 +132,19 @@ TuneSpec parse_tune_spec_json(std::string_view text, const std::string& source, 
         s.unmodelled = true;
         for (auto u = v.begin(); u != v.end(); ++u) {
           const std::string name = it.key() + "." + u.key();
-          const double x = r.number(u.value(), name);
-          if (x < 0.0) r.fail(name, "must be >= 0");
-          if (u.key() == "K") s.gain_uncertainty = x;
-          else if (u.key() == "tau") s.tau_uncertainty = x;
-          else if (u.key() == "delay") s.extra_delay = x;
-          else if (u.key() == "lag") s.actuator_lag = x;
-          else r.fail(name, "unknown key (known: K, tau, delay [s], lag [s])");
+          double TuneSpec::*member = u.key() == "K"       ? &TuneSpec::gain_uncertainty
+                                     : u.key() == "tau"   ? &TuneSpec::tau_uncertainty
+                                     : u.key() == "delay" ? &TuneSpec::extra_delay
+                                     : u.key() == "lag"   ? &TuneSpec::actuator_lag
+                                                          : nullptr;
+          if (member == nullptr) r.fail(name, "unknown key (known: K, tau, delay [s], lag [s])");
+          s.*member = r.field(*find_spec_field(member), u.value(), name);
         }
-        if (!(s.gain_uncertainty < 0.9 && s.tau_uncertainty < 0.9)) r.fail(it.key(), "K and tau must be < 0.9");
       } else {
         r.fail(it.key(), "must be {\"K\", \"tau\", \"delay\", \"lag\"}, a string such as \"K=20%,tau=20%,delay=1,lag=0.001\", or null");
       }
     } else {
-      r.fail(it.key(),
-             "unknown key (known: step, max_overshoot, max_rise_time, max_settling_time, "
-             "max_steady_state_error, settling_band, horizon, sample_time, u_max, tf, anti_windup, "
-             "disturbance, max_disturbance_peak, max_recovery_time, min_phase_margin, max_sensitivity, "
-             "hunting_threshold, weight_iae, weight_itae, weight_effort, penalty_weight, noise_stddev, "
-             "counts_per_unit, noise_realizations, measurement_refresh, max_input_noise, max_rail_fraction, uncertainty)");
+      r.fail(it.key(), "unknown key (known: " + known_keys() + ")");
     }
   }
   if (!(s.weight_iae + s.weight_itae + s.weight_effort > 0.0))
@@ -311,34 +258,15 @@ json margins_to_json(const LoopMargins& m) {
 json spec_to_json(const TuneSpec& s) {
   json j;
   j["format"] = kSpecFormat;
-  j["step"] = s.step;
-  j["max_overshoot"] = number_or_null(s.max_overshoot);
-  j["max_rise_time"] = number_or_null(s.max_rise_time);
-  j["max_settling_time"] = number_or_null(s.max_settling_time);
-  j["max_steady_state_error"] = number_or_null(s.max_steady_state_error);
-  j["settling_band"] = s.settling_band;
-  j["horizon"] = s.horizon;
-  j["sample_time"] = s.sample_time;
-  j["u_max"] = number_or_null(s.u_max);
+  for (const SpecField& f : spec_fields()) {
+    if (!f.json) continue;
+    if (f.whole != nullptr) j[f.key] = s.*f.whole;
+    else j[f.key] = number_or_null(s.*f.number);
+  }
   j["tf"] = s.tune_filter ? json("auto") : json(s.Tf);
   j["anti_windup"] = to_string(s.anti_windup);
   j["disturbance"] = std::isfinite(s.disturbance_time) ? json::array({s.disturbance_time, s.disturbance_amplitude})
                                                        : json(nullptr);
-  j["max_disturbance_peak"] = number_or_null(s.max_disturbance_peak);
-  j["max_recovery_time"] = number_or_null(s.max_recovery_time);
-  j["min_phase_margin"] = s.min_phase_margin;
-  j["max_sensitivity"] = number_or_null(s.max_sensitivity);
-  j["hunting_threshold"] = s.hunting_threshold;
-  j["weight_iae"] = s.weight_iae;
-  j["weight_itae"] = s.weight_itae;
-  j["weight_effort"] = s.weight_effort;
-  j["penalty_weight"] = s.penalty_weight;
-  j["noise_stddev"] = s.noise_stddev;
-  j["counts_per_unit"] = std::isnan(s.counts_per_unit) ? json(nullptr) : json(s.counts_per_unit);
-  j["noise_realizations"] = s.noise_realizations;
-  j["measurement_refresh"] = s.measurement_refresh;
-  j["max_input_noise"] = number_or_null(s.max_input_noise);
-  j["max_rail_fraction"] = s.max_rail_fraction;
   if (s.unmodelled)
     j["uncertainty"] = {{"K", s.gain_uncertainty}, {"tau", s.tau_uncertainty},
                         {"delay", std::isnan(s.extra_delay) ? json(nullptr) : json(s.extra_delay)},

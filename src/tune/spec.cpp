@@ -1,11 +1,13 @@
 // The spec's rules: defaults resolved against the plant, validation, the uncertainty set and the gain
 // bounds of the search. Pure numerics (no NLopt).
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "motortune/tune.hpp"
+#include "motortune/tune_fields.hpp"
 #include "tune_internal.hpp"
 
 namespace motortune {
@@ -69,76 +71,33 @@ std::vector<PlantModel> uncertainty_set(const PlantModel& plant, const TuneSpec&
 }
 
 void validate_spec(const TuneSpec& s) {
-  require(std::isfinite(s.step) && s.step != 0.0, "step must be finite and non-zero");
-  require(!std::isnan(s.max_overshoot) && s.max_overshoot >= 0.0, "max_overshoot must be >= 0");
-  require(!std::isnan(s.max_rise_time) && s.max_rise_time > 0.0, "max_rise_time must be > 0");
-  require(std::isnan(s.max_settling_time) || s.max_settling_time > 0.0, "max_settling_time must be > 0");
-  require(std::isnan(s.max_steady_state_error) || s.max_steady_state_error >= 0.0,
-          "max_steady_state_error must be >= 0");
-  require(std::isfinite(s.settling_band) && s.settling_band > 0.0 && s.settling_band < 1.0,
-          "settling_band must be in (0, 1)");
-  require(std::isfinite(s.sample_time) && s.sample_time > 0.0, "sample_time must be finite and > 0");
-  require(std::isfinite(s.horizon) && s.horizon >= 0.0, "horizon must be finite and >= 0 (0 = automatic)");
+  assert(find_spec_field("noise_realizations")->domain.hi == kMaxRealizations);
+  // Each field's own domain, from the field table (the same check as spec.json's reader and the flags').
+  for (const SpecField& field : spec_fields()) {
+    const std::string problem = field_problem(field, get_field(field, s));
+    require(problem.empty(), std::string(field.key) + " " + problem);
+  }
+  // What depends on more than one field.
   const double horizon = effective_horizon(s);
   require(horizon >= 10.0 * s.sample_time, "horizon must cover at least 10 samples");
   require(horizon / s.sample_time <= static_cast<double>(kMaxSamples),
           "horizon / sample_time gives more than 2e7 samples; shorten the horizon or enlarge Ts");
-  require(std::isnan(s.u_max) || s.u_max > 0.0, "u_max must be > 0");
   require(std::isnan(s.u_max) || std::isinf(s.u_max) || (s.u_max >= 1e-15 && s.u_max <= 1e15),
           "u_max must be between 1e-15 and 1e15");
   require(!std::isfinite(s.disturbance_time) ||
               (s.disturbance_time + horizon) / s.sample_time <= static_cast<double>(kMaxSamples),
           "disturbance time + horizon gives more than 2e7 samples; an earlier --disturbance or a shorter horizon");
-  require(std::isfinite(s.Tf) && s.Tf >= 0.0, "Tf must be finite and >= 0");
-  require(!std::isnan(s.disturbance_time) && s.disturbance_time >= 0.0,
-          "disturbance time must be >= 0 (or absent)");
-  require(std::isfinite(s.disturbance_amplitude), "disturbance amplitude must be finite");
-  require(!std::isnan(s.max_disturbance_peak) && s.max_disturbance_peak > 0.0,
-          "max_disturbance_peak must be > 0");
-  require(!std::isnan(s.max_recovery_time) && s.max_recovery_time > 0.0, "max_recovery_time must be > 0");
-  require(std::isfinite(s.min_phase_margin) && s.min_phase_margin >= 0.0 && s.min_phase_margin < 180.0,
-          "min_phase_margin must be in [0, 180) degrees");
-  require(!std::isnan(s.max_sensitivity) && s.max_sensitivity > 1.0, "max_sensitivity must be > 1");
-  require(std::isfinite(s.hunting_threshold) && s.hunting_threshold >= 0.0,
-          "hunting_threshold must be finite and >= 0");
-  require(std::isfinite(s.weight_iae) && s.weight_iae >= 0.0, "weight_iae must be finite and >= 0");
-  require(std::isfinite(s.weight_itae) && s.weight_itae >= 0.0, "weight_itae must be finite and >= 0");
-  require(std::isfinite(s.weight_effort) && s.weight_effort >= 0.0, "weight_effort must be finite and >= 0");
   require(s.weight_iae + s.weight_itae + s.weight_effort > 0.0, "at least one objective weight must be > 0");
-  require(std::isfinite(s.penalty_weight) && s.penalty_weight > 0.0, "penalty_weight must be finite and > 0");
-  require(std::isfinite(s.noise_stddev) && s.noise_stddev >= 0.0, "noise_stddev must be finite and >= 0");
-  require(std::isnan(s.counts_per_unit) || (std::isfinite(s.counts_per_unit) && s.counts_per_unit >= 0.0),
-          "counts_per_unit must be finite and >= 0 (0 = no quantization)");
-  require(s.noise_realizations >= 1 && s.noise_realizations <= kMaxRealizations,
-          "noise_realizations must be in 1..64");
-  require(std::isnan(s.max_input_noise) || s.max_input_noise > 0.0, "max_input_noise must be > 0");
-  require(std::isfinite(s.max_rail_fraction) && s.max_rail_fraction >= 0.0 && s.max_rail_fraction <= 1.0,
-          "max_rail_fraction must be in [0, 1]");
-  require(std::isfinite(s.gain_uncertainty) && s.gain_uncertainty >= 0.0 && s.gain_uncertainty < 0.9,
-          "gain_uncertainty (K) must be in [0, 0.9)");
-  require(std::isfinite(s.tau_uncertainty) && s.tau_uncertainty >= 0.0 && s.tau_uncertainty < 0.9,
-          "tau_uncertainty must be in [0, 0.9)");
-  require(std::isnan(s.extra_delay) || (std::isfinite(s.extra_delay) && s.extra_delay >= 0.0),
-          "extra_delay must be finite and >= 0");
-  require(std::isnan(s.actuator_lag) || (std::isfinite(s.actuator_lag) && s.actuator_lag >= 0.0),
-          "actuator_lag must be finite and >= 0");
-  require(std::isfinite(s.measurement_refresh) && s.measurement_refresh >= 0.0,
-          "measurement_refresh must be finite and >= 0 (0 = a fresh value every sample)");
   require(!(s.loop == TuneSpec::Loop::kVelocity && s.structure == TuneSpec::Structure::kCascade),
           "loop velocity tunes the velocity PID alone: structure must be pid (the cascade is a position loop)");
   require(!(s.loop == TuneSpec::Loop::kVelocity && std::isfinite(s.disturbance_time)),
           "the disturbance run is judged on the position loop only (loop velocity: no disturbance)");
   require(!(s.loop == TuneSpec::Loop::kVelocity && profile_run(s)),
           "a reference profile is a position move: loop must be position");
-  require(!std::isnan(s.velocity_limit) && s.velocity_limit > 0.0, "velocity_limit must be > 0");
-  require(std::isfinite(s.output_ramp) && s.output_ramp >= 0.0, "output_ramp must be finite and >= 0 (0 = none)");
   const std::string profile = motion_profile_problem(s.reference);
   require(profile.empty(), "reference: " + profile);
-  require(!std::isnan(s.max_tracking_error) && s.max_tracking_error > 0.0, "max_tracking_error must be > 0");
   require(std::isfinite(s.max_tracking_error) ? profile_run(s) : true,
           "max_tracking_error needs a reference profile (--reference trapezoid:...)");
-  for (const double ff : {s.ff_static, s.ff_velocity, s.ff_acceleration, s.ff_offset})
-    require(std::isnan(ff) || std::isfinite(ff), "feedforward gains must be finite (or automatic)");
 }
 
 }  // namespace motortune

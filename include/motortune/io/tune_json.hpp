@@ -1,16 +1,15 @@
 // motortune I/O — tuning files: spec.json in, gains.json with the tuning report out, and exports.
 //
 //   spec.json   {"format": "motortune.spec/1" (optional), and any of the TuneSpec fields under the
-//                names of the command-line flags, '-' or '_' alike:
-//                "step", "max_overshoot" [%], "max_rise_time" [s], "max_settling_time" [s],
-//                "max_steady_state_error" [out], "settling_band" [-], "horizon" [s], "sample_time" [s],
-//                "u_max" [in], "tf" [s] or "auto" (tuned), "anti_windup" ("none" | "clamping" |
-//                "back-calculation"), "disturbance": [T, A] or {"time", "amplitude"},
-//                "max_disturbance_peak" [out], "max_recovery_time" [s], "min_phase_margin" [deg],
-//                "max_sensitivity" [-], "hunting_threshold" [out], "weight_iae", "weight_itae",
-//                "weight_effort", "penalty_weight"}
-//               A limit may be null (= no limit). Unknown keys, wrong types and out-of-domain values
-//               are DataErrors naming the file and the key ("spec.json: max_overshoot: must be >= 0").
+//                names of the command-line flags, '-' or '_' alike: the rows of the field table
+//                (tune_fields.hpp: "step", "max_overshoot" [%], …, "velocity_limit", "output_ramp",
+//                "max_tracking_error", "penalty_weight", "noise_realizations", …, each with its unit,
+//                domain and what null means), and the structured keys "tf" [s] or "auto" (tuned),
+//                "anti_windup" ("none" | "clamping" | "back-calculation"), "disturbance": [T, A] or
+//                {"time", "amplitude"} or null, "uncertainty" {"K", "tau", "delay" [s], "lag" [s]} or
+//                "K=20%,tau=20%,delay=1,lag=0.001" (delay in samples) or null}
+//               Unknown keys, wrong types and out-of-domain values are DataErrors naming the file, the
+//               key and the domain ("spec.json: max_overshoot: must be >= 0 (null = none)").
 //   gains.json  gains_to_json(controller) plus "satisfied", "status", "cost", "objective",
 //               "evaluations", "history", "metrics", "margins" {"gain_margin", "gain_margin_db",
 //               "phase_margin", "crossover", "phase_crossover", "ms"}, "requirements"
@@ -61,8 +60,10 @@ bool read_plant_uncertainty(const nlohmann::json& document, const std::string& s
 
 nlohmann::json tune_metrics_to_json(const TuneMetrics& metrics);
 nlohmann::json margins_to_json(const LoopMargins& margins);
-/// The spec as written to gains.json; pass the resolved spec (TuneResult::spec) so automatic fields
-/// appear with their values. NaN and ∞ limits are null.
+/// The spec as written to gains.json (the field table's rows with json, then the structured keys); pass
+/// the resolved spec (TuneResult::spec) so automatic fields appear with their values. NaN and ∞ are
+/// null, which reads back as the row's null_means: an automatic (NaN) limit whose null means "none"
+/// reads back as +∞, so only a resolved spec round-trips exactly.
 nlohmann::json spec_to_json(const TuneSpec& spec);
 
 /// gains.json's "tradeoff": one object per point {max_input_noise, satisfied, kp, ki, kd, Tf,
