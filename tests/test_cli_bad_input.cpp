@@ -652,6 +652,33 @@ std::vector<FileRow> gains_range_rows() {
   };
 }
 
+/// kModel with `sections` (JSON members, comma-separated) added after the plant.
+std::string model_with_sections(const std::string& sections) {
+  std::string m = kModel;
+  const std::size_t close = m.rfind('}');
+  return m.substr(0, close) + ", " + sections + "}\n";
+}
+
+std::vector<FileRow> report_model_section_rows() {
+  return {
+      {"ModelFitKeyRenamed",
+       model_with_sections(R"("fit": {"rmse_renamed": 0.01, "nrmse_fit_percent": 98, "samples": 400, "segments": 4, "horizon": 0.1})"),
+       "bad_model\\.json: fit\\.rmse: missing"},
+      {"ModelValidationLagsMistyped",
+       model_with_sections(R"("validation": {"prediction_rmse": 0.01, "prediction_nrmse_percent": 90, "horizon": 1,
+         "state_window": 0.1, "fit_rmse": 0.01, "fit_nrmse_percent": 98, "lags": "20", "outside_fraction": 0,
+         "ljung_box_q": 1, "p_value": 0.5, "verdict": "residuals white"})"),
+       "bad_model\\.json: validation\\.lags: must be a whole number"},
+      {"ModelMeasurementNoiseMistyped",
+       model_with_sections(R"("measurement": {"counts_per_unit": 0, "quantum": 0, "quantum_method": "none",
+         "noise_stddev": "0.001", "noise_method": "given", "refresh_period": null, "velocity_lag": null})"),
+       "bad_model\\.json: measurement\\.noise_stddev: must be a number"},
+      {"ModelOutputKindUnknown",
+       model_with_sections(R"("identification": {"friction": "coulomb", "output_kind": "angle"})"),
+       "bad_model\\.json: identification\\.output_kind: must be"},
+  };
+}
+
 std::vector<BadInputCase> report_cases() {
   std::vector<BadInputCase> c;
   const std::vector<std::string> out = {"report.html"};
@@ -699,6 +726,11 @@ std::vector<BadInputCase> report_cases() {
   for (const FileRow& row : gains_range_rows())
     c.push_back({"Report_" + row.name, "report --log @/log.csv --model @/model.json -o @/report.html --gains @/bad_gains.json",
                  {{"bad_gains.json", row.content}}, kExitDataError, row.message, out, {}});
+  // The report reads model.json's sections typed (io/model_sections.hpp): a renamed or mistyped key is an
+  // error naming the file and the key, not a "—" in the page.
+  for (const FileRow& row : report_model_section_rows())
+    c.push_back({"Report_" + row.name, "report --log @/log.csv --gains @/gains.json -o @/report.html --model @/bad_model.json",
+                 {{"bad_model.json", row.content}}, kExitDataError, row.message, out, {}});
   return c;
 }
 

@@ -169,8 +169,8 @@ void run(AutotuneArgs& a, Context& context) {
   // The fit traces as `report` computes them from model.json (identify's own differ in the last digits:
   // the report of autotune and that of `motortune report` on its files are the same page), and the
   // plants the robust tuning drew.
-  inputs.fit_traces = report_fit_traces(experiments, model.plant, model.document);
-  if (!held_out.empty()) inputs.validation_traces = report_fit_traces(held_out, model.plant, model.document);
+  inputs.fit_traces = report_fit_traces(experiments, model.plant, model.document, model_path);
+  if (!held_out.empty()) inputs.validation_traces = report_fit_traces(held_out, model.plant, model.document, model_path);
   if (inputs.gains.document.contains("robust")) inputs.robust_plants = a.tune.options.robust_plants;
   const std::string html = report::render_report(inputs);
 

@@ -8,29 +8,23 @@
 #include <nlohmann/json.hpp>
 
 #include "motortune/identify.hpp"
+#include "motortune/io/model_sections.hpp"
 #include "motortune/io/tune_json.hpp"
 #include "motortune/tune.hpp"
 
 namespace motortune::cli {
-namespace {
-
 using nlohmann::json;
 
-}  // namespace
-
 std::vector<FitTrace> report_fit_traces(const std::vector<Experiment>& experiments, const PlantModel& plant,
-                                        const json& md) {
+                                        const json& md, const std::string& source) {
+  const io::ModelSections sections = io::model_sections_from_json(md, source);
   IdentifyOptions options;
-  const json& id = md.contains("identification") ? md["identification"] : json::object();
-  if (id.contains("output_kind") && id["output_kind"].is_string())
-    parse_output_kind(id["output_kind"].get<std::string>(), options.output_kind);
-  if (id.contains("friction") && id["friction"].is_string())
-    parse_friction_model(id["friction"].get<std::string>(), options.friction);
-  const json& fit = md.contains("fit") ? md["fit"] : json();
-  const double horizon = fit.is_object() && fit.contains("horizon") && fit["horizon"].is_number()
-                             ? fit["horizon"].get<double>()
-                             : std::nan("");
-  if (std::isfinite(horizon) && horizon > 0) options.horizon = horizon;
+  if (sections.identification) {
+    options.output_kind = sections.identification->output_kind;
+    options.friction = sections.identification->friction;
+  }
+  if (sections.fit && std::isfinite(sections.fit->figures.horizon) && sections.fit->figures.horizon > 0)
+    options.horizon = sections.fit->figures.horizon;
   std::vector<FitTrace> traces;
   evaluate_fit(plant, experiments, options, &traces);
   return traces;
@@ -38,8 +32,8 @@ std::vector<FitTrace> report_fit_traces(const std::vector<Experiment>& experimen
 
 void add_report_analysis(report::ReportInputs& in) {
   const json& md = in.model.document;
-  in.fit_traces = report_fit_traces(in.experiments, in.model.plant, md);
-  in.validation_traces = in.validation.empty() ? std::vector<FitTrace>{} : report_fit_traces(in.validation, in.model.plant, md);
+  in.fit_traces = report_fit_traces(in.experiments, in.model.plant, md, in.model_source);
+  in.validation_traces = in.validation.empty() ? std::vector<FitTrace>{} : report_fit_traces(in.validation, in.model.plant, md, in.model_source);
   in.robust_plants.clear();
   const json& gd = in.gains.document;
   if (!gd.contains("robust") || !gd["robust"].is_object()) return;

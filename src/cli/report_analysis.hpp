@@ -3,6 +3,7 @@
 // here from the documents and the logs, for `report` and `autotune` alike.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -13,8 +14,9 @@ namespace motortune::cli {
 
 /// The model of `model_document` on `experiments`: identify.hpp evaluate_fit with the document's
 /// identification.friction, identification.output_kind and fit.horizon (the report's fit plots).
+/// Throws DataError "SOURCE: key: …" for a malformed section (io/model_sections.hpp).
 std::vector<FitTrace> report_fit_traces(const std::vector<Experiment>& experiments, const PlantModel& plant,
-                                        const nlohmann::json& model_document);
+                                        const nlohmann::json& model_document, const std::string& source);
 
 /// Fills in.fit_traces and in.validation_traces (identify.hpp evaluate_fit on in.experiments and
 /// in.validation with model.json's identification.friction, identification.output_kind and fit.horizon)

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "motortune/error.hpp"
+#include "motortune/io/model_sections.hpp"
 #include "motortune/io/csv.hpp"
 
 namespace motortune::io {
@@ -116,21 +117,7 @@ nlohmann::json identify_result_to_json(const IdentifyResult& r, const Units& uni
                                : nlohmann::json();
   out["given"] = r.given;
   if (validation) out["validation"] = validation_to_json(*validation);
-  if (!r.model_choice.candidates.empty()) {
-    nlohmann::json candidates = nlohmann::json::array();
-    for (const ModelCandidate& c : r.model_choice.candidates)
-      candidates.push_back({{"friction", to_string(c.friction)},
-                            {"rmse", c.rmse},
-                            {"samples", c.samples},
-                            {"parameters", c.parameters},
-                            {"bic", c.bic},
-                            {"prediction_rmse", number_or_null(c.prediction_rmse)},
-                            {"from_subset", c.from_subset}});
-    out["model_choice"] = {{"candidates", candidates},
-                           {"chosen", to_string(r.model_choice.chosen)},
-                           {"criterion", r.model_choice.criterion},
-                           {"reason", r.model_choice.reason}};
-  }
+  if (!r.model_choice.candidates.empty()) out["model_choice"] = model_choice_to_json(r.model_choice);
   nlohmann::json warnings = nlohmann::json::array();
   for (const Warning& w : r.warnings) warnings.push_back(warning_to_json(w));
   out["warnings"] = warnings;

@@ -58,8 +58,8 @@ InputFigures input_figures(const Trajectory& t, std::size_t begin, std::size_t e
 }
 
 /// The sensor noise the report re-simulates with: model.json's measurement, else the tuned spec's.
-std::pair<double, std::string> report_noise(const ReportInputs& in) {
-  const double identified = jnum(at(in.model.document, "measurement"), "noise_stddev");
+std::pair<double, std::string> report_noise(const Inputs& in) {
+  const double identified = in.model_sections.measurement ? in.model_sections.measurement->noise_stddev : kNaN;
   if (identified >= 0.0) return {identified, "<code>measurement.noise_stddev</code> of <code>" + escape(in.model_source) + "</code>"};
   const double tuned = jnum(at(in.gains.document, "spec"), "noise_stddev");
   if (tuned >= 0.0) return {tuned, "<code>spec.noise_stddev</code> of <code>" + escape(in.gains_source) + "</code>"};
@@ -102,7 +102,7 @@ void busiest_window(const Trajectory& t, std::size_t begin, std::size_t end, dou
 
 }  // namespace
 
-void actuator_section(Html& h, const ReportInputs& in, const io::Units& u, const TuneSpec& spec) {
+void actuator_section(Html& h, const Inputs& in, const io::Units& u, const TuneSpec& spec) {
   const json& gd = in.gains.document;
   const PidGains& g = in.gains.controller;
   const PlantModel& plant = in.model.plant;
@@ -234,7 +234,7 @@ void actuator_section(Html& h, const ReportInputs& in, const io::Units& u, const
 
 // --- the noise/settling trade-off ---------------------------------------------------------------------
 
-void tradeoff_section(Html& h, const ReportInputs& in, const io::Units& u) {
+void tradeoff_section(Html& h, const Inputs& in, const io::Units& u) {
   const json& front = at(in.gains.document, "tradeoff");
   if (!front.is_array() || front.empty()) return;
   const std::string iu = escape(u.input), tu = escape(u.time);

@@ -23,7 +23,7 @@ namespace {
 
 /// The unmodelled-dynamics set the tuner judged the gains on (gains.json "uncertainty_set"): one row per
 /// plant, the nominal model first; a figure over its limit and the missed requirements in red.
-void uncertainty_table(Html& h, const ReportInputs& in, const io::Units& u, const TuneSpec& spec) {
+void uncertainty_table(Html& h, const Inputs& in, const io::Units& u, const TuneSpec& spec) {
   const json& gd = in.gains.document;
   const json& set = at(gd, "uncertainty_set");
   if (!set.is_array() || set.empty()) return;
@@ -71,7 +71,7 @@ void uncertainty_table(Html& h, const ReportInputs& in, const io::Units& u, cons
 
 }  // namespace
 
-void controller_section(Html& h, const ReportInputs& in, const io::Units& u, const TuneSpec& spec) {
+void controller_section(Html& h, const Inputs& in, const io::Units& u, const TuneSpec& spec) {
   const json& gd = in.gains.document;
   const PidGains& g = in.gains.controller;
   h.h2("controller", "Tuned controller", "controller");
@@ -188,7 +188,7 @@ void controller_section(Html& h, const ReportInputs& in, const io::Units& u, con
   }
 }
 
-void baselines_section(Html& h, const ReportInputs& in, const io::Units& u, const TuneSpec& spec) {
+void baselines_section(Html& h, const Inputs& in, const io::Units& u, const TuneSpec& spec) {
   const json& gd = in.gains.document;
   if (!gd.contains("baselines") || !gd["baselines"].is_array() || gd["baselines"].empty()) return;
   h.h2("baselines", "Baselines", "baselines");
@@ -245,7 +245,7 @@ void baselines_section(Html& h, const ReportInputs& in, const io::Units& u, cons
               rows));
 }
 
-void robustness_section(Html& h, const ReportInputs& in, const io::Units& u, const TuneSpec& spec) {
+void robustness_section(Html& h, const Inputs& in, const io::Units& u, const TuneSpec& spec) {
   const json& gd = in.gains.document;
   const PidGains& g = in.gains.controller;
   h.h2("robustness", "Robustness", "robustness");
@@ -319,7 +319,7 @@ void robustness_section(Html& h, const ReportInputs& in, const io::Units& u, con
   }
 }
 
-void convergence_section(Html& h, const ReportInputs& in) {
+void convergence_section(Html& h, const Inputs& in) {
   const json& gd = in.gains.document;
   if (!gd.contains("history") || !gd["history"].is_array() || gd["history"].empty()) return;
   h.h2("convergence", "Optimizer convergence", "convergence");
@@ -371,18 +371,19 @@ std::string render_report(const ReportInputs& in) {
   using namespace detail;
   if (!in.model.document.is_object() || !in.model.document.contains("plant"))
     throw DataError(in.model_source + ": not a motortune model document (no \"plant\")");
+  const Inputs full{in, io::model_sections_from_json(in.model.document, in.model_source)};
   const io::Units& u = in.model.units;
-  const TuneSpec spec = spec_of(in);
+  const TuneSpec spec = spec_of(full);
   Html h;
-  data_section(h, in, u);
-  model_section(h, in, u);
-  controller_section(h, in, u, spec);
-  tracking_section(h, in, u);
-  actuator_section(h, in, u, spec);
-  tradeoff_section(h, in, u);
-  baselines_section(h, in, u, spec);
-  robustness_section(h, in, u, spec);
-  convergence_section(h, in);
+  data_section(h, full, u);
+  model_section(h, full, u);
+  controller_section(h, full, u, spec);
+  tracking_section(h, full, u);
+  actuator_section(h, full, u, spec);
+  tradeoff_section(h, full, u);
+  baselines_section(h, full, u, spec);
+  robustness_section(h, full, u, spec);
+  convergence_section(h, full);
   // The navigation bar lists the sections the page has, in their order.
   std::string nav;
   for (const auto& [id, label] : h.sections) nav += "<a href=\"#" + id + "\">" + label + "</a>";

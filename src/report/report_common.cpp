@@ -91,12 +91,11 @@ std::string table(const std::vector<std::string>& header, const std::vector<std:
   return s.str();
 }
 
-bool velocity_output(const ReportInputs& in) {
-  const json& kind = at(at(in.model.document, "identification"), "output_kind");
-  return kind.is_string() && kind.get<std::string>() == "velocity";
+bool velocity_output(const Inputs& in) {
+  return in.model_sections.identification && in.model_sections.identification->output_kind == OutputKind::kVelocity;
 }
 
-std::string output_unit(const ReportInputs& in) {
+std::string output_unit(const Inputs& in) {
   const io::Units& u = in.model.units;
   if (!velocity_output(in)) return u.output;
   const std::string per_time = "/" + u.time;
@@ -114,7 +113,7 @@ std::string position_quantity(const std::string& unit) {
   return "position";
 }
 
-std::string output_label(const ReportInputs& in) {
+std::string output_label(const Inputs& in) {
   return (velocity_output(in) ? "velocity" : position_quantity(in.model.units.output)) + " [" + output_unit(in) + "]";
 }
 
@@ -126,7 +125,7 @@ std::string requirement_label(const std::string& name) {
   return s;
 }
 
-TuneSpec spec_of(const ReportInputs& in) {
+TuneSpec spec_of(const Inputs& in) {
   const json& gd = in.gains.document;
   TuneSpec spec;
   if (gd.contains("spec") && gd["spec"].is_object()) spec = io::parse_tune_spec_json(gd["spec"].dump(), in.gains_source + " (spec)");

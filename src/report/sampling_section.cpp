@@ -6,14 +6,13 @@
 #include <string>
 #include <vector>
 
-#include "motortune/io/identify_json.hpp"
 #include "report_internal.hpp"
 
 namespace motortune::report::detail {
 
-void sampling_table(Html& h, const ReportInputs& in, const io::Units& u) {
-  SamplingSummary s;
-  if (!io::sampling_from_json(in.model.document, in.model_source, s)) return;
+void sampling_table(Html& h, const Inputs& in, const io::Units& u) {
+  if (!in.model_sections.sampling) return;
+  const SamplingSummary& s = *in.model_sections.sampling;
   // Intervals print in ms when the time unit is seconds (robot logs sample at 0.1..50 ms).
   const bool ms = u.time == "s";
   const double scale = ms ? 1e3 : 1.0;

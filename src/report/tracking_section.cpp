@@ -30,7 +30,7 @@ double largest(const std::vector<double>& t, const std::vector<double>& e, doubl
 
 }  // namespace
 
-void tracking_section(Html& h, const ReportInputs& in, const io::Units& u) {
+void tracking_section(Html& h, const Inputs& in, const io::Units& u) {
   const json& gd = in.gains.document;
   const json& tracking = at(gd, "tracking");
   if (!tracking.is_object()) return;
