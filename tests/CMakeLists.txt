@@ -59,6 +59,7 @@ find_package(ZLIB REQUIRED)
 target_link_libraries(test_cli_streams PRIVATE motortune_cli_lib)
 # The field table's flags (tune's flags parsed in process).
 target_link_libraries(test_tune_fields PRIVATE motortune_cli_lib)
+target_link_libraries(test_identify_fields PRIVATE motortune_cli_lib)
 if(TARGET test_cli_autotune)
   target_link_libraries(test_cli_autotune PRIVATE ZLIB::ZLIB)
 endif()

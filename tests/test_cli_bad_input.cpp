@@ -296,8 +296,8 @@ std::vector<BadInputCase> identify_cases() {
   usage("MissingOptionValue", "--friction", "--friction");
   usage("UnknownFriction", "--friction sticky", "--friction: 'sticky'");
   usage("NonNumericMaxDelay", "--max-delay many", "--max-delay");
-  usage("NegativeMaxDelay", "--max-delay -1", "max delay");
-  usage("HugeMaxDelay", "--max-delay 100000000", "max delay");
+  usage("NegativeMaxDelay", "--max-delay -1", "--max-delay: max_delay_samples must be a whole number in 0\\.\\.10000");
+  usage("HugeMaxDelay", "--max-delay 100000000", "--max-delay: max_delay_samples must be a whole number in 0\\.\\.10000");
   usage("NegativeDelay", "--delay -5", "delay");
   usage("NegativeHorizon", "--horizon -0.1", "horizon");
   usage("NanHorizon", "--horizon nan", "horizon");

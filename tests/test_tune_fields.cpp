@@ -14,35 +14,15 @@
 #include "motortune/io/json_files.hpp"
 #include "motortune/io/signal_spec.hpp"
 #include "motortune/io/tune_json.hpp"
+#include "support/member_count.hpp"
 #include "tune_options.hpp"
 
 namespace motortune {
 namespace {
 
-// The number of members of an aggregate: the largest N for which T{x1, …, xN} compiles with xi
-// convertible to anything (no brace elision: every member takes one initializer).
-struct AnyMember {
-  template <class T>
-  operator T() const;  // only in unevaluated contexts
-};
-template <std::size_t>
-using Any = AnyMember;
-template <class T, std::size_t N>
-constexpr bool initializable() {
-  return []<std::size_t... I>(std::index_sequence<I...>) { return requires { T{Any<I>{}...}; }; }(
-      std::make_index_sequence<N>{});
-}
-template <class T, std::size_t N = 0>
-constexpr std::size_t member_count() {
-  if constexpr (initializable<T, N + 1>())
-    return member_count<T, N + 1>();
-  else
-    return N;
-}
-
 // TuneSpec's members, counted by the compiler (48 when this was written: a new member fails the test
 // below until it gets a row or a hand-written entry).
-constexpr std::size_t kTuneSpecMembers = member_count<TuneSpec>();
+constexpr std::size_t kTuneSpecMembers = test_support::member_count<TuneSpec>();
 
 bool same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
 

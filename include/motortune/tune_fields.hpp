@@ -18,23 +18,10 @@
 #include <string>
 #include <string_view>
 
+#include "motortune/field_domain.hpp"
 #include "motortune/tune_spec.hpp"
 
 namespace motortune {
-
-/// The values a spec field takes. NaN and +∞ are values only where allowed; a finite value must lie
-/// within the bounds (and be whole, non-zero where asked).
-struct FieldDomain {
-  enum class Bound { kNone, kInclusive, kExclusive };
-  Bound lower = Bound::kNone;
-  double lo = 0.0;           ///< lower bound [the field's unit]
-  Bound upper = Bound::kNone;
-  double hi = 0.0;           ///< upper bound [the field's unit]
-  bool nonzero = false;      ///< 0 is outside the domain
-  bool infinity = false;     ///< +∞ is a value (a limit: none)
-  bool automatic = false;    ///< NaN is a value (automatic: resolved against the plant)
-  bool integer = false;      ///< a whole number (an int member)
-};
 
 /// What JSON null reads as in spec.json (the writer writes a non-finite value as null).
 enum class NullMeans { kRejected, kInfinity, kAutomatic, kZero };
@@ -67,11 +54,6 @@ double get_field(const SpecField& field, const TuneSpec& spec);
 /// Sets the field (an int member from a whole number already checked against the domain).
 void set_field(const SpecField& field, TuneSpec& spec, double value);
 
-/// The domain in words: "finite and > 0", ">= 0", "in (0, 1)", "a whole number in 1..64"; without
-/// `finite` the word "finite" is left out (a JSON number is finite).
-std::string describe(const FieldDomain& domain, bool finite = true);
-/// Whether `value` lies in the domain.
-bool in_domain(const FieldDomain& domain, double value);
 /// Where a value comes from: the API or a flag (validate_spec, the CLI), or spec.json (a finite number,
 /// and null is one of the ways to write a value).
 enum class FieldSource { kValue, kJson };

@@ -82,7 +82,7 @@ void run(AutotuneArgs& a, Context& context) {
   // so do --counts-per-unit and --noise (recorded as the model's measurement, simulated by tuning).
   for (const TuneFlags::NumberFlag& flag : a.tune.numbers) {
     if (flag.option->count() == 0) continue;
-    if (flag.field == &TuneSpec::u_max) a.identify.u_max = flag.value;
+    if (flag.field == &TuneSpec::u_max) a.identify.values.u_max = flag.value;
     if (flag.field == &TuneSpec::counts_per_unit) a.identify.measurement.counts_per_unit = flag.value;
     if (flag.field == &TuneSpec::noise_stddev) a.identify.measurement.noise_stddev = flag.value;
   }
@@ -113,7 +113,7 @@ void run(AutotuneArgs& a, Context& context) {
   std::vector<Experiment> held_out;
   if (!a.validate.empty()) held_out = read_experiments(a.log, a.validate);
   // The supply limit is needed by tuning; without it the identification would be wasted work.
-  if (!std::isfinite(a.identify.u_max) && !std::isfinite(spec.u_max))
+  if (!std::isfinite(a.identify.values.u_max) && !std::isfinite(spec.u_max))
     throw InvalidArgument("u_max: autotune needs the controller output limit (the supply voltage, or a current or torque "
                           "drive's limit, in the model's input unit): give --u-max, "
                           "e.g. --u-max 12; gains tuned for an unlimited actuator saturate on a real one");

@@ -23,18 +23,24 @@ void add_identify_flags(CLI::App& cmd, IdentifyFlags& flags, bool with_u_max) {
                  "the log supports kept: lowest BIC, or best prediction of the --validate log)")
       ->capture_default_str();
   cmd.add_flag("--no-offset", flags.no_offset, "do not fit an input offset");
-  cmd.add_option("--max-delay", flags.max_delay, "largest input delay searched [samples]")->capture_default_str();
-  cmd.add_option("--delay", flags.delay, "fixed input delay [samples] (no search)");
-  cmd.add_option(with_u_max ? "--horizon" : "--fit-horizon", flags.horizon,
-                 "multiple-shooting segment length [s] (default ≈ 5 tau)");
-  cmd.add_option("--huber", flags.huber, "robust (Huber) loss scale [output units]; 0 = least squares");
+  // The field table's flagged rows (identify_fields.hpp). autotune takes --u-max from its tuning flags
+  // (one value serves both stages), and names --horizon --fit-horizon (--horizon is the step run's).
+  for (const IdentifyField& field : identify_fields()) {
+    if (field.flag == nullptr) continue;
+    std::string name = field.flag;
+    if (name == "--u-max" && !with_u_max) continue;
+    if (name == "--horizon" && !with_u_max) name = "--fit-horizon";
+    const std::string help = std::string(field.help) + " " + field_help(field);
+    CLI::Option* option = field.number != nullptr ? cmd.add_option(name, flags.values.*field.number, help)
+                                                  : cmd.add_option(name, flags.values.*field.whole, help);
+    flags.registered.emplace_back(&field, option);
+  }
   cmd.add_option("--window", flags.window, "fit only START,END [s]")->delimiter(',')->expected(2);
   cmd.add_option("--validate-horizon", flags.validate_horizon,
                  "--validate: open-loop prediction horizon after each state window [s]; 0 = to the end of each stretch")
       ->capture_default_str();
   if (with_u_max) {
     // autotune takes these from its tuning flags of the same names (one value serves both stages).
-    cmd.add_option("--u-max", flags.u_max, "input saturation to record in the model [input units]");
     cmd.add_option("--counts-per-unit", flags.measurement.counts_per_unit,
                    "sensor quantization to record [counts per output unit] (default: detected from the log; 0 = none)");
     cmd.add_option("--noise", flags.measurement.noise_stddev,
@@ -52,11 +58,11 @@ IdentifyOptions identify_options(const IdentifyFlags& flags, const LogOptions& l
     throw InvalidArgument("--friction: '" + flags.friction + "' is not auto, none, coulomb, stiction or asymmetric");
   options.output_kind = log_output_kind(log);
   options.fit_offset = !flags.no_offset;
-  options.max_delay_samples = flags.max_delay;
-  options.delay_samples = flags.delay;
-  options.horizon = flags.horizon;
-  options.huber_scale = flags.huber;
-  options.u_max = flags.u_max;
+  for (const IdentifyField& field : identify_fields()) set_field(field, options, get_field(field, flags.values));
+  // A flag outside its row's domain, named as typed (validate_options would name the option only).
+  for (const auto& [field, option] : flags.registered)
+    if (const std::string problem = field_problem(*field, get_field(*field, flags.values)); !problem.empty())
+      throw InvalidArgument(option->get_name() + ": " + field->key + " " + problem);
   if (!std::isfinite(flags.validate_horizon) || flags.validate_horizon < 0.0)
     throw InvalidArgument("--validate-horizon must be finite and >= 0 (0 = to the end of each stretch)");
   const double counts = flags.measurement.counts_per_unit, noise = flags.measurement.noise_stddev;

@@ -4,12 +4,14 @@
 #include <limits>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "log_options.hpp"
 #include "motortune/identify.hpp"
+#include "motortune/identify_fields.hpp"
 #include "motortune/io/json_files.hpp"
 #include "motortune/measurement_model.hpp"
 
@@ -18,13 +20,12 @@ namespace motortune::cli {
 struct IdentifyFlags {
   std::string friction = "auto";
   bool no_offset = false;
-  int max_delay = 10;
-  int delay = -1;
-  double horizon = 0.0;
+  /// The options that are rows of the field table (identify_fields.hpp) and have a flag: --max-delay,
+  /// --delay, --horizon (autotune: --fit-horizon), --huber, --u-max; IdentifyOptions{}'s defaults.
+  IdentifyOptions values;
+  std::vector<std::pair<const IdentifyField*, CLI::Option*>> registered;  ///< the row of each flag added
   double validate_horizon = 1.0;  ///< --validate-horizon [s]
-  double huber = 0.0;
   std::vector<double> window;
-  double u_max = std::numeric_limits<double>::infinity();
   std::string input_unit = "V";
   std::string output_unit = "rad";
   MeasurementOverrides measurement;  ///< --counts-per-unit, --noise (NaN: estimated from the log)

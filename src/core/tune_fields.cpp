@@ -125,13 +125,6 @@ const SpecField kFields[] = {
     {.key = "ff_offset", .number = &TuneSpec::ff_offset, .unit = "in", .domain = automatic(any()), .json = false},
 };
 
-std::string number_text(double x) {
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", x);
-  return buffer;
-}
-
 std::string null_text(NullMeans means) {
   switch (means) {
     case NullMeans::kInfinity: return "null = none";
@@ -169,37 +162,6 @@ void set_field(const SpecField& field, TuneSpec& spec, double value) {
     spec.*field.number = value;
   else
     spec.*field.whole = static_cast<int>(value);
-}
-
-std::string describe(const FieldDomain& d, bool finite) {
-  std::string bounds;
-  if (d.integer) {
-    bounds = "a whole number in " + number_text(d.lo) + ".." + number_text(d.hi);
-  } else if (d.lower != Bound::kNone && d.upper != Bound::kNone) {
-    bounds = std::string("in ") + (d.lower == Bound::kInclusive ? "[" : "(") + number_text(d.lo) + ", " +
-             number_text(d.hi) + (d.upper == Bound::kInclusive ? "]" : ")");
-  } else {
-    if (d.lower != Bound::kNone) bounds = (d.lower == Bound::kInclusive ? ">= " : "> ") + number_text(d.lo);
-    if (d.upper != Bound::kNone) bounds = (d.upper == Bound::kInclusive ? "<= " : "< ") + number_text(d.hi);
-    if (d.nonzero) bounds += bounds.empty() ? "non-zero" : " and non-zero";
-  }
-  // An interval or a whole number is finite by its bounds; a limit may be +inf.
-  const bool say_finite = finite && !d.infinity && !d.integer &&
-                          !(d.lower != Bound::kNone && d.upper != Bound::kNone);
-  if (!say_finite) return bounds;
-  return bounds.empty() ? "finite" : "finite and " + bounds;
-}
-
-bool in_domain(const FieldDomain& d, double x) {
-  if (std::isnan(x)) return d.automatic;
-  if (std::isinf(x)) return d.infinity && x > 0.0 && d.upper == Bound::kNone;
-  if (d.nonzero && x == 0.0) return false;
-  if (d.lower == Bound::kInclusive && !(x >= d.lo)) return false;
-  if (d.lower == Bound::kExclusive && !(x > d.lo)) return false;
-  if (d.upper == Bound::kInclusive && !(x <= d.hi)) return false;
-  if (d.upper == Bound::kExclusive && !(x < d.hi)) return false;
-  if (d.integer && x != std::floor(x)) return false;
-  return true;
 }
 
 std::string field_problem(const SpecField& field, double value, FieldSource source) {
@@ -241,7 +203,7 @@ std::string field_help(const SpecField& field) {
   const double value = get_field(field, TuneSpec{});
   std::string default_text = field.default_text != nullptr ? field.default_text
                              : std::isinf(value)           ? "none"
-                                                           : number_text(value);
+                                                           : bound_text(value);
   std::string text = "[";
   text.append(unit_words(field.unit)).append("]");
   if (const std::string domain = describe(field.domain); !domain.empty()) text.append(", ").append(domain);

@@ -9,6 +9,7 @@
 
 #include "motortune/error.hpp"
 #include "motortune/identify.hpp"
+#include "motortune/identify_fields.hpp"
 #include "motortune/measurement.hpp"
 #include "motortune/measurement_model.hpp"
 
@@ -59,18 +60,12 @@ std::string where(const Experiment& e, std::size_t i, std::size_t column) {
 }  // namespace
 
 void validate_options(const IdentifyOptions& o) {
-  if (o.max_delay_samples < 0 || o.max_delay_samples > 10000)
-    throw InvalidArgument("max delay must be between 0 and 10000 samples");
-  if (o.delay_samples < -1 || o.delay_samples > 10000)
-    throw InvalidArgument("delay must be between 0 and 10000 samples (or -1 to search)");
-  if (!std::isfinite(o.horizon) || o.horizon < 0.0) throw InvalidArgument("horizon must be finite and >= 0");
-  if (!std::isfinite(o.huber_scale) || o.huber_scale < 0.0)
-    throw InvalidArgument("huber scale must be finite and >= 0");
+  // Each option's own domain, from the field table (the same check as the flags').
+  for (const IdentifyField& field : identify_fields())
+    if (const std::string problem = field_problem(field, get_field(field, o)); !problem.empty())
+      throw InvalidArgument(std::string(field.key) + " " + problem);
   if (std::isnan(o.window_start) || std::isnan(o.window_end) || !(o.window_start < o.window_end))
     throw InvalidArgument("fit window: start must be before end");
-  if (o.max_iterations < 1) throw InvalidArgument("max iterations must be >= 1");
-  if (!std::isfinite(o.epsilon) || o.epsilon < 0.0) throw InvalidArgument("epsilon must be finite and >= 0");
-  if (std::isnan(o.u_max) || o.u_max <= 0.0) throw InvalidArgument("u_max must be > 0");
 }
 
 bool snap_to_grid(std::vector<double>& t) {
