@@ -1,6 +1,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Test code is compiled at -O1 in a Release build: the library it calls keeps -O3, and the test bodies'
+# own speed does not matter, while -O3 made them the larger half of CI's compile (test_cli_bad_input
+# 18.7 s at -O3 against 11.4 s at -O1, test_csv 8.0 against 5.1; 226 of 560 compile-seconds were tests).
+add_library(motortune_test_code INTERFACE)
+target_compile_options(motortune_test_code INTERFACE $<$<CONFIG:Release>:-O1>)
+
 # One test program per module: tests/test_<module>.cpp. Data paths are compile definitions so tests
 # run from any working directory.
 # Programs whose tests carry the label `slow`: fits of whole datasets and end-to-end tunes. They run the
@@ -41,7 +47,8 @@ foreach(source ${test_sources})
   endif()
   add_executable(${name} ${source})
   motortune_test_layer(${name} layer)
-  target_link_libraries(${name} PRIVATE ${layer} GTest::gtest GTest::gtest_main motortune_warnings)
+  target_link_libraries(${name} PRIVATE ${layer} GTest::gtest GTest::gtest_main motortune_warnings
+                        motortune_test_code)
   target_compile_definitions(${name} PRIVATE
     MOTORTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MOTORTUNE_SHARED_DATASETS="${PROJECT_SOURCE_DIR}/../shared/datasets"

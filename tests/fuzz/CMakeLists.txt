@@ -43,7 +43,7 @@ elseif(MOTORTUNE_BUILD_TESTS)
   foreach(target ${motortune_fuzz_targets})
     add_executable(fuzz_replay_${target} fuzz_${target}.cpp replay_main.cpp)
     target_link_libraries(fuzz_replay_${target} PRIVATE ${motortune_fuzz_libs_${target}} GTest::gtest
-                          GTest::gtest_main motortune_warnings)
+                          GTest::gtest_main motortune_warnings motortune_test_code)
     target_compile_definitions(fuzz_replay_${target} PRIVATE
       MOTORTUNE_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target}"
       MOTORTUNE_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target}")
