@@ -19,7 +19,7 @@ option(MOTORTUNE_BUILD_SLOW_TESTS "Build the test programs labelled slow" ON)
 # numerics cannot lean on identification or tuning, nor an I/O test on either (a test that needs more
 # fails to link). Programs not listed — the CLI tests, which run the built command line and read its
 # files, and the report's — link the whole library.
-set(motortune_tests_of_core test_cascade test_design test_feedforward test_identify_integrators
+set(motortune_tests_of_core test_cascade test_design test_feedforward test_format test_identify_integrators
     test_measurement test_metrics test_pid test_plant test_simulation test_whiteness)
 set(motortune_tests_of_io test_csv test_json_files test_long_csv test_model_sections test_reference test_sampling
     test_scale_expr test_signal_spec test_sysid_json)

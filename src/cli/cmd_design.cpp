@@ -13,6 +13,7 @@
 #include "cli_common.hpp"
 #include "motortune/design.hpp"
 #include "motortune/error.hpp"
+#include "motortune/format.hpp"
 #include "motortune/io/files.hpp"
 #include "motortune/io/json_files.hpp"
 
@@ -45,13 +46,8 @@ struct DesignArgs {
 };
 
 // %.4g: the lab report's four significant digits; the JSON carries full precision.
-std::string fmt(double value, const char* format = "%.4g") {
-  if (std::isnan(value)) return "n/a";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, format, value);
-  return buffer;
-}
+constexpr NonFiniteText kNotAvailable{"n/a"};
+std::string fmt(double value, int significant = 4) { return format_number(value, significant, kNotAvailable); }
 
 std::string complex_text(std::complex<double> z) {
   if (z.imag() == 0.0) return fmt(z.real());
@@ -85,16 +81,16 @@ PlantModel plant_of(const DesignArgs& a, bool parse_only) {
   if (a.model_path.empty() || a.tau_option->count() > 0) plant.tau = a.tau;
   if (a.model_path.empty() || a.delay_option->count() > 0) plant.delay = a.delay;
   if (!(std::isfinite(plant.K) && plant.K > 0.0))
-    throw InvalidArgument("--K must be finite and > 0 (here " + fmt(plant.K, "%g") + ")");
+    throw InvalidArgument("--K must be finite and > 0 (here " + fmt(plant.K, 6) + ")");
   if (!(std::isfinite(plant.tau) && plant.tau > 0.0))
-    throw InvalidArgument("--tau must be finite and > 0 (here " + fmt(plant.tau, "%g") + ")");
+    throw InvalidArgument("--tau must be finite and > 0 (here " + fmt(plant.tau, 6) + ")");
   if (!(std::isfinite(plant.delay) && plant.delay >= 0.0))
-    throw InvalidArgument("--delay must be finite and >= 0 (here " + fmt(plant.delay, "%g") + ")");
+    throw InvalidArgument("--delay must be finite and >= 0 (here " + fmt(plant.delay, 6) + ")");
   // The ranges where the arithmetic means something (a model file's values were checked when read,
   // so what is left came from --K, --tau or --delay).
   if (const std::string problem = plant_model_problem(plant); !problem.empty())
-    throw InvalidArgument("--" + problem + " (here K " + fmt(plant.K, "%g") + ", tau " + fmt(plant.tau, "%g") +
-                          ", delay " + fmt(plant.delay, "%g") + ")");
+    throw InvalidArgument("--" + problem + " (here K " + fmt(plant.K, 6) + ", tau " + fmt(plant.tau, 6) + ", delay " +
+                          fmt(plant.delay, 6) + ")");
   return plant;
 }
 
@@ -122,8 +118,8 @@ PidGains design(const DesignArgs& a, const PlantModel& plant) {
                                       {"setpoint_weight", "--setpoint-weight"}};
     for (const auto& [name, option] : options)
       if (field == name) throw InvalidArgument(std::string(option) + ": " + problem);
-    throw InvalidArgument("controller: the design gives " + problem + " (kp " + fmt(gains.kp, "%g") + ", ki " +
-                          fmt(gains.ki, "%g") + ", kd " + fmt(gains.kd, "%g") + ")");
+    throw InvalidArgument("controller: the design gives " + problem + " (kp " + fmt(gains.kp, 6) + ", ki " +
+                          fmt(gains.ki, 6) + ", kd " + fmt(gains.kd, 6) + ")");
   }
   return gains;
 }
@@ -155,13 +151,12 @@ nlohmann::json design_description(const DesignArgs& a, const PlantModel& plant) 
 std::string title(const DesignArgs& a) {
   switch (a.method) {
     case Method::kPd:
-      return "PD by pole placement (zeta " + fmt(a.zeta, "%g") + ", wn " + fmt(a.wn, "%g") + " rad/s)";
+      return "PD by pole placement (zeta " + fmt(a.zeta, 6) + ", wn " + fmt(a.wn, 6) + " rad/s)";
     case Method::kPid:
-      return "PID by pole placement (zeta " + fmt(a.zeta, "%g") + ", wn " + fmt(a.wn, "%g") + " rad/s, p0 " +
-             fmt(a.p0, "%g") + " rad/s)";
+      return "PID by pole placement (zeta " + fmt(a.zeta, 6) + ", wn " + fmt(a.wn, 6) + " rad/s, p0 " + fmt(a.p0, 6) +
+             " rad/s)";
     case Method::kStandard:
-      return "PID from standard form (kp " + fmt(a.kp, "%g") + ", Ti " + fmt(a.Ti, "%g") + " s, Td " +
-             fmt(a.Td, "%g") + " s)";
+      return "PID from standard form (kp " + fmt(a.kp, 6) + ", Ti " + fmt(a.Ti, 6) + " s, Td " + fmt(a.Td, 6) + " s)";
   }
   return "";
 }
@@ -175,13 +170,13 @@ void print_margin_row(std::ostream& out, const char* label, const std::string& c
 
 std::string gain_margin_text(const LoopMargins& m) {
   if (std::isinf(m.gain_margin)) return "inf (no -180 deg crossing)";
-  return fmt(m.gain_margin) + " (" + fmt(m.gain_margin_db, "%.1f") + " dB) at " + fmt(m.phase_crossover) +
-         " rad/s";
+  return fmt(m.gain_margin) + " (" + format_fixed(m.gain_margin_db, 1, kNotAvailable) + " dB) at " +
+         fmt(m.phase_crossover) + " rad/s";
 }
 
 std::string phase_margin_text(const LoopMargins& m) {
   if (std::isinf(m.phase_margin)) return "inf (no 0 dB crossing)";
-  return fmt(m.phase_margin, "%.1f") + " deg at " + fmt(m.crossover) + " rad/s";
+  return format_fixed(m.phase_margin, 1, kNotAvailable) + " deg at " + fmt(m.crossover) + " rad/s";
 }
 
 std::string ms_text(const LoopMargins& m) { return fmt(m.ms) + " at " + fmt(m.ms_frequency) + " rad/s"; }
@@ -189,16 +184,16 @@ std::string ms_text(const LoopMargins& m) { return fmt(m.ms) + " at " + fmt(m.ms
 void print_table(std::ostream& out, const DesignArgs& a, const PlantModel& plant, const PidGains& g,
                  const LinearAnalysis& analysis) {
   out << title(a) << "\n";
-  out << "plant: K " << fmt(plant.K, "%g") << " rad/(V*s), tau " << fmt(plant.tau, "%g") << " s, delay "
-      << fmt(plant.delay, "%g") << " s\n\n";
+  out << "plant: K " << fmt(plant.K, 6) << " rad/(V*s), tau " << fmt(plant.tau, 6) << " s, delay "
+      << fmt(plant.delay, 6) << " s\n\n";
   out << "gains (parallel)   kp " << fmt(g.kp) << "   ki " << fmt(g.ki) << "   kd " << fmt(g.kd) << "   Tf "
-      << fmt(g.Tf, "%g") << " s\n";
+      << fmt(g.Tf, 6) << " s\n";
   const double Ti = g.ki != 0.0 ? g.kp / g.ki : kInf;
   const double Td = g.kp != 0.0 ? g.kd / g.kp : kNaN;
   out << "gains (standard)   kp " << fmt(g.kp) << "   Ti " << fmt(Ti) << " s   Td " << fmt(Td) << " s\n";
-  out << "controller         Ts " << fmt(g.Ts, "%g") << " s   u_max "
-      << (std::isinf(g.u_max) ? std::string("none") : fmt(g.u_max, "%g")) << "   anti-windup "
-      << to_string(g.anti_windup) << "   derivative on " << to_string(g.derivative_on) << "\n\n";
+  out << "controller         Ts " << fmt(g.Ts, 6) << " s   u_max "
+      << (std::isinf(g.u_max) ? std::string("none") : fmt(g.u_max, 6)) << "   anti-windup " << to_string(g.anti_windup)
+      << "   derivative on " << to_string(g.derivative_on) << "\n\n";
 
   out << "closed-loop poles [rad/s]\n";
   for (const auto& p : analysis.poles) {
@@ -216,7 +211,7 @@ void print_table(std::ostream& out, const DesignArgs& a, const PlantModel& plant
   for (const auto& z : analysis.zeros) out << "  " << complex_text(z) << "\n";
   out << "stable: " << (analysis.stable ? "yes" : "NO") << "\n\n";
 
-  const std::string hold = "with Ts/2 = " + fmt(0.5 * g.Ts, "%g") + " s";
+  const std::string hold = "with Ts/2 = " + fmt(0.5 * g.Ts, 6) + " s";
   print_margin_row(out, "loop margins", "continuous", hold);
   print_margin_row(out, "gain margin", gain_margin_text(analysis.continuous), gain_margin_text(analysis.sampled));
   print_margin_row(out, "phase margin", phase_margin_text(analysis.continuous),

@@ -12,6 +12,7 @@
 
 #include "cli_common.hpp"
 #include "motortune/error.hpp"
+#include "motortune/format.hpp"
 #include "motortune/io/csv.hpp"
 #include "motortune/io/files.hpp"
 #include "motortune/io/json_files.hpp"
@@ -42,12 +43,8 @@ bool same_name(const std::string& a, const std::string& b) {
   return true;
 }
 
-std::string fmt(double value, const char* format = "%.6g") {
-  if (std::isnan(value)) return "n/a";
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, format, value);
-  return buffer;
-}
+constexpr NonFiniteText kNotAvailable{"n/a"};
+std::string fmt(double value, int significant = 6) { return format_number(value, significant, kNotAvailable); }
 
 // 1-based column of the time selector, for "FILE:LINE:COLUMN" messages.
 std::size_t time_column_number(const io::CsvData& data, const std::string& selector) {
@@ -70,8 +67,8 @@ void check_log(const io::CsvData& data, const std::string& time_selector) {
     if (!(t[i] > t[i - 1])) {
       throw DataError(data.source + ":" + std::to_string(data.line[i]) + ":" +
                       std::to_string(time_column_number(data, time_selector)) + ": " + data.numeric_names[0] +
-                      " must be strictly increasing (" + fmt(t[i], "%.17g") + " after " +
-                      fmt(t[i - 1], "%.17g") + " on line " + std::to_string(data.line[i - 1]) + ")");
+                      " must be strictly increasing (" + fmt(t[i], 17) + " after " + fmt(t[i - 1], 17) + " on line " +
+                      std::to_string(data.line[i - 1]) + ")");
     }
   }
 }
@@ -147,10 +144,11 @@ void run(const MetricsArgs& a, const Context& context) {
             << data.numeric_names[2] << "', reference '" << data.numeric_names[1] << "')\n";
   print_row(context.out(), "step at", with_unit(m.step_time, "s"));
   print_row(context.out(), "initial -> final value", fmt(m.initial_value) + " -> " + with_unit(m.final_value, y));
-  print_row(context.out(), "rise time (" + fmt(100.0 * options.rise_low, "%g") + "-" + fmt(100.0 * options.rise_high, "%g") +
-                " %)",
+  print_row(context.out(),
+            "rise time (" + fmt(100.0 * options.rise_low, 6) + "-" + fmt(100.0 * options.rise_high, 6) + " %)",
             with_unit(m.rise_time, "s"));
-  print_row(context.out(), "settling time (" + fmt(100.0 * options.settling_band, "%g") + " %)", with_unit(m.settling_time, "s"));
+  print_row(context.out(), "settling time (" + fmt(100.0 * options.settling_band, 6) + " %)",
+            with_unit(m.settling_time, "s"));
   print_row(context.out(), "overshoot", with_unit(m.overshoot_percent, "%"));
   print_row(context.out(), "peak", with_unit(m.peak, y) + (std::isnan(m.peak_time) ? "" : " at " + with_unit(m.peak_time, "s")));
   print_row(context.out(), "steady-state error", with_unit(m.steady_state_error, y));
@@ -160,7 +158,9 @@ void run(const MetricsArgs& a, const Context& context) {
   print_row(context.out(), "max |input|", with_input ? with_unit(m.max_abs_input, a.input_unit) : "n/a (no input column)");
   if (std::isfinite(a.u_max))
     print_row(context.out(), "saturated (|u| >= " + fmt(a.u_max) + ")",
-              std::isnan(m.saturated_fraction) ? "n/a" : fmt(100.0 * m.saturated_fraction, "%.2f") + " % of samples");
+              std::isnan(m.saturated_fraction)
+                  ? "n/a"
+                  : format_fixed(100.0 * m.saturated_fraction, 2, kNotAvailable) + " % of samples");
   if (with_input)
     print_row(context.out(), "input noise (second half)", "sigma " + with_unit(m.hold_input_stddev, a.input_unit) +
                                                ", total variation " +

@@ -1,22 +1,12 @@
 #include "identify_options.hpp"
 
 #include <cmath>
-#include <cstdio>
 
 #include "motortune/error.hpp"
+#include "motortune/format.hpp"
 #include "motortune/io/identify_json.hpp"
 
 namespace motortune::cli {
-namespace {
-
-std::string format(const char* spec, double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, spec, value);
-  return buffer;
-}
-
-}  // namespace
-
 void add_identify_flags(CLI::App& cmd, IdentifyFlags& flags, bool with_u_max) {
   cmd.add_option("--friction", flags.friction,
                  "auto | none | coulomb | stiction | asymmetric (auto: none, coulomb and stiction fitted, the one "
@@ -109,11 +99,11 @@ nlohmann::json identified_model_json(const IdentifyResult& result, const Measure
 void print_measurement_summary(std::ostream& out, const MeasurementModel& m, const io::Units& units) {
   out << "measurement: ";
   if (m.quantum > 0.0)
-    out << "quantum " << format("%.6g", m.quantum) << " " << units.output << " (" << format("%.6g", m.counts_per_unit)
-        << " counts/" << units.output << ")";
+    out << "quantum " << format_number(m.quantum, 6) << " " << units.output << " ("
+        << format_number(m.counts_per_unit, 6) << " counts/" << units.output << ")";
   else
     out << "no quantization found";
-  out << ", noise " << format("%.3g", m.noise_stddev) << " " << units.output << "\n  quantum: " << m.quantum_method
+  out << ", noise " << format_number(m.noise_stddev, 3) << " " << units.output << "\n  quantum: " << m.quantum_method
       << "\n  noise: " << m.noise_method << "\n";
 }
 
@@ -132,29 +122,29 @@ void print_identify_summary(std::ostream& out, const IdentifyResult& r, const Va
           : r.model_choice.criterion == "validation" ? " friction chosen by validation, "
                                                      : " friction chosen by BIC, ")
       << to_string(r.output_kind) << " output, " << r.fit.samples << " samples, " << r.fit.segments << " segments of "
-            << format("%.3g", r.fit.horizon) << " s): " << to_string(r.status) << "\n";
+      << format_number(r.fit.horizon, 3) << " s): " << to_string(r.status) << "\n";
   for (std::size_t i = 0; i < r.names.size(); ++i) {
-    out << "  " << r.names[i] << " = " << format("%.6g", r.values[i]);
-    if (std::isfinite(r.stddev[i])) out << " ± " << format("%.2g", r.stddev[i]);
+    out << "  " << r.names[i] << " = " << format_number(r.values[i], 6);
+    if (std::isfinite(r.stddev[i])) out << " ± " << format_number(r.stddev[i], 2);
     if (i < r.stddev_source.size() && r.stddev_source[i] == StddevSource::kEmpirical && i < r.stddev_linearized.size() &&
         std::isfinite(r.stddev_linearized[i]))
-      out << " (empirical; linearized " << format("%.2g", r.stddev_linearized[i]) << ")";
+      out << " (empirical; linearized " << format_number(r.stddev_linearized[i], 2) << ")";
     out << "\n";
   }
-  out << "  delay = " << format("%.6g", r.plant.delay) << " s (" << r.delay_samples << " steps of "
-      << format("%.3g", r.delay_step) << " s)\n";
-  out << "fit: " << format("%.2f", r.fit.nrmse_fit_percent) << " % (rmse " << format("%.4g", r.fit.rmse)
-            << ", " << r.iterations << " iterations)\n";
+  out << "  delay = " << format_number(r.plant.delay, 6) << " s (" << r.delay_samples << " steps of "
+      << format_number(r.delay_step, 3) << " s)\n";
+  out << "fit: " << format_fixed(r.fit.nrmse_fit_percent, 2) << " % (rmse " << format_number(r.fit.rmse, 4) << ", "
+      << r.iterations << " iterations)\n";
   if (validation) {
     const ValidationFigures& v = *validation;
-    out << "validation: prediction rmse " << format("%.4g", v.prediction_rmse) << " ("
-        << format("%.2f", v.prediction_nrmse_percent) << " %, open loop over "
-        << (v.horizon > 0.0 ? format("%.3g", v.horizon) + " s" : std::string("each stretch")) << " from a "
-        << format("%.3g", v.state_window) << " s state window, " << v.prediction_samples
-        << " samples) vs fit rmse " << format("%.4g", v.fit.rmse) << " (" << format("%.2f", v.fit.nrmse_fit_percent)
-        << " %, states refitted per " << format("%.3g", v.fit.horizon) << " s segment)\n";
-    out << "  whiteness: Ljung-Box Q " << format("%.4g", v.ljung_box_q) << " over " << v.lags << " lags, p "
-        << format("%.3g", v.p_value) << ", " << format("%.0f", 100.0 * v.outside_fraction)
+    out << "validation: prediction rmse " << format_number(v.prediction_rmse, 4) << " ("
+        << format_fixed(v.prediction_nrmse_percent, 2) << " %, open loop over "
+        << (v.horizon > 0.0 ? format_number(v.horizon, 3) + " s" : std::string("each stretch")) << " from a "
+        << format_number(v.state_window, 3) << " s state window, " << v.prediction_samples << " samples) vs fit rmse "
+        << format_number(v.fit.rmse, 4) << " (" << format_fixed(v.fit.nrmse_fit_percent, 2)
+        << " %, states refitted per " << format_number(v.fit.horizon, 3) << " s segment)\n";
+    out << "  whiteness: Ljung-Box Q " << format_number(v.ljung_box_q, 4) << " over " << v.lags << " lags, p "
+        << format_number(v.p_value, 3) << ", " << format_fixed(100.0 * v.outside_fraction, 0)
         << " % of the lags outside the noise band: " << v.verdict << "\n";
   }
   if (!r.model_choice.candidates.empty())

@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <iostream>
 #include <iterator>
 #include <sstream>
 
 #include "cli_common.hpp"
 #include "motortune/error.hpp"
+#include "motortune/format.hpp"
 #include "motortune/feedforward.hpp"
 #include "motortune/io/gain_export.hpp"
 #include "motortune/io/signal_spec.hpp"
@@ -23,13 +23,7 @@ constexpr int kAutotuneTradeoffPoints = 10;  // the issue's "about 10 re-tuned p
 constexpr int kMaxRobustPlants = 1000;        // each one a simulation per evaluation
 constexpr int kMaxEvaluationsFlag = 100000;   // ≈ 2 min of a default tune
 
-std::string number(double x, int digits = 4) {
-  if (std::isnan(x)) return "-";
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.*g", digits, x);
-  return buffer;
-}
+std::string number(double x, int digits = 4) { return format_number(x, digits, {"-"}); }
 
 std::string pad(const std::string& s, std::size_t width) {
   return s.size() >= width ? s + " " : s + std::string(width - s.size(), ' ');

@@ -2,19 +2,15 @@
 #include "motortune/field_domain.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <string>
+
+#include "motortune/format.hpp"
 
 namespace motortune {
 
 using Bound = FieldDomain::Bound;
 
-std::string bound_text(double x) {
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", x);
-  return buffer;
-}
+std::string bound_text(double x) { return format_number(x); }  // %g
 
 std::string describe(const FieldDomain& d, bool finite) {
   std::string bounds;

@@ -4,12 +4,13 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "motortune/format.hpp"
 
 namespace motortune {
 namespace {
@@ -61,12 +62,6 @@ constexpr int kMaxPow10 = 22;
 double pow10(int k) {
   const auto i = static_cast<std::size_t>(std::min(std::abs(k), kMaxPow10));
   return k >= 0 ? kPow10[i] : 1.0 / kPow10[i];
-}
-
-std::string number(double x) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.6g", x);
-  return buffer;
 }
 
 std::string power_of_ten(int decimals) { return decimals == 0 ? "1" : "1e-" + std::to_string(decimals); }
@@ -336,7 +331,7 @@ std::string coarser_lattice_problem(const std::vector<double>& level_y, const st
     if (!(off_sublattice >= kMinEvidenceDecades))
       return "the values fit a lattice " + lattice_text + ", but nearly all lie on one " + std::to_string(p) +
              "x coarser: the few off it cannot tell q from " + std::to_string(p) + "q with stray values (odds 10^" +
-             number(off_sublattice) + " : 1, 10^" + number(kMinEvidenceDecades) + " needed)";
+             format_number(off_sublattice) + " : 1, 10^" + format_number(kMinEvidenceDecades) + " needed)";
   }
   return "";
 }
@@ -388,7 +383,7 @@ QuantumEstimate detect_quantum(const std::vector<double>& values) {
   const PrintGrid grid = estimate_print_grid(distinct);
   estimate.text_resolution = grid.text_resolution;
   if (distinct.size() == 1)
-    return finish("all " + std::to_string(finite.size()) + " values are " + number(distinct[0]) +
+    return finish("all " + std::to_string(finite.size()) + " values are " + format_number(distinct[0]) +
                   ": a constant log shows no quantum");
   const double base = distinct.front();
   const double range = distinct.back() - base;
@@ -431,8 +426,8 @@ QuantumEstimate detect_quantum(const std::vector<double>& values) {
     if (smallest_gap <= 1.5 * grid.step)
       return finish("the values are only rounded to their " + grid.description() +
                     ": their smallest gap is the print step, no evidence of a sensor quantum");
-    return finish("the smallest gap between values (" + number(smallest_gap) + ") is under " +
-                  number(kQuantumOverPrint) + "x the " + grid.description() +
+    return finish("the smallest gap between values (" + format_number(smallest_gap) + ") is under " +
+                  format_number(kQuantumOverPrint) + "x the " + grid.description() +
                   ": rounding by the print cannot be told from a sensor quantum");
   }
 
@@ -459,12 +454,10 @@ QuantumEstimate detect_quantum(const std::vector<double>& values) {
   if (divisor == 0)
     return finish("no lattice fits all " + std::to_string(distinct.size()) +
                   " distinct values within their print tolerance (" + grid.description() +
-                  "; spacings tried: the smallest gap " + number(smallest_gap) + " / 1 to " +
+                  "; spacings tried: the smallest gap " + format_number(smallest_gap) + " / 1 to " +
                   std::to_string(tried) + "): the values are continuous");
   const double q = lattice.q;
-  char q_text[64];
-  std::snprintf(q_text, sizeof q_text, "%.9g", q);
-  const std::string lattice_text = std::string("q = ") + q_text;
+  const std::string lattice_text = "q = " + format_number(q, 9);
 
   // Step 5: odds against a chance lattice, from all levels but the two that define it.
   std::vector<double> level_decades(level_y.size());
@@ -483,8 +476,8 @@ QuantumEstimate detect_quantum(const std::vector<double>& values) {
   evidence -= best + second;
   if (!(evidence >= kMinEvidenceDecades))
     return finish("the values fit a lattice " + lattice_text + " but " + std::to_string(level_y.size()) +
-                  " levels at this print tolerance do not rule out chance (odds 10^" + number(evidence) +
-                  " : 1 against it, 10^" + number(kMinEvidenceDecades) + " needed)");
+                  " levels at this print tolerance do not rule out chance (odds 10^" + format_number(evidence) +
+                  " : 1 against it, 10^" + format_number(kMinEvidenceDecades) + " needed)");
 
   const std::string coarser = coarser_lattice_problem(level_y, level_decades, lattice.c, q, lattice_text);
   if (!coarser.empty()) return finish(coarser);
@@ -498,8 +491,8 @@ QuantumEstimate detect_quantum(const std::vector<double>& values) {
   estimate.origin = std::remainder(base + lattice.c, q) + 0.0;
   double max_tol = 0.0;
   for (const double tol : level_tol) max_tol = std::max(max_tol, tol);
-  return finish("all " + std::to_string(finite.size()) + " finite values lie within +-" + number(max_tol) +
-                " of origin + n*q, " + lattice_text + ", origin = " + number(estimate.origin) + " (" +
+  return finish("all " + std::to_string(finite.size()) + " finite values lie within +-" + format_number(max_tol) +
+                " of origin + n*q, " + lattice_text + ", origin = " + format_number(estimate.origin) + " (" +
                 std::to_string(level_y.size()) + " levels; the smallest gap / " + std::to_string(divisor) +
                 ", refined by least squares; " + grid.description() + ")");
 }

@@ -3,17 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <cstdio>
 #include <limits>
+
+#include "motortune/format.hpp"
 
 namespace motortune {
 namespace {
-
-std::string format(const char* pattern, double value) {
-  char buffer[160];
-  std::snprintf(buffer, sizeof buffer, pattern, value);
-  return buffer;
-}
 
 // σ of white noise on a smooth signal from its third differences: Δ³n has variance C(6,3)σ² = 20σ²,
 // while the motion contributes its third derivative times Ts³, negligible but at the few samples where
@@ -136,11 +131,12 @@ MeasurementModel estimate_measurement(const std::vector<const std::vector<double
     const double cap = have_residual ? noise_before_quantization(residual_stddev, m.quantum) : 0.0;
     if (std::isfinite(differences) && (!have_residual || differences <= cap)) {
       m.noise_stddev = differences;
-      m.noise_method = format("the log's third differences (trimmed-mean sigma %.4g)", differences) +
-                       (held ? format(", on the fresh samples only (held every %.4g s)", m.refresh_period) : "");
+      m.noise_method =
+          "the log's third differences (trimmed-mean sigma " + format_number(differences, 4) + ")" +
+          (held ? ", on the fresh samples only (held every " + format_number(m.refresh_period, 4) + " s)" : "");
     } else if (have_residual) {
       m.noise_stddev = std::isfinite(cap) ? cap : 0.0;
-      m.noise_method = format("the fit's residual sigma %.4g", residual_stddev) +
+      m.noise_method = "the fit's residual sigma " + format_number(residual_stddev, 4) +
                        (m.quantum > 0.0 ? std::string(" less the quantization's q/sqrt(12)") : std::string()) +
                        " (below the log's third differences)";
     } else {

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -15,14 +14,6 @@
 
 namespace motortune {
 namespace identification {
-
-std::string format_number(double value) { return format_significant(value, 6); }
-
-std::string format_significant(double value, int digits) {
-  char buffer[48];
-  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
-  return buffer;
-}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -229,7 +220,6 @@ void check_input_varies(const FitData& data, const InputRange& range, const Iden
 }  // namespace identification
 
 void check_experiment(const Experiment& e, OutputKind kind) {
-  using identification::format_number;
   using identification::kMinSamples;
   const std::size_t n = e.time.size();
   if (e.input.size() != n || e.output.size() != n || (!e.line.empty() && e.line.size() != n))

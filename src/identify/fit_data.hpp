@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "motortune/format.hpp"
 #include "motortune/identify_types.hpp"
 
 namespace motortune::identification {
@@ -153,8 +154,6 @@ InputRange input_range(const FitData& data);
 void check_input_varies(const FitData& data, const InputRange& range, const IdentifyOptions& options);
 
 // Helpers shared by the stages.
-std::string format_number(double value);  ///< %.6g
-std::string format_significant(double value, int digits);  ///< %.*g
 double median(std::vector<double> v);
 double quantile_abs(const std::vector<double>& v, double q);
 std::string column_name(const char* what, std::size_t column);

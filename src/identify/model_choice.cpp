@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "fit_data.hpp"  // format_number
+#include "fit_data.hpp"
 
 namespace motortune::identification {
 

@@ -15,6 +15,7 @@
 #include <system_error>
 
 #include "motortune/error.hpp"
+#include "motortune/format.hpp"
 
 namespace motortune::io {
 namespace {
@@ -30,12 +31,8 @@ std::string errno_text(int error) { return std::strerror(error); }
 }
 
 std::string size_text(std::uintmax_t bytes) {
-  char buffer[64];
-  if (bytes >= (1u << 20))
-    std::snprintf(buffer, sizeof buffer, "%.1f MiB", static_cast<double>(bytes) / static_cast<double>(1u << 20));
-  else
-    std::snprintf(buffer, sizeof buffer, "%ju bytes", bytes);
-  return buffer;
+  if (bytes >= (1u << 20)) return format_fixed(static_cast<double>(bytes) / static_cast<double>(1u << 20), 1) + " MiB";
+  return std::to_string(bytes) + " bytes";
 }
 
 /// What a path names, the way the output layer treats it.

@@ -1,12 +1,12 @@
 #include "motortune/io/gain_export.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 #include <string>
 #include <utility>
 
 #include "motortune/error.hpp"
+#include "motortune/format.hpp"
 #include "motortune/io/json_files.hpp"
 #include "gain_export_detail.hpp"
 
@@ -14,9 +14,7 @@ namespace motortune::io {
 namespace detail {
 
 std::string format_number(double x) {
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.9g", x);
-  std::string s = buffer;
+  std::string s = motortune::format_number(x, 9);
   // A C or YAML reader must see a floating-point literal.
   if (s.find_first_of(".eE") == std::string::npos && s.find("inf") == std::string::npos &&
       s.find("nan") == std::string::npos)

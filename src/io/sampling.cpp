@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
+
+#include "motortune/format.hpp"
 
 namespace motortune::io {
 namespace {
@@ -14,12 +15,10 @@ constexpr double kOnsetRestFraction = 0.25;   // the first quarter of the time b
 constexpr double kOnsetQuanta = 8.0;          // first displacement used: ≥ 8 sensor steps (quantization ≤ 1/8)
 
 std::string format_time(double seconds) {
-  char buffer[48];
   // Thresholds just below the unit, so that 0.99999999 ms (a rounded 1 ms interval) reads "1 ms".
-  if (seconds >= 0.9995) std::snprintf(buffer, sizeof buffer, "%.3g s", seconds);
-  else if (seconds >= 0.9995e-3) std::snprintf(buffer, sizeof buffer, "%.3g ms", seconds * 1e3);
-  else std::snprintf(buffer, sizeof buffer, "%.3g µs", seconds * 1e6);
-  return buffer;
+  if (seconds >= 0.9995) return format_number(seconds, 3) + " s";
+  if (seconds >= 0.9995e-3) return format_number(seconds * 1e3, 3) + " ms";
+  return format_number(seconds * 1e6, 3) + " µs";
 }
 
 double quantile(const std::vector<double>& sorted, double p) {
@@ -27,12 +26,6 @@ double quantile(const std::vector<double>& sorted, double p) {
   const auto lo = static_cast<std::size_t>(std::floor(index));
   const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
   return sorted[lo] + (index - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
-}
-
-std::string format_g(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.2g", value);
-  return buffer;
 }
 
 }  // namespace
@@ -75,12 +68,10 @@ SamplingSummary describe_sampling(const std::vector<const std::vector<double>*>&
                                                          static_cast<double>(bins));
     ++s.counts[std::min(b, bins - 1)];
   }
-  char rate[32];
-  std::snprintf(rate, sizeof rate, "%.4g Hz", 1.0 / s.median);
-  s.description = std::to_string(s.samples) + " samples, median interval " + format_time(s.median) + " (" + rate +
-                  "), range " + format_time(s.min) + " to " + format_time(s.max) +
-                  (s.uniform ? ", uniform" : ", non-uniform (5-95 % " + format_time(s.p05) + " to " +
-                                                 format_time(s.p95) + ")");
+  s.description =
+      std::to_string(s.samples) + " samples, median interval " + format_time(s.median) + " (" +
+      format_number(1.0 / s.median, 4) + " Hz" + "), range " + format_time(s.min) + " to " + format_time(s.max) +
+      (s.uniform ? ", uniform" : ", non-uniform (5-95 % " + format_time(s.p05) + " to " + format_time(s.p95) + ")");
   return s;
 }
 
@@ -95,16 +86,17 @@ std::vector<std::string> sanity_hints(const FitSanityInput& fit) {
     else
       hints.push_back(what + ": check --time-scale (the time column must convert to seconds)");
   };
-  const std::string tau = "τ = " + format_g(fit.tau) + " s";
+  const std::string tau = "τ = " + format_number(fit.tau, 2) + " s";
   if (std::isfinite(fit.tau) && fit.duration > 0.0 && fit.tau > fit.duration)
-    time_unit_hint(tau + " is longer than the whole log (" + format_g(fit.duration) + " s)");
+    time_unit_hint(tau + " is longer than the whole log (" + format_number(fit.duration, 2) + " s)");
   else if (fit.median_dt >= 0.5)
-    time_unit_hint("the median sampling interval is " + format_g(fit.median_dt) + " s");
+    time_unit_hint("the median sampling interval is " + format_number(fit.median_dt, 2) + " s");
   if (std::isfinite(fit.tau) && fit.median_dt > 0.0 && fit.tau < 0.1 * fit.median_dt && fit.time_scale != 1.0)
     hints.push_back(tau + " is a tenth of the sampling interval or less: is the time column already in seconds? "
-                    "(--time-scale " + format_g(fit.time_scale) + " is applied)");
+                    "(--time-scale " + format_number(fit.time_scale, 2) + " is applied)");
   if (std::isfinite(fit.K) && std::fabs(fit.K) > 1e4 && fit.output_unit == "rad")
-    hints.push_back("K = " + format_g(fit.K) + " rad/s per input unit is very large: is the output in encoder "
+    hints.push_back("K = " + format_number(fit.K, 2) +
+                    " rad/s per input unit is very large: is the output in encoder "
                     "counts or degrees? --output-scale 2*pi/COUNTS_PER_REV or --output-scale pi/180");
   return hints;
 }

@@ -2,11 +2,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "motortune/format.hpp"
 #include "motortune/io/tune_json.hpp"
 #include "report_internal.hpp"
 
@@ -28,13 +28,7 @@ std::string escape(const std::string& s) {
 }
 
 /// A number as the report prints it: %.*g, "—" when it does not exist, "∞" when infinite.
-std::string num(double v, int digits) {
-  if (std::isnan(v)) return "—";
-  if (std::isinf(v)) return v > 0 ? "∞" : "−∞";
-  char buffer[48];
-  std::snprintf(buffer, sizeof buffer, "%.*g", digits, v);
-  return buffer;
-}
+std::string num(double v, int digits) { return motortune::format_number(v, digits, {"—", "∞", "−∞"}); }
 
 /// A JSON number, NaN for null or absent (the documents write non-finite figures as null).
 double jnum(const json& j, const char* key) {

@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <memory>
 #include <string>
 
 #include <nlopt.h>
 
 #include "motortune/error.hpp"
+#include "motortune/format.hpp"
 #include "motortune/tune.hpp"
 
 namespace motortune {
@@ -19,7 +19,6 @@ constexpr int kMaxDimensions = 4;
 constexpr double kMaxWorkSamples = 5e9;  // ≈ 40 s at ~8 ns per closed-loop sample
 constexpr double kPi = 3.14159265358979323846;
 
-std::string volts(double x);
 using Point = std::array<double, kMaxDimensions>;
 
 struct Problem {
@@ -454,7 +453,8 @@ void set_up_evaluators(Problem& p, const PlantModel& plant, const TuneSpec& spec
                        const std::vector<PlantModel>& set, const std::vector<EvaluationPath>& paths) {
   // One work budget over every simulated run, checked before the evaluators allocate.
   if (const double work = tune_work(plant, spec, options); work > kMaxWorkSamples)
-    throw InvalidArgument("the tuning would simulate " + volts(work) + " samples (per evaluation x max_evaluations), "
+    throw InvalidArgument("the tuning would simulate " + format_number(work, 3) +
+                          " samples (per evaluation x max_evaluations), "
                           "more than 5e9: shorten the horizon or the disturbance run, raise the sample time, or "
                           "lower --max-evaluations / --robust");
   for (std::size_t i = 0; i < set.size(); ++i) p.evaluators.emplace_back(set[i], spec, paths[i]);
@@ -562,16 +562,6 @@ double tune_work(const PlantModel& plant, const TuneSpec& spec_in, const TuneOpt
   return per_evaluation * static_cast<double>(options.max_evaluations);
 }
 
-namespace {
-
-std::string volts(double x) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.3g", x);
-  return buffer;
-}
-
-}  // namespace
-
 InfeasibilityDiagnosis diagnose_infeasible(const PlantModel& plant, const TuneSpec& spec_in, const TuneOptions& options,
                                            const TuneResult& result) {
   InfeasibilityDiagnosis d;
@@ -588,8 +578,9 @@ InfeasibilityDiagnosis diagnose_infeasible(const PlantModel& plant, const TuneSp
     if (r.satisfied) {
       d.binding = InfeasibilityDiagnosis::Binding::kNoise;
       d.needed_input_noise = std::max(r.metrics.input_noise, r.metrics.hold_input_stddev);
-      d.message = "the step requirements need a controller-output noise sigma of " + volts(d.needed_input_noise) +
-                  " (input units) at standstill, above the limit " + volts(spec.max_input_noise) +
+      d.message = "the step requirements need a controller-output noise sigma of " +
+                  format_number(d.needed_input_noise, 3) + " (input units) at standstill, above the limit " +
+                  format_number(spec.max_input_noise, 3) +
                   ": relax one (--max-input-noise, or the settling/rise-time limits)";
       return d;
     }
@@ -601,15 +592,16 @@ InfeasibilityDiagnosis diagnose_infeasible(const PlantModel& plant, const TuneSp
     if (r.satisfied) {
       d.binding = InfeasibilityDiagnosis::Binding::kUnmodelled;
       d.message = "the spec is met on the identified model alone, but not over what the model lacks (K +-" +
-                  volts(100.0 * spec.gain_uncertainty) + " %, tau +-" + volts(100.0 * spec.tau_uncertainty) +
-                  " %, " + volts(1e3 * spec.extra_delay) + " ms more delay, " + volts(1e3 * spec.actuator_lag) +
+                  format_number(100.0 * spec.gain_uncertainty, 3) + " %, tau +-" +
+                  format_number(100.0 * spec.tau_uncertainty, 3) + " %, " + format_number(1e3 * spec.extra_delay, 3) +
+                  " ms more delay, " + format_number(1e3 * spec.actuator_lag, 3) +
                   " ms lag): relax the step limits, or narrow --uncertainty if the model is known better";
       return d;
     }
   }
   d.binding = InfeasibilityDiagnosis::Binding::kStep;
   d.message = "the step requirements cannot be met on the identified model itself (with its friction, delay and "
-              "the output limit " + volts(spec.u_max) + "): relax them";
+              "the output limit " + format_number(spec.u_max, 3) + "): relax them";
   return d;
 }
 
