@@ -4,11 +4,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "integrators.hpp"
+
 namespace motortune::identification {
 
 void simulate_exact(const PlantModel& m, const Series& s, const Segment& seg, double delay, double omega0,
                     OutputKind kind, double* out) {
   const KarnoppMotor motor(m);
+  detail::RecentCache<KarnoppMotor::Hold> holds;  // (the exponential once per distinct length)
   MotorState x;
   x.velocity = omega0;
   const std::size_t n = seg.size();
@@ -16,7 +19,9 @@ void simulate_exact(const PlantModel& m, const Series& s, const Segment& seg, do
   for (std::size_t k = seg.begin; k < seg.end; ++k) {
     out[k - seg.begin] = kind == OutputKind::kPosition ? x.position : x.velocity;
     if (k + 1 < seg.end)
-      input.over(s.t[k], s.t[k + 1], [&](double u, double h) { x = motor.advance(x, u - m.offset, h); });
+      input.over(s.t[k], s.t[k + 1], [&](double u, double h) {
+        x = motor.advance(x, u - m.offset, holds.get(h, [&](double length) { return motor.hold(length); }));
+      });
   }
   if (kind != OutputKind::kPosition) return;
   double theta0 = 0.0;

@@ -55,8 +55,31 @@ Derivatives differences(const FitData& data, OutputKind kind, std::size_t m) {
   return d;
 }
 
+std::vector<std::vector<double>> delayed_input_prefix(const FitData& data, double delay) {
+  std::vector<std::vector<double>> out;
+  for (const Series& s : data.series) {
+    const std::size_t n = s.t.size();
+    std::vector<double> prefix(n + 1, 0.0);
+    // (A cursor instead of Series::input's binary search per sample: the same row, as t_k − delay
+    // only grows; the search was 8 % of identify on the benchmark log.)
+    std::size_t j = n > 0 ? s.input_index(s.t[0] - delay) : 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double time = s.t[k] - delay;
+      while (j + 1 < s.ti.size() && s.ti[j + 1] <= time + s.tolerance) ++j;
+      prefix[k + 1] = prefix[k] + s.ui[j];
+    }
+    out.push_back(std::move(prefix));
+  }
+  return out;
+}
+
 bool linear_guess(const FitData& data, const Derivatives& der, const IdentifyOptions& options, std::size_t m,
                   double delay, PlantParameters& p) {
+  return linear_guess(data, der, options, m, delayed_input_prefix(data, delay), p);
+}
+
+bool linear_guess(const FitData& data, const Derivatives& der, const IdentifyOptions& options, std::size_t m,
+                  const std::vector<std::vector<double>>& input_prefix, PlantParameters& p) {
   const bool use_sign = options.friction != FrictionModel::kNone;
   const bool use_bias = options.fit_offset || options.friction == FrictionModel::kAsymmetric;
   const int columns = 2 + (use_sign ? 1 : 0) + (use_bias ? 1 : 0);
@@ -67,8 +90,7 @@ bool linear_guess(const FitData& data, const Derivatives& der, const IdentifyOpt
   for (std::size_t i = 0; i < data.series.size(); ++i) {
     const Series& s = data.series[i];
     const std::size_t n = s.u.size();
-    std::vector<double> prefix(n + 1, 0.0);
-    for (std::size_t k = 0; k < n; ++k) prefix[k + 1] = prefix[k] + s.input(k, delay);
+    const std::vector<double>& prefix = input_prefix[i];
     for (std::size_t k = m; k + m < n; ++k) {
       const double w = der.omega[i][k];
       if (std::fabs(w) < moving) continue;  // at rest the friction force is unknown
@@ -156,11 +178,12 @@ InitialGuess initial_guess(const FitData& data, const IdentifyOptions& options, 
   const double step = delay_step(data);
   best.delay_index = delays.min;
   best.delay = delays.min * step;
+  const std::vector<std::vector<double>> at_shortest = delayed_input_prefix(data, best.delay);
   for (std::size_t m : {1, 2, 3, 5, 8, 12, 20, 30, 50}) {
     if (4 * (2 * m + 1) > shortest) break;
     Derivatives der = differences(data, kind, m);
     PlantParameters p;
-    if (!linear_guess(data, der, options, m, best.delay, p) || !(p.K > 0.0)) continue;
+    if (!linear_guess(data, der, options, m, at_shortest, p) || !(p.K > 0.0)) continue;
     clamp_guess(p, options, Ts, span);
     const double cost = shooting_cost(data, der, best.delay, p, friction, kind);
     if (cost < best.cost) {

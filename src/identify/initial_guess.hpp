@@ -32,6 +32,14 @@ Derivatives differences(const FitData& data, OutputKind kind, std::size_t m);
 /// (too little motion) or K = 0. Not yet projected onto the model's domain (clamp_guess).
 bool linear_guess(const FitData& data, const Derivatives& der, const IdentifyOptions& options, std::size_t m,
                   double delay, PlantParameters& p);
+/// The same on the delayed input's prefix sums (delayed_input_prefix at that delay), to share them
+/// between spans.
+bool linear_guess(const FitData& data, const Derivatives& der, const IdentifyOptions& options, std::size_t m,
+                  const std::vector<std::vector<double>>& input_prefix, PlantParameters& p);
+
+/// Per series the prefix sums of the delayed input u(t_k − delay) (Series::input) over the fitted
+/// samples: element k + 1 is the sum over samples 0..k.
+std::vector<std::vector<double>> delayed_input_prefix(const FitData& data, double delay);
 
 /// Projects a raw guess onto the model's domain (τ within [2 Ts, max(4 Ts, span)], friction ≥ 0, …).
 void clamp_guess(PlantParameters& p, const IdentifyOptions& options, double sample_time, double span);

@@ -60,6 +60,32 @@ T smooth_friction(const T& omega, const T& coulomb, const T& static_friction,
 }
 
 namespace detail {
+/// The values of the last kSlots distinct keys, found by exact comparison (so a hit returns exactly
+/// what make(key) would). A log's intervals take a few distinct values — a uniform grid
+/// t_k = t_0 + k·h rounds its differences: 14 values on a 25,000-sample log at 1 ms, changing at 65 %
+/// of the intervals — so a cache of the last length alone missed most of the time.
+template <typename V, int kSlots = 8>
+class RecentCache {
+ public:
+  /// The value of `key`, computed as make(key) on a miss (the oldest entry is replaced).
+  template <typename Make>
+  const V& get(double key, Make&& make) {
+    for (int i = 0; i < used_; ++i)
+      if (keys_[i] == key) return values_[i];
+    const int slot = next_;
+    next_ = (next_ + 1) % kSlots;
+    if (used_ < kSlots) ++used_;
+    keys_[slot] = key;
+    values_[slot] = make(key);
+    return values_[slot];
+  }
+
+ private:
+  double keys_[kSlots] = {};
+  V values_[kSlots] = {};
+  int used_ = 0, next_ = 0;
+};
+
 // φ1(z) = (e^z − 1)/z and φ2(z) = (e^z − 1 − z)/z². Near z = 0 (|z| < 0.1) the Taylor series of φ2
 // to z⁸ (truncation below 1e-16 relative) and φ1 = 1 + z φ2: no cancellation and no exponential.
 template <typename T>
@@ -112,12 +138,13 @@ class SmoothIntegrator {
       if ((x > T(kSaturated) || x < T(-kSaturated)) && (!bump_ || ratio * ratio > T(kUnderflow))) {
         const T f = x > T(0.0) ? plant_.coulomb : -plant_.coulomb;
         g = (plant_.K * (v - f) - omega) * inverse_tau_;
-        if (dt != sliding_dt_) {
-          detail::phi12(-inverse_tau_ * dt, sliding_phi1_, sliding_phi2_);
-          sliding_dt_ = dt;
-        }
-        phi1 = sliding_phi1_;
-        phi2 = sliding_phi2_;
+        const Phi& sliding = sliding_.get(dt, [&](double length) {
+          Phi out;
+          detail::phi12(-inverse_tau_ * length, out.phi1, out.phi2);
+          return out;
+        });
+        phi1 = sliding.phi1;
+        phi2 = sliding.phi2;
       } else {
         // f and df/dω at the current velocity.
         const T th = tanh(x);
@@ -147,8 +174,10 @@ class SmoothIntegrator {
   double inverse_epsilon_;
   bool bump_;
   double inverse_stribeck_;
-  double sliding_dt_ = -1.0;  // step length of the cached φ1, φ2 (none yet)
-  T sliding_phi1_ = T(0.0), sliding_phi2_ = T(0.0);
+  struct Phi {
+    T phi1 = T(0.0), phi2 = T(0.0);
+  };
+  detail::RecentCache<Phi> sliding_;  // φ1, φ2 of the sliding step per step length
 };
 
 /// Advances (θ, ω) of the smooth model over h with input u_a + d held constant (`drive`, offset not
@@ -166,7 +195,7 @@ void smooth_advance(const SmoothPlant<T>& p, T& theta, T& omega, const Drive& dr
 /// detail::karnopp_interval): for Coulomb friction (Vs = Vc) the trajectory is continuous in the
 /// parameters and piecewise smooth; the static excess Vs − Vc only enters through stick decisions
 /// and has no derivative here (fit it with the smooth model). Jet-safe, allocation-free; e^{−h/τ}
-/// is computed once per distinct interval length.
+/// is computed once per distinct interval length (of the last few).
 template <typename T>
 class ExactIntegrator {
  public:
@@ -176,20 +205,23 @@ class ExactIntegrator {
   template <typename Drive>
   void advance(T& theta, T& omega, const Drive& drive, double h) {
     using std::exp;
-    if (h != length_) {
-      decay_ = exp(-T(h) / plant_.tau);
-      lag_ = plant_.tau * (T(1.0) - decay_);
-      length_ = h;
-    }
+    const Decay& d = decays_.get(h, [&](double length) {
+      Decay out;
+      out.decay = exp(-T(length) / plant_.tau);
+      out.lag = plant_.tau * (T(1.0) - out.decay);
+      return out;
+    });
     const T v = T(drive) - plant_.offset;
     detail::karnopp_interval(theta, omega, v, plant_.K, plant_.tau, plant_.coulomb, plant_.static_friction,
-                             T(h), decay_, lag_);
+                             T(h), d.decay, d.lag);
   }
 
  private:
+  struct Decay {
+    T decay = T(1.0), lag = T(0.0);
+  };
   const SmoothPlant<T>& plant_;
-  double length_ = -1.0;  // interval length of the cached decay, lag (none yet)
-  T decay_ = T(1.0), lag_ = T(0.0);
+  detail::RecentCache<Decay> decays_;  // e^{−h/τ} and τ(1 − e^{−h/τ}) per interval length
 };
 
 }  // namespace motortune
