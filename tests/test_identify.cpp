@@ -3,6 +3,7 @@
 // delayed logs, bad data, uncertainty, and the real datasets in MOTORTUNE_SHARED_DATASETS.
 #include "motortune/identify.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -445,9 +446,7 @@ TEST(IdentifyDatasets, Rob421MotorsShowADeadBand) {
   }
 }
 
-TEST(IdentifyDatasets, GkeielClosedLoopPidFitAbove90Percent) {
-  if (!have("gkeiel-dc-motor-position/pid_step_data.csv"))
-    GTEST_SKIP() << "shared dataset gkeiel-dc-motor-position absent";
+Experiment gkeiel_pid_step() {
   const io::CsvData data = io::read_csv(kDatasets + "/gkeiel-dc-motor-position/pid_step_data.csv",
                                         {{"Channel 4", "Channel 2"}, ""});
   Experiment e;
@@ -457,6 +456,13 @@ TEST(IdentifyDatasets, GkeielClosedLoopPidFitAbove90Percent) {
     e.input.push_back(data.numeric[0][i]);                 // % PWM
     e.output.push_back(data.numeric[1][i] * kPi / 180.0);  // degrees → rad
   }
+  return e;
+}
+
+TEST(IdentifyDatasets, GkeielClosedLoopPidFitAbove90Percent) {
+  if (!have("gkeiel-dc-motor-position/pid_step_data.csv"))
+    GTEST_SKIP() << "shared dataset gkeiel-dc-motor-position absent";
+  const Experiment e = gkeiel_pid_step();
   const IdentifyResult r = identify({e}, {});
   std::printf("  gkeiel PID: K %.4g ± %.2g rad/(%%·s)  tau %.4g ± %.2g  Vc %.4g ± %.2g %%  offset %.4g  delay %d  "
               "fit %.2f %%\n", r.values[0], r.stddev[0], r.values[1], r.stddev[1], r.values[2], r.stddev[2],
@@ -486,6 +492,37 @@ bool flags_gain_and_time_constant(const IdentifyResult& r) {
     if (w.kind == WarningKind::kHighCorrelation && w.concerns("K") && w.concerns("tau")) return true;
   }
   return false;
+}
+
+// Issue 12 item 3: the default horizon is the initial guess's 5 τ, refitted on the fitted τ's where the
+// two differ by more than 1.5×. On the gkeiel PID log the guess's horizon was 0.2 s, and --friction
+// auto reported τ 0.253 s with the tool's own warning τ > horizon; refitted, the horizon asks for
+// itself again (within 1.5×) and nothing warns.
+constexpr double kHorizonRefit = 1.5;  // identify.cpp's factor
+
+TEST(IdentifyDatasets, DefaultHorizonFollowsTheFittedTimeConstant) {
+  if (!have("gkeiel-dc-motor-position/pid_step_data.csv"))
+    GTEST_SKIP() << "shared dataset gkeiel-dc-motor-position absent";
+  IdentifyOptions options;
+  options.friction = FrictionModel::kAuto;
+  const IdentifyResult r = identify({gkeiel_pid_step()}, options);
+  const double asked = std::clamp(5.0 * r.plant.tau, 0.2, 1.0);
+  std::printf("  gkeiel PID, auto: tau %.4g, horizon %.3g s\n", r.plant.tau, r.fit.horizon);
+  EXPECT_FALSE(r.has_warning(WarningKind::kTauBeyondHorizon));
+  EXPECT_LE(r.fit.horizon, kHorizonRefit * asked);
+  EXPECT_GE(r.fit.horizon * kHorizonRefit, asked);
+}
+
+// A refit whose τ runs on with the horizon is not kept: on the bundled disturbance_pid.csv (an unlogged
+// load step) τ went 0.86 -> 0.44 s at 0.5 s, asking for 2.2 s; the first fit stands, and so do its
+// warnings, which are true there (an unkept refit once reported K 8.87 ± 0.7 against the truth's 4.9
+// with no warning at all).
+TEST(IdentifyDatasets, RefitThatRunsAwayKeepsTheFirstFitAndItsWarnings) {
+  const IdentifyResult r = identify({bundled("disturbance_pid.csv")}, {});
+  std::printf("  disturbance_pid: K %.4g, tau %.4g, horizon %.3g s\n", r.plant.K, r.plant.tau, r.fit.horizon);
+  EXPECT_TRUE(r.has_warning(WarningKind::kTauBeyondHorizon));
+  EXPECT_TRUE(r.has_warning(WarningKind::kHalvesDisagree));
+  EXPECT_LE(std::fabs(r.values[0] - kBundledK), 3.0 * r.stddev[0]);
 }
 
 TEST(IdentifyDatasets, BundledLogsFitOrSayWhyNot) {

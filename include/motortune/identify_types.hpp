@@ -70,7 +70,7 @@ struct IdentifyOptions {
   bool fit_offset = true;            ///< fit the input offset (ignored for asymmetric friction)
   int max_delay_samples = 10;        ///< delay search range 0..max [median row intervals]; the search is a hill climb
   int delay_samples = -1;            ///< fixed delay [median row intervals]; −1 = search
-  double horizon = 0.0;              ///< shooting segment length [s]; 0 = automatic (≈ 5 τ, 0.2..1 s)
+  double horizon = 0.0;              ///< shooting segment length [s]; 0 = automatic (≈ 5 τ in 0.2..1 s, the fitted τ's: docs/identify.md)
   double huber_scale = 0.0;          ///< Huber loss scale [out]; 0 = plain least squares
   double window_start = -std::numeric_limits<double>::infinity();  ///< fit only t ≥ this [s]
   double window_end = std::numeric_limits<double>::infinity();     ///< fit only t ≤ this [s]

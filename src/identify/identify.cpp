@@ -3,6 +3,7 @@
 //   1. fit data        prepare, check the input, provisional segments          fit_data.hpp
 //   2. initial guess   least squares on filtered differences, span and delay    initial_guess.hpp
 //   3. problem         final segments, ε, sub-step, bounds, state prior         delay_search.hpp
+//                      (once more on the fitted τ's horizon where it is far off: refit_on_fitted_horizon)
 //   4. delay search    coarse smooth fit at 3ε, hill climb, Occam               delay_search.hpp
 //   5. final fit       exact integrator (smooth for stiction), all segments     final_fit.hpp
 //   6. covariance      linearized and empirical (time-block sandwich), the      covariance.hpp
@@ -23,6 +24,7 @@
 #include <string>
 
 #include "diagnostics.hpp"
+#include "empirical_covariance.hpp"
 #include "exact_model.hpp"
 #include "initial_guess.hpp"
 #include "model_choice.hpp"
@@ -93,6 +95,66 @@ struct ModelFit {
   FitFigures figures;             // exact model, final fit
 };
 
+// Stages 3–5 are repeated once on the fitted τ's horizon where it differs from the guess's by more
+// than this factor (issue 12: the default horizon came from the guess's τ, and the tool then warned
+// τ > horizon itself). Within it the horizon is left alone: always re-segmenting on the fitted τ moved
+// the bundled pid_p0_2.csv from τ −0.1 % to −2.8 % (a horizon of 0.43 against 0.387 s; docs/identify.md).
+constexpr double kHorizonRefit = 1.5;
+constexpr std::size_t kRefitSegments = 2 * kMinGroups;  // the refit's horizon leaves at least this many
+
+// The default horizon from the fitted τ: where it differs from the segments' by more than
+// kHorizonRefit, stages 3–5 once more on it (at most the horizon that leaves kRefitSegments segments),
+// started from the fit at its delay. The refit is kept only where its τ asks for that horizon again
+// (within kHorizonRefit) and its exact-model residual on the new segments is not above the first
+// fit's there (its parameters, the states refitted): a longer horizon can pull the fit into a worse
+// minimum. Else the segments are restored and the first fit stands, with its warnings.
+void refit_on_fitted_horizon(FitData& data, const IdentifyOptions& options, const InitialGuess& guess,
+                             CoarseFit& coarse, FinalFit& final) {
+  const double Ts = data.sample_time;
+  const double first = data.horizon;
+  // (At most the horizon that leaves kRefitSegments segments: fewer and the empirical σ and the
+  // halves check lose their blocks — the bundled disturbance_pid.csv, 6 s with an unlogged load step,
+  // refitted on 6 segments of 1 s lost its true halves_disagree and came out K 8.87 ± 0.7, truth 4.9.)
+  double duration = 0.0;
+  for (const Series& s : data.series) duration += s.t.back() - s.t.front();
+  const double fitted = std::min(std::max(fit_horizon(options, final.fit.p.tau, Ts), 3.0 * Ts),
+                                 std::max(first, duration / static_cast<double>(kRefitSegments)));
+  if (options.horizon > 0.0 || final.failed || !(final.fit.p.tau > 0.0) ||
+      (fitted <= kHorizonRefit * first && fitted * kHorizonRefit >= first))
+    return;
+  InitialGuess from_fit = guess;
+  from_fit.p = final.fit.p;
+  from_fit.delay = coarse.delay;
+  from_fit.delay_index = coarse.delay_index;
+  set_segments(data, fitted, from_fit.p.tau);
+  const ShootingProblem problem = shooting_problem(data, options, from_fit);
+  ShootingProblem states = problem;  // the first fit's parameters on the new segments
+  states.delay = coarse.delay;
+  states.exact = exact_fit(options.friction);
+  const std::vector<double> omega0 = fit_states(states, final.fit.p);
+  const double before =
+      exact_figures(exact_plant(final.fit.p, options.friction), data, coarse.delay, omega0, options.output_kind,
+                    nullptr).rmse;
+  const DelayRange kept{coarse.delay_index, coarse.delay_index};  // (the delay was searched)
+  CoarseFit coarse_refit = search_delay(problem, from_fit, kept, options.max_iterations);
+  coarse_refit.delay = coarse.delay;  // (a fractional delay as found)
+  FinalFit refit = final_fit(problem, coarse_refit, options.max_iterations);
+  const double after = exact_figures(exact_plant(refit.fit.p, options.friction), data, coarse_refit.delay,
+                                     refit.fit.omega0, options.output_kind, nullptr).rmse;
+  // A fixed point: the refit's own τ asks for about the horizon it was fitted on. Where τ runs on with
+  // the horizon (both bundled disturbance logs: an unlogged load step; τ 0.86 -> 0.44 s at 0.5 s,
+  // asking for 2.2 s) the model does not explain the log, and the first fit stands with its warnings.
+  const double asked = std::max(fit_horizon(options, refit.fit.p.tau, Ts), 3.0 * Ts);
+  const bool fixed_point = asked <= kHorizonRefit * fitted && asked * kHorizonRefit >= fitted;
+  if (refit.failed || !fixed_point || !(after <= before)) {
+    set_segments(data, first, guess.p.tau);
+    return;
+  }
+  refit.iterations += final.iterations;
+  coarse = std::move(coarse_refit);
+  final = std::move(refit);
+}
+
 // `fixed_delay` ≥ 0: no delay search, that delay (steps of the median row interval; the model choice
 // keeps the simpler model's delay).
 ModelFit fit_model(const std::vector<Experiment>& experiments, const IdentifyOptions& options, const Start* start,
@@ -129,6 +191,7 @@ ModelFit fit_model(const std::vector<Experiment>& experiments, const IdentifyOpt
   const ShootingProblem problem = shooting_problem(data, options, guess);
   m.coarse = search_delay(problem, guess, delays, options.max_iterations);
   m.final = final_fit(problem, m.coarse, options.max_iterations);
+  refit_on_fitted_horizon(data, options, guess, m.coarse, m.final);
   const PlantModel plant = exact_plant(m.final.fit.p, options.friction);
   m.figures = exact_figures(plant, data, m.coarse.delay, m.final.fit.omega0, options.output_kind, nullptr);
   return m;
