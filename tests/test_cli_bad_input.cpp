@@ -679,6 +679,26 @@ std::vector<FileRow> report_model_section_rows() {
   };
 }
 
+/// kGains with `sections` (JSON members, comma-separated) added after the controller.
+std::string gains_with_sections(const std::string& sections) {
+  std::string g = kGains;
+  const std::size_t close = g.rfind('}');
+  return g.substr(0, close) + ", " + sections + "}\n";
+}
+
+std::vector<FileRow> report_gains_section_rows() {
+  return {
+      {"GainsRequirementKeyRenamed",
+       gains_with_sections(R"("requirements": [{"name": "overshoot", "unit": "%", "limit": 5, "achieved_renamed": 2,
+         "miss": 0, "met": true}])"),
+       "bad_gains\\.json: requirements\\[0\\]\\.achieved: missing"},
+      {"GainsMetricsMistyped", gains_with_sections(R"("metrics": {"overshoot": "2.5", "settling_time": 0.2})"),
+       "bad_gains\\.json: metrics\\.overshoot: must be a number"},
+      {"GainsSatisfiedMistyped", gains_with_sections(R"("satisfied": "yes")"),
+       "bad_gains\\.json: satisfied: must be true or false"},
+  };
+}
+
 std::vector<BadInputCase> report_cases() {
   std::vector<BadInputCase> c;
   const std::vector<std::string> out = {"report.html"};
@@ -728,6 +748,9 @@ std::vector<BadInputCase> report_cases() {
                  {{"bad_gains.json", row.content}}, kExitDataError, row.message, out, {}});
   // The report reads model.json's sections typed (io/model_sections.hpp): a renamed or mistyped key is an
   // error naming the file and the key, not a "—" in the page.
+  for (const FileRow& row : report_gains_section_rows())
+    c.push_back({"Report_" + row.name, "report --log @/log.csv --model @/model.json -o @/report.html --gains @/bad_gains.json",
+                 {{"bad_gains.json", row.content}}, kExitDataError, row.message, out, {}});
   for (const FileRow& row : report_model_section_rows())
     c.push_back({"Report_" + row.name, "report --log @/log.csv --gains @/gains.json -o @/report.html --model @/bad_model.json",
                  {{"bad_model.json", row.content}}, kExitDataError, row.message, out, {}});

@@ -22,15 +22,17 @@ inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// One JSON object, read key by key; `where` is "SOURCE: path" ("model.json: fit").
 class SectionReader {
  public:
-  SectionReader(const nlohmann::json& object, std::string where) : j_(object), where_(std::move(where)) {
+  /// `separator` ": " for the document itself ("SOURCE: key"), "." for a section ("SOURCE: fit.key").
+  SectionReader(const nlohmann::json& object, std::string where, const char* separator = ".")
+      : j_(object), where_(std::move(where)), sep_(separator) {
     if (!j_.is_object()) fail("", "must be an object");
   }
   [[noreturn]] void fail(const std::string& key, const std::string& message) const {
-    throw DataError(where_ + (key.empty() ? "" : "." + key) + ": " + message);
+    throw DataError(where_ + (key.empty() ? "" : sep_ + key) + ": " + message);
   }
   bool has(const char* key) const { return j_.contains(key); }
   const nlohmann::json& raw(const char* key) const { return j_[key]; }
-  std::string path(const std::string& key) const { return where_ + "." + key; }
+  std::string path(const std::string& key) const { return where_ + sep_ + key; }
   /// A number (null: NaN); absent: a DataError when required, else NaN.
   double number(const char* key, bool required = true) const {
     if (!j_.contains(key)) {
@@ -102,7 +104,7 @@ class SectionReader {
       if (required) fail(key, "missing");
       return std::nullopt;
     }
-    return SectionReader(j_[key], where_ + "." + key);
+    return SectionReader(j_[key], where_ + sep_ + key);
   }
   /// An array's entries as readers "where.key[i]"; absent or null: none.
   std::vector<SectionReader> objects(const char* key) const {
@@ -110,13 +112,14 @@ class SectionReader {
     if (!j_.contains(key) || j_[key].is_null()) return out;
     if (!j_[key].is_array()) fail(key, "must be an array");
     for (std::size_t i = 0; i < j_[key].size(); ++i)
-      out.emplace_back(j_[key][i], where_ + "." + key + "[" + std::to_string(i) + "]");
+      out.emplace_back(j_[key][i], where_ + sep_ + key + "[" + std::to_string(i) + "]");
     return out;
   }
 
  private:
   const nlohmann::json& j_;
   std::string where_;
+  std::string sep_;
 };
 
 /// The document's top-level section `key` as a reader "SOURCE: key"; absent or null: nullopt.

@@ -61,7 +61,7 @@ InputFigures input_figures(const Trajectory& t, std::size_t begin, std::size_t e
 std::pair<double, std::string> report_noise(const Inputs& in) {
   const double identified = in.model_sections.measurement ? in.model_sections.measurement->noise_stddev : kNaN;
   if (identified >= 0.0) return {identified, "<code>measurement.noise_stddev</code> of <code>" + escape(in.model_source) + "</code>"};
-  const double tuned = jnum(at(in.gains.document, "spec"), "noise_stddev");
+  const double tuned = in.gains_sections.spec ? in.gains_sections.spec->noise_stddev : kNaN;
   if (tuned >= 0.0) return {tuned, "<code>spec.noise_stddev</code> of <code>" + escape(in.gains_source) + "</code>"};
   return {0.0, "none recorded in either file: a noise-free sensor"};
 }
@@ -103,7 +103,7 @@ void busiest_window(const Trajectory& t, std::size_t begin, std::size_t end, dou
 }  // namespace
 
 void actuator_section(Html& h, const Inputs& in, const io::Units& u, const TuneSpec& spec) {
-  const json& gd = in.gains.document;
+  const io::GainsSections& gs = in.gains_sections;
   const PidGains& g = in.gains.controller;
   const PlantModel& plant = in.model.plant;
   const std::string iu = escape(u.input), ou = escape(u.output), tu = escape(u.time);
@@ -141,15 +141,16 @@ void actuator_section(Html& h, const Inputs& in, const io::Units& u, const TuneS
   const InputFigures moving = input_figures(ramp_run, m / 2, m, g.u_max, Ts, true);
 
   // The limits as gains.json states them (null = none); absent from older files.
-  const json& spec_json = at(gd, "spec");
-  const json& limit_json = at(spec_json, "max_input_noise");
-  const double limit = limit_json.is_number() ? limit_json.get<double>() : kNaN;
-  const std::string limit_text = limit_json.is_number() ? num(limit) + " " + iu
-                                 : spec_json.is_object() && spec_json.contains("max_input_noise") ? "none"
-                                                                                                 : "not in " + escape(in.gains_source);
-  const double rail_limit = jnum(spec_json, "max_rail_fraction");
-  const json& standstill = at(at(gd, "metrics"), "standstill");
-  const double predicted = jnum(standstill, "input_noise_predicted");
+  const io::SpecExtras none_written{false, kNaN, kNaN, kNaN, false, kNaN, false, kNaN, kNaN, kNaN, kNaN};
+  const io::SpecExtras& spec_json = gs.spec ? *gs.spec : none_written;
+  const double limit = spec_json.max_input_noise;
+  const std::string limit_text = !std::isnan(limit)                 ? num(limit) + " " + iu
+                                 : spec_json.max_input_noise_written ? "none"
+                                                                     : "not in " + escape(in.gains_source);
+  const double rail_limit = spec_json.max_rail_fraction;
+  const std::optional<io::StandstillFigures> standstill = gs.metrics ? gs.metrics->standstill : std::nullopt;
+  const io::StandstillFigures tuner = standstill.value_or(io::StandstillFigures{kNaN, kNaN, kNaN, kNaN});
+  const double predicted = tuner.input_noise_predicted;
 
   Plot still_plot;
   still_plot.title = "Controller output at standstill (the hold after the step)";
@@ -203,24 +204,24 @@ void actuator_section(Html& h, const Inputs& in, const io::Units& u, const TuneS
 
   // The numbers: both re-simulations beside the tuner's own figures and the spec's limits.
   const auto pct = [](double v) { return std::isnan(v) ? kNaN : 100.0 * v; };
-  const std::string realizations = spec_json.contains("noise_realizations")
-                                       ? ", worst of " + num(jnum(spec_json, "noise_realizations"), 6) + " noise realizations"
+  const std::string realizations = spec_json.noise_realizations_written
+                                       ? ", worst of " + num(spec_json.noise_realizations, 6) + " noise realizations"
                                        : "";
   const std::vector<std::vector<std::string>> rows = {
       {"σ<sub>u</sub> [" + iu + "] (moving: about the trend)", limit_cell(still.stddev, exceeds(still.stddev, limit), 4),
-       num(moving.stddev, 4), limit_cell(jnum(standstill, "input_stddev"), exceeds(jnum(standstill, "input_stddev"), limit), 4), limit_text},
+       num(moving.stddev, 4), limit_cell(tuner.input_stddev, exceeds(tuner.input_stddev, limit), 4), limit_text},
       {"predicted σ<sub>u</sub> at standstill, linear sampled loop [" + iu + "]", "—", "—",
        limit_cell(predicted, exceeds(predicted, limit), 4), limit_text},
       {"total variation of u [" + iu + "/" + tu + "]", num(still.total_variation, 4), num(moving.total_variation, 4),
-       num(jnum(standstill, "input_total_variation"), 4), "—"},
+       num(tuner.input_total_variation, 4), "—"},
       {"samples at ±u_max [%]", limit_cell(pct(still.rail_fraction), exceeds(still.rail_fraction, rail_limit)),
-       num(pct(moving.rail_fraction), 3), limit_cell(pct(jnum(standstill, "rail_fraction")), exceeds(jnum(standstill, "rail_fraction"), rail_limit)),
+       num(pct(moving.rail_fraction), 3), limit_cell(pct(tuner.rail_fraction), exceeds(tuner.rail_fraction, rail_limit)),
        std::isnan(rail_limit) ? "—" : num(pct(rail_limit), 3) + " %"},
       {"mean u [" + iu + "]", num(still.mean, 4), num(moving.mean, 4), "—", "—"}};
   h.raw(table({"", "standstill (re-simulated)", "moving, " + num(speed, 3) + " " + ou + "/" + tu + " (re-simulated)",
                "standstill, tuner (<code>" + escape(in.gains_source) + "</code>" + realizations + ")", "limit"},
               rows));
-  if (standstill.is_object()) {
+  if (standstill) {
     const bool within = !exceeds(predicted, limit);
     h.p("Predicted σ<sub>u</sub> at standstill (the linear sampled loop's noise gain times the σ the controller sees, the "
         "figure the tuner limits): <b>" + num(predicted, 4) + " " + iu + "</b> against the limit " + limit_text +
@@ -235,8 +236,8 @@ void actuator_section(Html& h, const Inputs& in, const io::Units& u, const TuneS
 // --- the noise/settling trade-off ---------------------------------------------------------------------
 
 void tradeoff_section(Html& h, const Inputs& in, const io::Units& u) {
-  const json& front = at(in.gains.document, "tradeoff");
-  if (!front.is_array() || front.empty()) return;
+  const std::vector<io::TradeoffEntry>& front = in.gains_sections.tradeoff;
+  if (front.empty()) return;
   const std::string iu = escape(u.input), tu = escape(u.time);
   h.h2("tradeoff", "Speed against actuator noise", "trade-off");
   Plot p;
@@ -246,12 +247,12 @@ void tradeoff_section(Html& h, const Inputs& in, const io::Units& u) {
   std::vector<std::pair<double, double>> line;
   std::vector<std::vector<std::string>> rows;
   bool labelled_met = false, labelled_missed = false;
-  const bool held = std::any_of(front.begin(), front.end(), [](const json& q) { return q.is_object() && q.contains("hold_input_stddev"); });
+  const bool held = std::any_of(front.begin(), front.end(), [](const io::TradeoffEntry& q) { return q.has_hold_input_stddev; });
   double chosen_limit = kNaN;
-  for (const auto& q : front) {
-    const double limit = jnum(q, "max_input_noise"), x = jnum(q, "input_noise"), y = jnum(q, "settling_time");
-    const bool met = at(q, "satisfied").is_boolean() && q["satisfied"].get<bool>();
-    const bool chosen = at(q, "chosen").is_boolean() && q["chosen"].get<bool>();
+  for (const io::TradeoffEntry& q : front) {
+    const double limit = q.max_input_noise, x = q.input_noise, y = q.settling_time;
+    const bool met = q.satisfied;
+    const bool chosen = q.chosen;
     if (chosen) chosen_limit = limit;
     if (std::isfinite(x) && std::isfinite(y)) {
       line.emplace_back(x, y);
@@ -268,11 +269,10 @@ void tradeoff_section(Html& h, const Inputs& in, const io::Units& u) {
       }
       p.markers.push_back(marker);
     }
-    std::vector<std::string> row = {std::isnan(limit) ? "none" : num(limit, 4), num(jnum(q, "kp"), 4), num(jnum(q, "ki"), 4),
-                                    num(jnum(q, "kd"), 4), num(jnum(q, "Tf"), 3), num(y, 4), num(jnum(q, "overshoot"), 3),
-                                    num(x, 4)};
-    if (held) row.push_back(num(jnum(q, "hold_input_stddev"), 4));
-    row.push_back(num(jnum(q, "ms"), 3));
+    std::vector<std::string> row = {std::isnan(limit) ? "none" : num(limit, 4), num(q.kp, 4), num(q.ki, 4), num(q.kd, 4),
+                                    num(q.Tf, 3), num(y, 4), num(q.overshoot, 3), num(x, 4)};
+    if (held) row.push_back(num(q.hold_input_stddev, 4));
+    row.push_back(num(q.ms, 3));
     row.push_back(met ? "<span class=\"ok\">yes</span>" : "<span class=\"miss\">no</span>");
     row.push_back(chosen ? "<b>◀ chosen</b>" : "");
     if (chosen) row[0] = "<b>" + row[0] + "</b>";

@@ -12,7 +12,6 @@
 #include "motortune/design.hpp"
 #include "motortune/error.hpp"
 #include "motortune/io/gain_export.hpp"
-#include "motortune/io/tune_json.hpp"
 #include "motortune/report/svg_plot.hpp"
 #include "motortune/simulation.hpp"
 #include "report_internal.hpp"
@@ -24,12 +23,11 @@ namespace {
 /// The unmodelled-dynamics set the tuner judged the gains on (gains.json "uncertainty_set"): one row per
 /// plant, the nominal model first; a figure over its limit and the missed requirements in red.
 void uncertainty_table(Html& h, const Inputs& in, const io::Units& u, const TuneSpec& spec) {
-  const json& gd = in.gains.document;
-  const json& set = at(gd, "uncertainty_set");
-  if (!set.is_array() || set.empty()) return;
+  const io::GainsSections& gs = in.gains_sections;
+  if (gs.uncertainty_set.empty()) return;
   const double sse_limit = effective_steady_state_error(spec);
-  auto figures = [&](const json& m, std::vector<std::string>& row) {
-    const double os = jnum(m, "overshoot"), settle = jnum(m, "settling_time"), sse = jnum(m, "steady_state_error");
+  auto figures = [&](const std::optional<io::StepFigures>& m, std::vector<std::string>& row) {
+    const double os = m ? m->overshoot : kNaN, settle = m ? m->settling_time : kNaN, sse = m ? m->steady_state_error : kNaN;
     row.push_back(limit_cell(os, exceeds(os, spec.max_overshoot)));
     row.push_back(limit_cell(settle, exceeds(settle, spec.max_settling_time)));
     row.push_back(limit_cell(sse, exceeds(std::fabs(sse), sse_limit)));
@@ -37,31 +35,30 @@ void uncertainty_table(Html& h, const Inputs& in, const io::Units& u, const Tune
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> nominal = {"<b>nominal model</b>", num(in.model.plant.K, 4), num(in.model.plant.tau, 4),
                                       num(in.model.plant.delay, 3), "0"};
-  figures(at(gd, "metrics"), nominal);
+  figures(gs.metrics, nominal);
   std::string nominal_misses;
-  for (const auto& r : at(gd, "requirements"))
-    if (r.is_object() && !r.value("met", true)) nominal_misses += (nominal_misses.empty() ? "" : ", ") + escape(requirement_label(r.value("name", "")));
+  for (const io::RequirementEntry& r : gs.requirements)
+    if (!r.met) nominal_misses += (nominal_misses.empty() ? "" : ", ") + escape(requirement_label(r.name));
   nominal.push_back(nominal_misses.empty() ? "<span class=\"ok\">met</span>" : "<span class=\"miss\">missed: " + nominal_misses + "</span>");
   rows.push_back(nominal);
-  for (const auto& member : set) {
-    if (!member.is_object()) continue;
-    std::vector<std::string> row = {escape(member.value("name", "?")), num(jnum(member, "K"), 4), num(jnum(member, "tau"), 4),
-                                    num(jnum(member, "delay"), 3), num(jnum(member, "actuator_lag"), 3)};
-    figures(at(member, "metrics"), row);
+  for (const io::SetMemberEntry& member : gs.uncertainty_set) {
+    std::vector<std::string> row = {escape(member.name), num(member.K, 4), num(member.tau, 4), num(member.delay, 3),
+                                    num(member.actuator_lag, 3)};
+    figures(member.metrics, row);
     std::string misses;
-    for (const auto& name : at(member, "missed"))
-      if (name.is_string()) misses += (misses.empty() ? "" : ", ") + escape(requirement_label(name.get<std::string>()));
-    const bool met = at(member, "satisfied").is_boolean() && member["satisfied"].get<bool>();
-    row.push_back(met && misses.empty() ? "<span class=\"ok\">met</span>"
-                                        : "<span class=\"miss\">missed" + (misses.empty() ? std::string() : ": " + misses) + "</span>");
+    for (const std::string& name : member.missed) misses += (misses.empty() ? "" : ", ") + escape(requirement_label(name));
+    row.push_back(member.satisfied && misses.empty()
+                      ? "<span class=\"ok\">met</span>"
+                      : "<span class=\"miss\">missed" + (misses.empty() ? std::string() : ": " + misses) + "</span>");
     rows.push_back(row);
   }
-  const json& range = at(at(gd, "spec"), "uncertainty");
   std::string what = "the plants the tuner judged the gains on besides the model";
-  if (range.is_object())
-    what += ": K and τ ±" + num(100 * jnum(range, "K"), 3) + " % / ±" + num(100 * jnum(range, "tau"), 3) + " %, " +
-            num(jnum(range, "delay"), 3) + " " + escape(u.time) + " more delay, an actuator lag of " + num(jnum(range, "lag"), 3) +
+  if (gs.spec && gs.spec->uncertainty_written) {
+    const io::SpecExtras& x = *gs.spec;
+    what += ": K and τ ±" + num(100 * x.uncertainty_K, 3) + " % / ±" + num(100 * x.uncertainty_tau, 3) + " %, " +
+            num(x.uncertainty_delay, 3) + " " + escape(u.time) + " more delay, an actuator lag of " + num(x.uncertainty_lag, 3) +
             " " + escape(u.time);
+  }
   h.p("Uncertainty set (" + what + "). The delay column is the plant's whole input delay; figures over a spec limit in red. "
       "The K/τ corners are simulated with one noise realization and without the standstill figures.");
   h.raw(table({"plant", "K", "τ [" + escape(u.time) + "]", "delay [" + escape(u.time) + "]", "lag [" + escape(u.time) + "]",
@@ -72,18 +69,17 @@ void uncertainty_table(Html& h, const Inputs& in, const io::Units& u, const Tune
 }  // namespace
 
 void controller_section(Html& h, const Inputs& in, const io::Units& u, const TuneSpec& spec) {
-  const json& gd = in.gains.document;
+  const io::GainsSections& gs = in.gains_sections;
   const PidGains& g = in.gains.controller;
   h.h2("controller", "Tuned controller", "controller");
-  const bool satisfied = gd.contains("satisfied") && gd["satisfied"].is_boolean() && gd["satisfied"].get<bool>();
-  if (gd.contains("satisfied"))
+  const bool satisfied = gs.satisfied.value_or(false);
+  if (gs.satisfied)
     h.p(satisfied ? "<span class=\"ok\">✔ The tuned controller meets every requirement of the spec on the identified nonlinear plant.</span>"
                   : "<span class=\"miss\">✘ The spec cannot be met; this is the best compromise found (misses below).</span>");
   // Tune's notes (gains that ended on a search bound) qualify the gains themselves: shown before them.
-  const json& notes = at(gd, "notes");
-  if (notes.is_array() && !notes.empty()) {
+  if (!gs.notes.empty()) {
     h.raw("<div class=\"notes\"><b>Notes from the tuner</b><ul>");
-    for (const auto& n : notes) h.raw("<li>" + escape(n.is_string() ? n.get<std::string>() : n.dump()) + "</li>");
+    for (const std::string& n : gs.notes) h.raw("<li>" + escape(n) + "</li>");
     h.raw("</ul></div>\n");
   }
   const std::string e = u.input + "/" + u.output;
@@ -98,18 +94,17 @@ void controller_section(Html& h, const Inputs& in, const io::Units& u, const Tun
                     " " + escape(u.time) + "<br>Td " + num(g.kp != 0 ? g.kd / g.kp : kNaN, 6) + " " + escape(u.time),
                 std::string("anti-windup ") + to_string(g.anti_windup) + "<br>derivative on " +
                     to_string(g.derivative_on) + "<br>set-point weight " + num(g.setpoint_weight, 4)}}));
-  if (gd.contains("requirements") && gd["requirements"].is_array() && !gd["requirements"].empty()) {
+  if (!gs.requirements.empty()) {
     std::vector<std::vector<std::string>> rows;
-    for (const auto& r : gd["requirements"]) {
-      const bool met = r.value("met", false);
+    for (const io::RequirementEntry& r : gs.requirements) {
+      const bool met = r.met;
       // Requirement units are written generically ("out", "in"); show the log's own.
-      std::string unit = r.value("unit", "");
+      std::string unit = r.unit;
       if (unit == "out") unit = u.output;
       else if (unit == "in") unit = u.input;
       else if (unit == "-") unit = "";
-      rows.push_back({requirement_label(r.value("name", "")), num(jnum(r, "limit")) + " " + escape(unit),
-                      num(jnum(r, "achieved")) + " " + escape(unit),
-                      met ? "<span class=\"ok\">met</span>" : "<span class=\"miss\">missed by " + num(jnum(r, "miss")) + "</span>"});
+      rows.push_back({requirement_label(r.name), num(r.limit) + " " + escape(unit), num(r.achieved) + " " + escape(unit),
+                      met ? "<span class=\"ok\">met</span>" : "<span class=\"miss\">missed by " + num(r.miss) + "</span>"});
     }
     h.p("Specification vs achieved (on the identified nonlinear plant, exact discrete controller):");
     h.raw(table({"requirement", "limit", "achieved", ""}, rows));
@@ -122,8 +117,7 @@ void controller_section(Html& h, const Inputs& in, const io::Units& u, const Tun
   }
   h.raw("</details>\n");
 
-  const json metrics = gd.contains("metrics") ? gd["metrics"] : json::object();
-  const double span = plot_span(spec, metrics);
+  const double span = plot_span(spec, gs.metrics);
   const Trajectory t = step_run(in.model.plant, g, spec, effective_horizon(spec), false);
   std::vector<double> time, y, r, uu;
   for (std::size_t k = 0; k < t.size() && t.time[k] <= span; ++k) {
@@ -179,21 +173,20 @@ void controller_section(Html& h, const Inputs& in, const io::Units& u, const Tun
     dist.series.push_back({"reference", dt, dr, "#555555", true, 1.2, true});
     dist.series.push_back({"tuned controller", dt, dy, kTunedColor});
     dist.vlines.push_back({spec.disturbance_time, "load step " + num(spec.disturbance_amplitude, 3) + " " + u.input, kLimitColor});
-    const json dm = metrics.contains("disturbance") ? metrics["disturbance"] : json();
+    const double peak = gs.metrics ? gs.metrics->disturbance_peak : kNaN;
+    const double recovery = gs.metrics ? gs.metrics->disturbance_recovery_time : kNaN;
     h.raw(figure(dist, "Load step of " + num(spec.disturbance_amplitude) + " " + escape(u.input) + " (input-equivalent) at " +
-                           num(spec.disturbance_time) + " s; peak deviation " + num(jnum(dm, "peak")) + " " +
-                           escape(u.output) + (jnum(dm, "recovery_time") == 0.0
-                                                   ? ", never outside the settling band."
-                                                   : ", recovery into the settling band " + num(jnum(dm, "recovery_time")) + " s.")));
+                           num(spec.disturbance_time) + " s; peak deviation " + num(peak) + " " + escape(u.output) +
+                           (recovery == 0.0 ? ", never outside the settling band."
+                                            : ", recovery into the settling band " + num(recovery) + " s.")));
   }
 }
 
 void baselines_section(Html& h, const Inputs& in, const io::Units& u, const TuneSpec& spec) {
-  const json& gd = in.gains.document;
-  if (!gd.contains("baselines") || !gd["baselines"].is_array() || gd["baselines"].empty()) return;
+  const io::GainsSections& gs = in.gains_sections;
+  if (gs.baselines.empty()) return;
   h.h2("baselines", "Baselines", "baselines");
-  const json metrics = gd.contains("metrics") ? gd["metrics"] : json::object();
-  const double span = plot_span(spec, metrics);
+  const double span = plot_span(spec, gs.metrics);
   Plot overlay;
   overlay.title = "Step responses: tuned vs the lab's designs and the rule-based tuning";
   overlay.x_label = "time [" + u.time + "]";
@@ -204,24 +197,23 @@ void baselines_section(Html& h, const Inputs& in, const io::Units& u, const Tune
   const double sse_limit = effective_steady_state_error(spec);
   const auto cell = [](double v, bool miss) { return limit_cell(v, miss); };
   const auto over = exceeds;
-  auto metric_cells = [&](const json& m) {
-    const double os = jnum(m, "overshoot"), rise = jnum(m, "rise_time"), settle = jnum(m, "settling_time");
-    const double sse = jnum(m, "steady_state_error");
-    const bool hunting = m.is_object() && m.value("hunting", false);
+  auto metric_cells = [&](const std::optional<io::StepFigures>& figures) {
+    const io::StepFigures none{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, false, std::nullopt, false, kNaN, kNaN};
+    const io::StepFigures& m = figures ? *figures : none;
+    const double os = m.overshoot, rise = m.rise_time, settle = m.settling_time, sse = m.steady_state_error;
     return std::vector<std::string>{cell(os, over(os, spec.max_overshoot)), cell(rise, over(rise, spec.max_rise_time)),
                                     cell(settle, over(settle, spec.max_settling_time)),
-                                    cell(sse, over(std::fabs(sse), sse_limit)), num(jnum(m, "iae"), 3),
-                                    num(jnum(m, "max_abs_input"), 3),
-                                    hunting ? "<span class=\"miss\">yes</span>" : "no"};
+                                    cell(sse, over(std::fabs(sse), sse_limit)), num(m.iae, 3), num(m.max_abs_input, 3),
+                                    m.hunting ? "<span class=\"miss\">yes</span>" : "no"};
   };
   std::size_t colour = 0;
-  for (const auto& b : gd["baselines"]) {
-    const std::string name = b.value("name", "baseline");
-    const double kp = jnum(b, "kp"), ki = jnum(b, "ki"), kd = jnum(b, "kd");
+  for (const io::BaselineEntry& b : gs.baselines) {
+    const std::string& name = b.name;
+    const double kp = b.kp, ki = b.ki, kd = b.kd;
     std::vector<std::string> row = {escape(name), num(kp, 4), num(ki, 4), num(kd, 4)};
-    const auto cells = metric_cells(b.contains("metrics") ? b["metrics"] : json());
+    const auto cells = metric_cells(b.metrics);
     row.insert(row.end(), cells.begin(), cells.end());
-    const bool ok = b.value("satisfied", false);
+    const bool ok = b.satisfied;
     row.push_back(ok ? "<span class=\"ok\">yes</span>" : "<span class=\"miss\">no</span>");
     rows.push_back(row);
     if (!std::isfinite(kp) || kp == 0.0) continue;  // not applicable to this plant (note in the JSON)
@@ -235,9 +227,9 @@ void baselines_section(Html& h, const Inputs& in, const io::Units& u, const Tune
   if (std::isfinite(spec.max_overshoot))
     overlay.hlines.push_back({spec.step * (1 + spec.max_overshoot / 100.0), "overshoot limit", kLimitColor});
   std::vector<std::string> tuned_row = {"<b>tuned</b>", num(g.kp, 4), num(g.ki, 4), num(g.kd, 4)};
-  const auto cells = metric_cells(metrics);
+  const auto cells = metric_cells(gs.metrics);
   tuned_row.insert(tuned_row.end(), cells.begin(), cells.end());
-  tuned_row.push_back(gd.value("satisfied", false) ? "<span class=\"ok\">yes</span>" : "<span class=\"miss\">no</span>");
+  tuned_row.push_back(gs.satisfied.value_or(false) ? "<span class=\"ok\">yes</span>" : "<span class=\"miss\">no</span>");
   rows.insert(rows.begin(), tuned_row);
   h.raw(figure(overlay, "Every controller simulated on the same identified nonlinear plant and judged by the same spec."));
   h.raw(table({"controller", "kp", "ki", "kd", "overshoot [%]", "rise [s]", "settling [s]", "ss error [" + escape(u.output) + "]",
@@ -246,17 +238,17 @@ void baselines_section(Html& h, const Inputs& in, const io::Units& u, const Tune
 }
 
 void robustness_section(Html& h, const Inputs& in, const io::Units& u, const TuneSpec& spec) {
-  const json& gd = in.gains.document;
+  const io::GainsSections& gs = in.gains_sections;
   const PidGains& g = in.gains.controller;
   h.h2("robustness", "Robustness", "robustness");
-  const json m = gd.contains("margins") ? gd["margins"] : json::object();
   LoopMargins margins = loop_margins(in.model.plant, g, g.Ts / 2);
-  if (gd.contains("margins")) {
-    margins.gain_margin = jmargin(m, "gain_margin");
-    margins.phase_margin = jmargin(m, "phase_margin");
-    margins.crossover = jmargin(m, "crossover");
-    margins.phase_crossover = jmargin(m, "phase_crossover");
-    margins.ms = jmargin(m, "ms");
+  if (gs.margins) {  // a margin that does not exist (null) is unlimited (design.hpp)
+    const auto margin = [](double v) { return std::isnan(v) ? std::numeric_limits<double>::infinity() : v; };
+    margins.gain_margin = margin(gs.margins->gain_margin);
+    margins.phase_margin = margin(gs.margins->phase_margin);
+    margins.crossover = margin(gs.margins->crossover);
+    margins.phase_crossover = margin(gs.margins->phase_crossover);
+    margins.ms = margin(gs.margins->ms);
   }
   const double w_lo = 0.1, w_hi = std::min(1e4, kPi / g.Ts);
   std::vector<double> w, mag, phase;
@@ -299,11 +291,10 @@ void robustness_section(Html& h, const Inputs& in, const io::Units& u, const Tun
   h.raw(figure(bp, "Phase margin " + num(margins.phase_margin, 4) + "° at " + num(margins.crossover, 4) + " rad/s."));
   uncertainty_table(h, in, u, spec);
 
-  if (gd.contains("robust") && gd["robust"].is_object()) {
-    const json& r = gd["robust"];
+  if (gs.robust) {
     const std::vector<PlantModel>& plants = in.robust_plants;
     if (!plants.empty()) {
-      const double span = plot_span(spec, gd.contains("metrics") ? gd["metrics"] : json::object());
+      const double span = plot_span(spec, gs.metrics);
       Plot spread;
       spread.title = "Step responses over " + std::to_string(plants.size()) + " plants drawn from the model's uncertainty";
       spread.x_label = "time [" + u.time + "]";
@@ -314,19 +305,19 @@ void robustness_section(Html& h, const Inputs& in, const io::Units& u, const Tun
       }
       const Trajectory nominal = step_run(in.model.plant, g, spec, span, false);
       spread.series.push_back({"nominal plant", nominal.time, nominal.output, kTunedColor, false, 2.2});
-      h.raw(figure(spread, num(100 * jnum(r, "fraction_satisfied"), 3) + " % of the sampled plants meet the spec."));
+      h.raw(figure(spread, num(100 * gs.robust_fraction_satisfied, 3) + " % of the sampled plants meet the spec."));
     }
   }
 }
 
 void convergence_section(Html& h, const Inputs& in) {
-  const json& gd = in.gains.document;
-  if (!gd.contains("history") || !gd["history"].is_array() || gd["history"].empty()) return;
+  const io::GainsSections& gs = in.gains_sections;
+  if (gs.history.empty()) return;
   h.h2("convergence", "Optimizer convergence", "convergence");
   std::vector<double> e, best, cost;
   double b = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < gd["history"].size(); ++i) {
-    const double c = gd["history"][i].is_number() ? gd["history"][i].get<double>() : kNaN;
+  for (std::size_t i = 0; i < gs.history.size(); ++i) {
+    const double c = gs.history[i];
     if (std::isfinite(c)) b = std::min(b, c);
     e.push_back(static_cast<double>(i + 1));
     best.push_back(b);
@@ -343,12 +334,10 @@ void convergence_section(Html& h, const Inputs& in) {
   p.series.push_back({"cost of each candidate", e, cost, "#BBBBBB", false, 0.8});
   p.series.push_back({"best so far", e, best, kTunedColor, false, 2.0});
   std::string search;
-  if (gd.contains("search") && gd["search"].is_object()) {
-    const json& sj = gd["search"];
-    search = " Search: global " + escape(sj.value("algorithm", "?")) + ", local " + escape(sj.value("local_algorithm", "?")) +
-             ", seed " + num(jnum(sj, "seed"), 20) + " (the same seed reproduces the gains).";
-  }
-  h.raw(figure(p, num(jnum(gd, "evaluations"), 10) + " evaluations; final cost " + num(jnum(gd, "cost"), 6) + "." + search));
+  if (gs.search)
+    search = " Search: global " + escape(gs.search_algorithm) + ", local " + escape(gs.search_local_algorithm) + ", seed " +
+             num(gs.search_seed, 20) + " (the same seed reproduces the gains).";
+  h.raw(figure(p, num(gs.evaluations, 10) + " evaluations; final cost " + num(gs.cost, 6) + "." + search));
 }
 
 }  // namespace detail
@@ -371,7 +360,8 @@ std::string render_report(const ReportInputs& in) {
   using namespace detail;
   if (!in.model.document.is_object() || !in.model.document.contains("plant"))
     throw DataError(in.model_source + ": not a motortune model document (no \"plant\")");
-  const Inputs full{in, io::model_sections_from_json(in.model.document, in.model_source)};
+  const Inputs full{in, io::model_sections_from_json(in.model.document, in.model_source),
+                    io::gains_sections_from_json(in.gains.document, in.gains_source)};
   const io::Units& u = in.model.units;
   const TuneSpec spec = spec_of(full);
   Html h;

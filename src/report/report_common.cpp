@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "motortune/format.hpp"
-#include "motortune/io/tune_json.hpp"
 #include "report_internal.hpp"
 
 namespace motortune::report::detail {
@@ -29,23 +28,6 @@ std::string escape(const std::string& s) {
 
 /// A number as the report prints it: %.*g, "—" when it does not exist, "∞" when infinite.
 std::string num(double v, int digits) { return motortune::format_number(v, digits, {"—", "∞", "−∞"}); }
-
-/// A JSON number, NaN for null or absent (the documents write non-finite figures as null).
-double jnum(const json& j, const char* key) {
-  if (!j.is_object() || !j.contains(key) || !j[key].is_number()) return kNaN;
-  return j[key].get<double>();
-}
-/// Margins are ∞ when null (a margin that does not exist is unlimited, see design.hpp).
-double jmargin(const json& j, const char* key) {
-  const double v = jnum(j, key);
-  return std::isnan(v) ? std::numeric_limits<double>::infinity() : v;
-}
-
-/// j[key], or null when j is not an object or lacks the key (so absent and null read alike).
-const json& at(const json& j, const char* key) {
-  static const json kNull;
-  return j.is_object() && j.contains(key) ? j[key] : kNull;
-}
 
 /// A figure in a table cell, in red when it misses its limit.
 std::string limit_cell(double v, bool miss, int digits) {
@@ -120,9 +102,8 @@ std::string requirement_label(const std::string& name) {
 }
 
 TuneSpec spec_of(const Inputs& in) {
-  const json& gd = in.gains.document;
   TuneSpec spec;
-  if (gd.contains("spec") && gd["spec"].is_object()) spec = io::parse_tune_spec_json(gd["spec"].dump(), in.gains_source + " (spec)");
+  if (in.gains_sections.tune_spec) spec = *in.gains_sections.tune_spec;
   else spec.sample_time = in.gains.controller.Ts;
   return resolve_spec(spec, in.model.plant);
 }
@@ -135,8 +116,10 @@ Trajectory step_run(const PlantModel& plant, const PidGains& gains, const TuneSp
   return simulate_closed_loop(plant, gains, make_step(spec.step), options);
 }
 
-double plot_span(const TuneSpec& spec, const json& metrics) {
-  const double settle = std::isfinite(spec.max_settling_time) ? spec.max_settling_time : jnum(metrics, "settling_time");
+double plot_span(const TuneSpec& spec, const std::optional<io::StepFigures>& metrics) {
+  const double settle = std::isfinite(spec.max_settling_time) ? spec.max_settling_time
+                        : metrics                            ? metrics->settling_time
+                                                             : kNaN;
   const double horizon = effective_horizon(spec);
   return std::isfinite(settle) ? std::min(horizon, std::max(3.0 * settle, 0.2)) : horizon;
 }

@@ -1,18 +1,18 @@
-// motortune report — what the section files share (internal; not installed): number and JSON helpers,
+// motortune report — what the section files share (internal; not installed): the number helpers,
 // the page builder, the re-simulations every section uses, and the sections themselves, one per file
 // (model_section.cpp, actuator_section.cpp, report.cpp, ...). Declared in motortune::report::detail.
 #pragma once
 
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <limits>
 #include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "motortune/io/gains_sections.hpp"
 #include "motortune/io/model_sections.hpp"
 #include "motortune/report/report.hpp"
 #include "motortune/report/svg_plot.hpp"
@@ -21,7 +21,6 @@
 
 namespace motortune::report::detail {
 
-using nlohmann::json;
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr const char* kTunedColor = "#0072B2";
@@ -34,18 +33,13 @@ inline constexpr std::size_t kMaxExperimentPlots = 4;  // more experiments are l
 /// and the key, not a "—" in the page.
 struct Inputs : ReportInputs {
   io::ModelSections model_sections;
+  io::GainsSections gains_sections;
 };
 
 /// HTML-escaped text (& < > ").
 std::string escape(const std::string& s);
 /// A number as the report prints it: %.*g, "—" when it does not exist, "∞" when infinite.
 std::string num(double v, int digits = 4);
-/// A JSON number, NaN for null or absent (the documents write non-finite figures as null).
-double jnum(const json& j, const char* key);
-/// Margins are ∞ when null (a margin that does not exist is unlimited, see design.hpp).
-double jmargin(const json& j, const char* key);
-/// j[key], or null when j is not an object or lacks the key (so absent and null read alike).
-const json& at(const json& j, const char* key);
 /// A figure in a table cell, in red when it misses its limit.
 std::string limit_cell(double v, bool miss, int digits = 3);
 /// v misses an upper limit (NaN misses a finite limit: a figure that does not exist cannot meet it).
@@ -90,7 +84,7 @@ TuneSpec spec_of(const Inputs& in);
 Trajectory step_run(const PlantModel& plant, const PidGains& gains, const TuneSpec& spec, double duration,
                     bool with_disturbance);
 /// The time span the step plots show [s].
-double plot_span(const TuneSpec& spec, const json& metrics);
+double plot_span(const TuneSpec& spec, const std::optional<io::StepFigures>& metrics);
 
 /// The "validation" paragraph of model.json (identify --validate, model_checks.cpp), "" when absent.
 std::string validation_paragraph(const io::ModelSections& model, const std::string& output_unit);

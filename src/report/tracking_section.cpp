@@ -12,14 +12,6 @@
 namespace motortune::report::detail {
 namespace {
 
-/// A JSON array of numbers (null → NaN); empty when absent or not an array.
-std::vector<double> numbers(const json& j) {
-  std::vector<double> out;
-  if (!j.is_array()) return out;
-  for (const json& v : j) out.push_back(v.is_number() ? v.get<double>() : kNaN);
-  return out;
-}
-
 /// Largest |e| over samples with t ≤ end [out]; NaN when there is none.
 double largest(const std::vector<double>& t, const std::vector<double>& e, double end) {
   double m = kNaN;
@@ -31,27 +23,26 @@ double largest(const std::vector<double>& t, const std::vector<double>& e, doubl
 }  // namespace
 
 void tracking_section(Html& h, const Inputs& in, const io::Units& u) {
-  const json& gd = in.gains.document;
-  const json& tracking = at(gd, "tracking");
-  if (!tracking.is_object()) return;
-  const std::vector<double> time = numbers(at(tracking, "time"));
-  const std::vector<double> with = numbers(at(tracking, "error_feedforward"));
-  const std::vector<double> without = numbers(at(tracking, "error_feedback_only"));
+  const io::GainsSections& gs = in.gains_sections;
+  if (!gs.tracking) return;
+  const io::TrackingSection& tracking = *gs.tracking;
+  const std::vector<double>& time = tracking.time;
+  const std::vector<double>& with = tracking.error_feedforward;
+  const std::vector<double>& without = tracking.error_feedback_only;
   if (time.empty() || with.size() != time.size() || without.size() != time.size()) return;
-  const json& reference = at(gd, "reference");
+  const io::ReferenceSection reference = gs.reference.value_or(io::ReferenceSection{"", kNaN, kNaN, kNaN, kNaN, kNaN});
   const std::string ou = escape(u.output), tu = escape(u.time);
   h.h2("tracking", "Profile tracking", "tracking");
-  const double duration = jnum(reference, "duration");
+  const double duration = reference.duration;
   const double move_end = std::isfinite(duration) ? duration : time.back();
-  const double limit = jnum(reference, "max_tracking_error");
-  const std::string kind = at(reference, "kind").is_string() ? reference["kind"].get<std::string>() : "profile";
-  const bool tuned_with = !at(tracking, "feedforward").is_boolean() || tracking["feedforward"].get<bool>();
-  h.p("Reference: " + escape(kind) + " move of " + num(jnum(reference, "distance")) + " " + ou + " at up to " +
-      num(jnum(reference, "velocity")) + " " + ou + "/" + tu + " and " + num(jnum(reference, "acceleration")) + " " + ou + "/" +
+  const double limit = reference.max_tracking_error;
+  const std::string kind = reference.kind.empty() ? "profile" : reference.kind;
+  const bool tuned_with = tracking.feedforward;
+  h.p("Reference: " + escape(kind) + " move of " + num(reference.distance) + " " + ou + " at up to " +
+      num(reference.velocity) + " " + ou + "/" + tu + " and " + num(reference.acceleration) + " " + ou + "/" +
       tu + "², " + num(move_end, 4) + " " + tu + " long. Feedforward (<code>tracking</code> in <code>" + escape(in.gains_source) +
-      "</code>): kS " + num(jnum(tracking, "kS"), 4) + ", kV " + num(jnum(tracking, "kV"), 4) + ", kA " + num(jnum(tracking, "kA"), 4) +
-      ", kG " + num(jnum(tracking, "kG"), 4) + "; " +
-      escape(at(tracking, "convention").is_string() ? tracking["convention"].get<std::string>() : "") + ". The gains were tuned " +
+      "</code>): kS " + num(tracking.kS, 4) + ", kV " + num(tracking.kV, 4) + ", kA " + num(tracking.kA, 4) + ", kG " +
+      num(tracking.kG, 4) + "; " + escape(tracking.convention) + ". The gains were tuned " +
       (tuned_with ? "with" : "without") + " it.");
 
   // The move and as long again (at least 0.1 s) after it: the settling at the end shows too.
@@ -79,7 +70,7 @@ void tracking_section(Html& h, const Inputs& in, const io::Units& u) {
                   "<code>tracking.time</code>, <code>error_feedforward</code>, <code>error_feedback_only</code>)."));
 
   // The file's own figures, beside the same maxima taken from its curves.
-  const double with_max = jnum(tracking, "max_error_feedforward"), without_max = jnum(tracking, "max_error_feedback_only");
+  const double with_max = tracking.max_error_feedforward, without_max = tracking.max_error_feedback_only;
   const auto ratio = [](double a, double b) { return b > 0 && std::isfinite(a) ? num(a / b, 3) : std::string("—"); };
   h.raw(table({"", "largest |r − y| during the move [" + ou + "]", "from the curve [" + ou + "]", "limit [" + ou + "]"},
               {{"with feedforward", limit_cell(with_max, exceeds(with_max, limit), 4), num(largest(time, with, move_end), 4),

@@ -41,8 +41,10 @@
 //                  requirements in red); with a robust tuning, the step responses of the sampled plants
 //                  (ReportInputs::robust_plants, drawn by the caller);
 //   8. convergence best cost vs evaluation.
-// Every figure printed in a table is read from the model and gains documents (the JSON files), so the
-// report and the files agree by construction — except the actuator table's columns headed
+// Every figure printed in a table is read from the model and gains documents (the JSON files) through
+// their typed readers (io/model_sections.hpp, io/gains_sections.hpp: an absent section is left out, a
+// renamed or mistyped key is a DataError naming the file and the key), so the report and the files agree
+// by construction — except the actuator table's columns headed
 // "re-simulated", which the report computes itself; the plots are re-simulations of those documents
 // with the core simulator (the same step, horizon and controller), and the fit traces and sampled plants
 // the caller passes in. The report is analysis and rendering only: it links io and core, neither the
@@ -80,7 +82,8 @@ struct ReportInputs {
   std::string title = "motortune report";
 };
 
-/// Renders the whole report. Throws DataError when a document lacks what the report needs.
+/// Renders the whole report. Throws DataError when a document lacks what the report needs, or a section
+/// of it has a key missing or of the wrong type ("gains.json: requirements[0].achieved: missing").
 std::string render_report(const ReportInputs& inputs);
 
 }  // namespace motortune::report
