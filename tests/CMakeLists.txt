@@ -21,8 +21,8 @@ option(MOTORTUNE_BUILD_SLOW_TESTS "Build the test programs labelled slow" ON)
 # files, and the report's — link the whole library.
 set(motortune_tests_of_core test_cascade test_design test_feedforward test_format test_identify_integrators
     test_measurement test_metrics test_pid test_plant test_simulation test_whiteness)
-set(motortune_tests_of_io test_csv test_gains_sections test_json_files test_long_csv test_model_sections test_reference test_sampling
-    test_scale_expr test_signal_spec test_sysid_json)
+set(motortune_tests_of_io test_csv test_gains_sections test_json_files test_log_reader test_long_csv test_model_sections
+    test_reference test_sampling test_scale_expr test_signal_spec test_sysid_json)
 set(motortune_tests_of_identify test_identify test_identify_golden test_identify_model_choice
     test_identify_sampling test_identify_stages test_identify_validation test_wpilog)
 set(motortune_tests_of_tune test_gain_export test_presets test_tune)

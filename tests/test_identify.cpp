@@ -13,11 +13,11 @@
 #include <gtest/gtest.h>
 
 #include "motortune/error.hpp"
-#include "motortune/io/csv.hpp"
 #include "motortune/io/identify_json.hpp"
 #include "motortune/io/json_files.hpp"
 #include "motortune/pid.hpp"
 #include "motortune/simulation.hpp"
+#include "support/dataset_logs.hpp"
 #include "support/lab_truth.hpp"
 
 namespace motortune {
@@ -387,37 +387,17 @@ const std::string kDatasets = MOTORTUNE_SHARED_DATASETS;
 
 bool have(const std::string& path) { return std::filesystem::exists(kDatasets + "/" + path); }
 
-// Builds one experiment per distinct value of the text column that `keep` accepts.
-std::vector<Experiment> split(const io::CsvData& data, const std::vector<std::string>& keep, double time_scale,
-                              double input_scale, double output_scale) {
-  std::vector<Experiment> out;
-  for (const std::string& label : keep) {
-    Experiment e;
-    e.source = data.source + " [" + label + "]";
-    for (std::size_t i = 0; i < data.rows(); ++i) {
-      if (!data.text.empty() && data.text[i] != label) continue;
-      e.time.push_back(data.numeric[0][i] * time_scale);
-      e.input.push_back(data.numeric[1][i] * input_scale);
-      e.output.push_back(data.numeric[2][i] * output_scale);
-    }
-    out.push_back(std::move(e));
-  }
-  return out;
-}
-
 TEST(IdentifyDatasets, FrcDynamicStepsFitAbove95Percent) {
   if (!have("frc-sysidopt-simple/sysid_data.csv")) GTEST_SKIP() << "shared dataset frc-sysidopt-simple absent";
-  const io::CsvData data = io::read_csv(kDatasets + "/frc-sysidopt-simple/sysid_data.csv",
-                                        {{"t_s", "voltage_V", "position_rad"}, "test"});
   // Fitted on all four runs (the ramps separate K from the Coulomb friction; the ±7 V steps alone
   // have one amplitude per direction), judged on the dynamic steps simulated open loop from their
   // start, one segment per run (no re-initialization).
-  const IdentifyResult r =
-      identify(split(data, {"slow-forward", "slow-backward", "fast-forward", "fast-backward"}, 1.0, 1.0, 1.0), {});
+  const IdentifyResult r = identify(
+      test_support::frc_log(kDatasets, {"slow-forward", "slow-backward", "fast-forward", "fast-backward"}), {});
   IdentifyOptions whole_run;
   whole_run.horizon = 100.0;  // [s], longer than any run
   const FitFigures steps =
-      evaluate_fit(r.plant, split(data, {"fast-forward", "fast-backward"}, 1.0, 1.0, 1.0), whole_run);
+      evaluate_fit(r.plant, test_support::frc_log(kDatasets, {"fast-forward", "fast-backward"}), whole_run);
   std::printf("  FRC: K %.4g ± %.2g  tau %.4g ± %.2g  Vc %.4g ± %.2g  offset %.4g ± %.2g  delay %d  fit %.2f %%; "
               "dynamic steps open loop: %.2f %% (%zu segments)\n", r.values[0], r.stddev[0], r.values[1],
               r.stddev[1], r.values[2], r.stddev[2], r.values[3], r.stddev[3], r.delay_samples,
@@ -430,14 +410,12 @@ TEST(IdentifyDatasets, FrcDynamicStepsFitAbove95Percent) {
 TEST(IdentifyDatasets, Rob421MotorsShowADeadBand) {
   if (!have("rob421-drive-pwm-steps/steps.csv")) GTEST_SKIP() << "shared dataset rob421-drive-pwm-steps absent";
   for (const char* column : {"vel1_in_per_s", "vel2_in_per_s", "vel3_in_per_s"}) {
-    const io::CsvData data =
-        io::read_csv(kDatasets + "/rob421-drive-pwm-steps/steps.csv", {{"t_us", "pwm_cmd", column}, ""});
     // PWM → V (12 V supply, 8-bit PWM); the first minute: plateaus up to |pwm| 60, before the speed
     // curve saturates (a soft limit the linear model does not have).
     IdentifyOptions options;
     options.output_kind = OutputKind::kVelocity;
     options.window_end = 60.0;
-    const IdentifyResult r = identify(split(data, {""}, 1e-6, 12.0 / 255.0, 1.0), options);
+    const IdentifyResult r = identify(test_support::rob421_log(kDatasets, column), options);
     std::printf("  rob421 %s: K %.4g ± %.2g  tau %.4g ± %.2g  Vc %.4g ± %.2g V  offset %.4g  delay %d  "
                 "fit %.2f %%\n", column, r.values[0], r.stddev[0], r.values[1], r.stddev[1], r.values[2],
                 r.stddev[2], r.values[3], r.delay_samples, r.fit.nrmse_fit_percent);
@@ -446,17 +424,8 @@ TEST(IdentifyDatasets, Rob421MotorsShowADeadBand) {
   }
 }
 
-Experiment gkeiel_pid_step() {
-  const io::CsvData data = io::read_csv(kDatasets + "/gkeiel-dc-motor-position/pid_step_data.csv",
-                                        {{"Channel 4", "Channel 2"}, ""});
-  Experiment e;
-  e.source = data.source;
-  for (std::size_t i = 0; i < data.rows(); ++i) {
-    e.time.push_back(0.002 * static_cast<double>(i));  // 500 Hz, no time column
-    e.input.push_back(data.numeric[0][i]);                 // % PWM
-    e.output.push_back(data.numeric[1][i] * kPi / 180.0);  // degrees → rad
-  }
-  return e;
+Experiment gkeiel_pid_step() {  // 500 Hz, no time column; % PWM; degrees → rad
+  return test_support::gkeiel_log(kDatasets, "pid_step_data.csv").front();
 }
 
 TEST(IdentifyDatasets, GkeielClosedLoopPidFitAbove90Percent) {
@@ -477,9 +446,7 @@ constexpr double kBundledK = 4.9;
 constexpr double kBundledTau = 0.085;
 
 Experiment bundled(const std::string& name) {
-  const io::CsvData data =
-      io::read_csv(std::string(MOTORTUNE_SOURCE_DIR) + "/datasets/" + name, {{"time", "input", "output"}, ""});
-  return split(data, {""}, 1.0, 1.0, 1.0).front();
+  return test_support::bundled_log(std::string(MOTORTUNE_SOURCE_DIR) + "/datasets", name).front();
 }
 
 // A result that says the log does not determine K and τ (the acceptable outcome when it cannot).

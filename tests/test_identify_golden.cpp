@@ -43,16 +43,15 @@
 #include <gtest/gtest.h>
 
 #include "motortune/identify.hpp"
-#include "motortune/io/csv.hpp"
+#include "support/dataset_logs.hpp"
 
 namespace motortune {
 namespace {
 
 constexpr double kRelativeTolerance = 1e-6;
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const std::string kBundled = std::string(MOTORTUNE_SOURCE_DIR) + "/datasets/";
-const std::string kShared = std::string(MOTORTUNE_SHARED_DATASETS) + "/";
+const std::string kBundled = std::string(MOTORTUNE_SOURCE_DIR) + "/datasets";
+const std::string kShared = MOTORTUNE_SHARED_DATASETS;
 
 struct Golden {
   const char* name;
@@ -69,39 +68,6 @@ struct Case {
   IdentifyOptions options;
 };
 
-// One experiment per distinct label of the text column (all rows when `labels` is {""}).
-std::vector<Experiment> read(const std::string& path, const std::vector<std::string>& columns,
-                             const std::string& label_column, const std::vector<std::string>& labels,
-                             double time_scale = 1.0, double input_scale = 1.0, double output_scale = 1.0) {
-  const io::CsvData data = io::read_csv(path, {columns, label_column});
-  std::vector<Experiment> out;
-  for (const std::string& label : labels) {
-    Experiment e;
-    e.source = data.source + (label.empty() ? "" : " [" + label + "]");
-    for (std::size_t i = 0; i < data.rows(); ++i) {
-      if (!data.text.empty() && data.text[i] != label) continue;
-      e.time.push_back(data.numeric[0][i] * time_scale);
-      e.input.push_back(data.numeric[1][i] * input_scale);
-      e.output.push_back(data.numeric[2][i] * output_scale);
-    }
-    out.push_back(std::move(e));
-  }
-  return out;
-}
-
-// gkeiel logs: no time column (500 Hz), input % PWM (channel 4), angle in degrees (channel 2).
-std::vector<Experiment> gkeiel(const std::string& file) {
-  const io::CsvData data = io::read_csv(kShared + "gkeiel-dc-motor-position/" + file, {{"Channel 4", "Channel 2"}, ""});
-  Experiment e;
-  e.source = data.source;
-  for (std::size_t i = 0; i < data.rows(); ++i) {
-    e.time.push_back(0.002 * static_cast<double>(i));
-    e.input.push_back(data.numeric[0][i]);
-    e.output.push_back(data.numeric[1][i] * kPi / 180.0);
-  }
-  return {e};
-}
-
 IdentifyOptions with_friction(FrictionModel friction) {
   IdentifyOptions o;
   o.friction = friction;
@@ -116,15 +82,9 @@ IdentifyOptions rob421_options() {
 }
 
 std::vector<Case> cases() {
-  auto bundled = [](const char* file) {
-    return [file] { return read(kBundled + file, {"time", "input", "output"}, "", {""}); };
-  };
-  auto rob421 = [](const char* column) {
-    return [column] {
-      return read(kShared + "rob421-drive-pwm-steps/steps.csv", {"t_us", "pwm_cmd", column}, "", {""}, 1e-6,
-                  12.0 / 255.0);
-    };
-  };
+  auto bundled = [](const char* file) { return [file] { return test_support::bundled_log(kBundled, file); }; };
+  auto rob421 = [](const char* column) { return [column] { return test_support::rob421_log(kShared, column); }; };
+  auto gkeiel = [](const char* file) { return [file] { return test_support::gkeiel_log(kShared, file); }; };
   const char* staircase = "open_loop_staircase.csv";
   std::vector<Case> c = {
       {"open_loop_staircase", staircase, bundled(staircase), {}},
@@ -138,17 +98,17 @@ std::vector<Case> cases() {
       {"root_locus", "root_locus.csv", bundled("root_locus.csv"), {}},
       {"disturbance_pd", "disturbance_pd.csv", bundled("disturbance_pd.csv"), {}},
       {"disturbance_pid", "disturbance_pid.csv", bundled("disturbance_pid.csv"), {}},
-      {"frc four runs", "frc-sysidopt-simple/sysid_data.csv",
+      {"frc four runs",
+       "frc-sysidopt-simple/sysid_data.csv",
        [] {
-         return read(kShared + "frc-sysidopt-simple/sysid_data.csv", {"t_s", "voltage_V", "position_rad"}, "test",
-                     {"slow-forward", "slow-backward", "fast-forward", "fast-backward"});
+         return test_support::frc_log(kShared, {"slow-forward", "slow-backward", "fast-forward", "fast-backward"});
        },
        {}},
       {"rob421 vel1", "rob421-drive-pwm-steps/steps.csv", rob421("vel1_in_per_s"), rob421_options()},
       {"rob421 vel2", "rob421-drive-pwm-steps/steps.csv", rob421("vel2_in_per_s"), rob421_options()},
       {"rob421 vel3", "rob421-drive-pwm-steps/steps.csv", rob421("vel3_in_per_s"), rob421_options()},
-      {"gkeiel pid step", "gkeiel-dc-motor-position/pid_step_data.csv", [] { return gkeiel("pid_step_data.csv"); }, {}},
-      {"gkeiel relay", "gkeiel-dc-motor-position/relay_data.csv", [] { return gkeiel("relay_data.csv"); }, {}},
+      {"gkeiel pid step", "gkeiel-dc-motor-position/pid_step_data.csv", gkeiel("pid_step_data.csv"), {}},
+      {"gkeiel relay", "gkeiel-dc-motor-position/relay_data.csv", gkeiel("relay_data.csv"), {}},
   };
   return c;
 }
@@ -202,7 +162,7 @@ TEST(IdentifyGolden, EveryDatasetGivesThePinnedFigures) {
   std::size_t run = 0, skipped = 0;
   for (const Case& c : cases()) {
     const bool shared = std::string(c.needs).find('/') != std::string::npos;
-    if (!std::filesystem::exists((shared ? kShared : kBundled) + c.needs)) {
+    if (!std::filesystem::exists((shared ? kShared : kBundled) + "/" + c.needs)) {
       ++skipped;
       continue;
     }

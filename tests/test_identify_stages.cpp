@@ -22,8 +22,8 @@
 #include "../src/identify/parameters.hpp"
 #include "motortune/error.hpp"
 #include "motortune/identify.hpp"
-#include "motortune/io/csv.hpp"
 #include "motortune/simulation.hpp"
+#include "support/dataset_logs.hpp"
 #include "support/lab_truth.hpp"
 
 namespace motortune::identification {
@@ -435,28 +435,11 @@ namespace {
 // ----- model choice ------------------------------------------------------------------------------
 
 std::vector<Experiment> bundled(const std::string& file) {
-  const io::CsvData data =
-      io::read_csv(std::string(MOTORTUNE_SOURCE_DIR) + "/datasets/" + file, {{"time", "input", "output"}, ""});
-  Experiment e;
-  e.source = data.source;
-  e.time = data.numeric[0];
-  e.input = data.numeric[1];
-  e.output = data.numeric[2];
-  return {e};
+  return test_support::bundled_log(std::string(MOTORTUNE_SOURCE_DIR) + "/datasets", file);
 }
 
 std::vector<Experiment> gkeiel_pid() {
-  const io::CsvData data = io::read_csv(std::string(MOTORTUNE_SHARED_DATASETS) +
-                                            "/gkeiel-dc-motor-position/pid_step_data.csv",
-                                        {{"Channel 4", "Channel 2"}, ""});
-  Experiment e;
-  e.source = data.source;
-  for (std::size_t i = 0; i < data.rows(); ++i) {
-    e.time.push_back(0.002 * static_cast<double>(i));
-    e.input.push_back(data.numeric[0][i]);
-    e.output.push_back(data.numeric[1][i] * kPi / 180.0);
-  }
-  return {e};
+  return test_support::gkeiel_log(MOTORTUNE_SHARED_DATASETS, "pid_step_data.csv");
 }
 
 // Issue 12: a superset never fits worse than the model it contains (stiction ⊃ Coulomb), on the bundled

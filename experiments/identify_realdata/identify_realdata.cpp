@@ -1,10 +1,10 @@
 // Real-data experiment: does identify's reported σ cover the spread of its estimates across parts of
 // the same real log (halves, quarters) and across the two logs of a pair?
 //
-// For each shared dataset (../shared/datasets; the readers and options of tests/test_identify_golden.cpp)
-// it fits the whole log, each half and each quarter (every experiment cut into 2 or 4 pieces by sample
-// index, the k-th pieces fitted together) and, where one exists, the two logs of a pair. Per part and
-// parameter (K, τ) it prints
+// For each shared dataset (../shared/datasets, read by tests/support/dataset_logs.hpp as the command
+// line reads them; the options of tests/test_identify_golden.cpp) it fits the whole log, each half
+// and each quarter (every experiment cut into 2 or 4 pieces by sample index, the k-th pieces fitted
+// together) and, where one exists, the two logs of a pair. Per part and parameter (K, τ) it prints
 //   z = |x_part − x_full| / sqrt(σ_part² + σ_full²)
 // once with the linearized σ and once with the reported σ (the larger of linearized and empirical),
 // and whether every part is within kCovered of the whole log; for a pair (two logs of the same motor)
@@ -19,62 +19,30 @@
 
 #include "motortune/error.hpp"
 #include "motortune/identify.hpp"
-#include "motortune/io/csv.hpp"
+#include "support/dataset_logs.hpp"
 
 using namespace motortune;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kCovered = 3.0;  // z ≤ 3: the reported σ covers the part's deviation
 std::string g_shared = MOTORTUNE_SHARED_DATASETS "/";
 
-std::vector<Experiment> read(const std::string& path, const std::vector<std::string>& columns,
-                             const std::string& label_column, const std::vector<std::string>& labels,
-                             double time_scale = 1.0, double input_scale = 1.0) {
-  const io::CsvData data = io::read_csv(path, {columns, label_column});
-  std::vector<Experiment> out;
-  for (const std::string& label : labels) {
-    Experiment e;
-    e.source = data.source + (label.empty() ? "" : " [" + label + "]");
-    for (std::size_t i = 0; i < data.rows(); ++i) {
-      if (!data.text.empty() && data.text[i] != label) continue;
-      e.time.push_back(data.numeric[0][i] * time_scale);
-      e.input.push_back(data.numeric[1][i] * input_scale);
-      e.output.push_back(data.numeric[2][i]);
-    }
-    out.push_back(std::move(e));
-  }
-  return out;
-}
+// The logs as the command line reads them (tests/support/dataset_logs.hpp).
+std::vector<Experiment> gkeiel(const std::string& file) { return test_support::gkeiel_log(g_shared, file); }
 
-// gkeiel logs: no time column (500 Hz), input % PWM (channel 4), angle in degrees (channel 2).
-std::vector<Experiment> gkeiel(const std::string& file) {
-  const io::CsvData data = io::read_csv(g_shared + "gkeiel-dc-motor-position/" + file, {{"Channel 4", "Channel 2"}, ""});
-  Experiment e;
-  e.source = data.source;
-  for (std::size_t i = 0; i < data.rows(); ++i) {
-    e.time.push_back(0.002 * static_cast<double>(i));
-    e.input.push_back(data.numeric[0][i]);
-    e.output.push_back(data.numeric[1][i] * kPi / 180.0);
-  }
-  return {e};
-}
-
-std::vector<Experiment> frc(const std::vector<std::string>& tests) {
-  return read(g_shared + "frc-sysidopt-simple/sysid_data.csv", {"t_s", "voltage_V", "position_rad"}, "test", tests);
-}
+std::vector<Experiment> frc(const std::vector<std::string>& tests) { return test_support::frc_log(g_shared, tests); }
 
 // The first 60 s (the golden test's window_end 60), cut here so that the parts cut that window.
 std::vector<Experiment> rob421(const char* column) {
-  std::vector<Experiment> all =
-      read(g_shared + "rob421-drive-pwm-steps/steps.csv", {"t_us", "pwm_cmd", column}, "", {""}, 1e-6, 12.0 / 255.0);
+  std::vector<Experiment> all = test_support::rob421_log(g_shared, column);
   for (Experiment& e : all) {
     std::size_t n = 0;
     while (n < e.time.size() && e.time[n] <= 60.0) ++n;
     e.time.resize(n);
     e.input.resize(n);
     e.output.resize(n);
+    e.line.resize(n);
   }
   return all;
 }

@@ -1,7 +1,7 @@
-// motortune — the vocabulary of identification: what goes in (experiments, options) and what comes
-// out (the fitted model, its uncertainty, fit figures, typed warnings). Plain value types with no
-// algorithm behind them, so that file formats and the report can use them without the Ceres layer
-// (the algorithms: identify.hpp; the method: docs/identify.md).
+// motortune — the vocabulary of identification: what goes in (experiments, from experiment.hpp, and
+// options) and what comes out (the fitted model, its uncertainty, fit figures, typed warnings). Plain
+// value types with no algorithm behind them, so that file formats and the report can use them without
+// the Ceres layer (the algorithms: identify.hpp; the method: docs/identify.md).
 //
 // Units: the log's own after scaling — input [in] (default V), output [out] (default rad, or rad/s
 // for velocity logs), time [s].
@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "motortune/experiment.hpp"
 #include "motortune/plant.hpp"
 
 namespace motortune {
@@ -20,10 +21,8 @@ namespace motortune {
 /// kAuto (identify only): none, Coulomb and stiction are fitted, each from the simpler one's solution,
 /// and the one the log supports is reported (IdentifyResult::model_choice); never a result's friction.
 enum class FrictionModel { kNone, kCoulomb, kStiction, kAsymmetric, kAuto };
-enum class OutputKind { kPosition, kVelocity };
 
-/// "none" | "coulomb" | "stiction" | "asymmetric" | "auto"; "position" | "velocity". Parsers return false for
-/// an unknown name.
+/// "none" | "coulomb" | "stiction" | "asymmetric" | "auto". The parser returns false for an unknown name.
 inline const char* to_string(FrictionModel model) {
   switch (model) {
     case FrictionModel::kNone: return "none";
@@ -34,7 +33,6 @@ inline const char* to_string(FrictionModel model) {
   }
   return "coulomb";
 }
-inline const char* to_string(OutputKind kind) { return kind == OutputKind::kVelocity ? "velocity" : "position"; }
 inline bool parse_friction_model(const std::string& name, FrictionModel& model) {
   for (FrictionModel m : {FrictionModel::kNone, FrictionModel::kCoulomb, FrictionModel::kStiction,
                           FrictionModel::kAsymmetric, FrictionModel::kAuto}) {
@@ -45,24 +43,6 @@ inline bool parse_friction_model(const std::string& name, FrictionModel& model) 
   }
   return false;
 }
-inline bool parse_output_kind(const std::string& name, OutputKind& kind) {
-  if (name == "position") kind = OutputKind::kPosition;
-  else if (name == "velocity") kind = OutputKind::kVelocity;
-  else return false;
-  return true;
-}
-
-/// One experiment: a contiguous run with its own initial state.
-struct Experiment {
-  std::string source;               ///< name used in messages, e.g. "run.csv" or "run.csv [test=fast]"
-  std::vector<double> time;         ///< t_k, strictly increasing [s]
-  std::vector<double> input;        ///< u_k, held until t_{k+1} [in]
-  std::vector<double> output;       ///< y_k: θ [out] or ω [out/s] per OutputKind
-  std::vector<std::size_t> line;    ///< 1-based file line of each sample (empty: messages use the index)
-  std::size_t time_column = 0;      ///< 1-based column of t in the file (0: generated / unknown)
-  std::size_t input_column = 0;     ///< 1-based column of u (0: unknown)
-  std::size_t output_column = 0;    ///< 1-based column of y (0: unknown)
-};
 
 struct IdentifyOptions {
   FrictionModel friction = FrictionModel::kCoulomb;  ///< friction terms to fit (kAuto: chosen; the CLI's default)

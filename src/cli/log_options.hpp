@@ -15,15 +15,8 @@
 //   --input-signal SPEC     no input column: the input is this signal (simulate's language), e.g.
 //                           step:amplitude=6,time=1 (time=auto: the onset of motion in the output);
 //                           its clock starts at each run's first sample
-// Scales are arithmetic: 2*pi/400, 1e-6, 12/255 (io/scale_expr.hpp).
-// The file's format is told from its first bytes: "WPILOG" is a WPILib data log (--input/--output
-// name entries, µs timestamps read as seconds), a JSON object with SysId keys is a legacy SysId file
-// (its four tests become four runs; the output is its position, or its velocity with --output-kind
-// velocity), anything else is CSV. Signals logged at their own instants (WPILog entries, long-format
-// keys, --output-file) are joined at the output's timestamps with the input held (io/join.hpp).
-// In a CSV, a blank input cell holds the input's previous value and a row with a blank output cell is
-// dropped (the output is only known where it was sampled); rows before the input's first value are
-// dropped; a blank time cell is an error.
+// Scales are arithmetic: 2*pi/400, 1e-6, 12/255 (io/scale_expr.hpp). What is read, and how: the
+// contract of io::read_logs (io/log_reader.hpp); these options only fill its io::LogSpec.
 #pragma once
 
 #include <memory>
@@ -32,8 +25,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "motortune/identify.hpp"
-#include "motortune/io/csv.hpp"
+#include "motortune/experiment.hpp"
+#include "motortune/io/log_reader.hpp"
 
 namespace motortune::cli {
 
@@ -59,23 +52,16 @@ void add_log_options(CLI::App& cmd, LogOptions& options, bool files_required = t
 /// Parses the output kind (InvalidArgument for an unknown name).
 OutputKind log_output_kind(const LogOptions& options);
 
-/// Checks the scales, --sample-time and --output-kind (InvalidArgument); reads nothing.
+/// The io::LogSpec the options describe: the scales evaluated, the output kind and --long parsed
+/// (InvalidArgument naming the option); the other fields are checked by io::validate_log_spec.
+io::LogSpec log_spec(const LogOptions& options);
+
+/// Checks every option (log_spec, then io::validate_log_spec: InvalidArgument); reads nothing.
 void validate_log_options(const LogOptions& options);
 
-/// The CSV columns the options select: time (unless --sample-time), input (unless --input-signal),
-/// output; --segment as text. Blank cells: time refused, input held, output rows dropped.
-io::CsvRequest log_csv_request(const LogOptions& options);
-
-/// Appends the experiments of one parsed file (`data` read with log_csv_request(options); `path` names
-/// it in Experiment::source), one per --segment label. The options must have passed validate_log_options.
-void append_experiments(const LogOptions& options, const std::string& path, const io::CsvData& data,
-                        std::vector<Experiment>& experiments);
-
-/// Reads the files into experiments (one per file, or per segment label). Throws DataError with
-/// FILE:LINE:COLUMN, InvalidArgument for bad option values.
+/// io::read_logs of the options' files, or of other files with the same column options (e.g.
+/// --validate). Throws DataError with FILE:LINE:COLUMN, InvalidArgument for bad option values.
 std::vector<Experiment> read_experiments(const LogOptions& options);
-
-/// Reads other files with the same column options (e.g. --validate).
 std::vector<Experiment> read_experiments(const LogOptions& options, const std::vector<std::string>& files);
 
 }  // namespace motortune::cli

@@ -1,6 +1,6 @@
 // Fuzz target: the CSV log reader (io::parse_csv: delimiter detection, header detection, quoting,
-// column selection) and the log options built on it (cli::append_experiments: scales, generated time,
-// --segment grouping).
+// column selection) and the log reader built on it (the CLI's options as an io::LogSpec, then
+// io::append_experiments: scales, generated time, --segment grouping).
 //
 // Input: the CSV text. A first line "#fuzz|key=value|..." (a '#' comment, so the reader skips it)
 // sets the log options: time, input, output, segment, sample_time, input_scale, output_scale,
@@ -16,6 +16,7 @@
 #include "log_options.hpp"
 #include "motortune/error.hpp"
 #include "motortune/io/csv.hpp"
+#include "motortune/io/log_reader.hpp"
 
 namespace {
 
@@ -100,12 +101,14 @@ void check_columns_round_trip(std::string_view content) {
 
 void check_log_reader(std::string_view content) {
   const motortune::cli::LogOptions options = options_from(content);
+  motortune::io::LogSpec spec;
   try {
-    motortune::cli::validate_log_options(options);
+    spec = motortune::cli::log_spec(options);
+    motortune::io::validate_log_spec(spec);
   } catch (const motortune::InvalidArgument&) {
     return;
   }
-  const CsvRequest request = motortune::cli::log_csv_request(options);
+  const CsvRequest request = motortune::io::log_csv_request(spec);
   CsvData data;
   try {
     data = motortune::io::parse_csv(content, kSource, request);
@@ -114,7 +117,7 @@ void check_log_reader(std::string_view content) {
   }
   check_data(data, request);
   std::vector<motortune::Experiment> experiments;
-  motortune::cli::append_experiments(options, kSource, data, experiments);
+  motortune::io::append_experiments(spec, kSource, data, experiments);
   FUZZ_CHECK(!experiments.empty());
   std::size_t samples = 0;
   for (const motortune::Experiment& e : experiments) {
