@@ -62,8 +62,6 @@ enum class FieldSource { kValue, kJson };
 std::string field_problem(const SpecField& field, double value, FieldSource source = FieldSource::kValue);
 /// "[UNIT], DOMAIN (default …; NOTE)" with the unit in words ("output units" for "out").
 std::string field_help(const SpecField& field);
-/// The unit in words: "output units", "input units", or the unit itself.
-std::string unit_words(const char* unit);
 
 /// The TuneSpec members that are not rows, and why (the table test counts rows + these = TuneSpec).
 struct HandWrittenField {

@@ -52,4 +52,44 @@ std::string domain_problem(const FieldDomain& domain, double value, const char* 
   return "must be " + describe(domain, finite) + (note != nullptr ? std::string(" (") + note + ")" : "");
 }
 
+std::string unit_words(const char* unit) {
+  const std::string u = unit;
+  if (u == "counts/out") return "counts per output unit";
+  std::string out;
+  std::size_t i = 0;
+  while (i < u.size()) {
+    const auto word = [&](const char* w) {
+      const std::size_t n = std::char_traits<char>::length(w);
+      const bool starts = u.compare(i, n, w) == 0;
+      const bool ends = i + n == u.size() || !std::isalpha(static_cast<unsigned char>(u[i + n]));
+      const bool begins = i == 0 || !std::isalpha(static_cast<unsigned char>(u[i - 1]));
+      return starts && ends && begins ? n : std::size_t{0};
+    };
+    if (const std::size_t n = word("out"); n > 0) {
+      out += "output units";
+      i += n;
+    } else if (const std::size_t m = word("in"); m > 0) {
+      out += "input units";
+      i += m;
+    } else {
+      out += u[i++];
+    }
+  }
+  return out;
+}
+
+std::string help_text(const char* unit, const FieldDomain& domain, double default_value, const char* default_text,
+                      const char* note) {
+  const std::string default_words = default_text != nullptr ? default_text
+                                    : std::isinf(default_value) ? "none"
+                                                                : bound_text(default_value);
+  std::string text = "[";
+  text.append(unit_words(unit)).append("]");
+  if (const std::string words = describe(domain); !words.empty()) text.append(", ").append(words);
+  text.append(" (default ").append(default_words);
+  if (note != nullptr) text.append("; ").append(note);
+  text.append(")");
+  return text;
+}
+
 }  // namespace motortune

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <string>
 
-#include "motortune/tune_fields.hpp"  // unit_words
 
 namespace motortune {
 namespace {
@@ -46,28 +45,19 @@ const IdentifyField kFields[] = {
 std::span<const IdentifyField> identify_fields() { return kFields; }
 
 const IdentifyField* find_identify_field(double IdentifyOptions::*member) {
-  for (const IdentifyField& f : kFields)
-    if (f.number != nullptr && f.number == member) return &f;
-  return nullptr;
+  return find_by_member(kFields, member);
 }
 
 const IdentifyField* find_identify_field(int IdentifyOptions::*member) {
-  for (const IdentifyField& f : kFields)
-    if (f.whole != nullptr && f.whole == member) return &f;
-  return nullptr;
+  return find_by_member(kFields, member);
 }
 
 double get_field(const IdentifyField& field, const IdentifyOptions& options) {
-  assert((field.number != nullptr) != (field.whole != nullptr));
-  return field.number != nullptr ? options.*field.number : static_cast<double>(options.*field.whole);
+  return get_member(field, options);
 }
 
 void set_field(const IdentifyField& field, IdentifyOptions& options, double value) {
-  assert((field.number != nullptr) != (field.whole != nullptr));
-  if (field.number != nullptr)
-    options.*field.number = value;
-  else
-    options.*field.whole = static_cast<int>(value);
+  set_member(field, options, value);
 }
 
 std::string field_problem(const IdentifyField& field, double value) {
@@ -75,17 +65,8 @@ std::string field_problem(const IdentifyField& field, double value) {
 }
 
 std::string field_help(const IdentifyField& field) {
-  const double value = get_field(field, IdentifyOptions{});
-  const std::string default_text = field.default_text != nullptr ? field.default_text
-                                   : std::isinf(value)           ? "none"
-                                                                 : bound_text(value);
-  std::string text = "[";
-  text.append(unit_words(field.unit)).append("]");
-  if (const std::string domain = describe(field.domain); !domain.empty()) text.append(", ").append(domain);
-  text.append(" (default ").append(default_text);
-  if (field.note != nullptr) text.append("; ").append(field.note);
-  text.append(")");
-  return text;
+  return help_text(field.unit, field.domain, get_field(field, IdentifyOptions{}), field.default_text,
+                   field.note);
 }
 
 }  // namespace motortune

@@ -145,24 +145,11 @@ const SpecField* find_spec_field(std::string_view key) {
   return nullptr;
 }
 
-const SpecField* find_spec_field(double TuneSpec::*member) {
-  for (const SpecField& f : kFields)
-    if (f.number != nullptr && f.number == member) return &f;
-  return nullptr;
-}
+const SpecField* find_spec_field(double TuneSpec::*member) { return find_by_member(kFields, member); }
 
-double get_field(const SpecField& field, const TuneSpec& spec) {
-  assert((field.number != nullptr) != (field.whole != nullptr));
-  return field.number != nullptr ? spec.*field.number : static_cast<double>(spec.*field.whole);
-}
+double get_field(const SpecField& field, const TuneSpec& spec) { return get_member(field, spec); }
 
-void set_field(const SpecField& field, TuneSpec& spec, double value) {
-  assert((field.number != nullptr) != (field.whole != nullptr));
-  if (field.number != nullptr)
-    spec.*field.number = value;
-  else
-    spec.*field.whole = static_cast<int>(value);
-}
+void set_field(const SpecField& field, TuneSpec& spec, double value) { set_member(field, spec, value); }
 
 std::string field_problem(const SpecField& field, double value, FieldSource source) {
   if (in_domain(field.domain, value)) return "";
@@ -173,44 +160,8 @@ std::string field_problem(const SpecField& field, double value, FieldSource sour
   return "must be " + describe(field.domain, !json) + (notes.empty() ? "" : " (" + notes + ")");
 }
 
-std::string unit_words(const char* unit) {
-  const std::string u = unit;
-  if (u == "counts/out") return "counts per output unit";
-  std::string out;
-  std::size_t i = 0;
-  while (i < u.size()) {
-    const auto word = [&](const char* w) {
-      const std::size_t n = std::char_traits<char>::length(w);
-      const bool starts = u.compare(i, n, w) == 0;
-      const bool ends = i + n == u.size() || !std::isalpha(static_cast<unsigned char>(u[i + n]));
-      const bool begins = i == 0 || !std::isalpha(static_cast<unsigned char>(u[i - 1]));
-      return starts && ends && begins ? n : std::size_t{0};
-    };
-    if (const std::size_t n = word("out"); n > 0) {
-      out += "output units";
-      i += n;
-    } else if (const std::size_t m = word("in"); m > 0) {
-      out += "input units";
-      i += m;
-    } else {
-      out += u[i++];
-    }
-  }
-  return out;
-}
-
 std::string field_help(const SpecField& field) {
-  const double value = get_field(field, TuneSpec{});
-  std::string default_text = field.default_text != nullptr ? field.default_text
-                             : std::isinf(value)           ? "none"
-                                                           : bound_text(value);
-  std::string text = "[";
-  text.append(unit_words(field.unit)).append("]");
-  if (const std::string domain = describe(field.domain); !domain.empty()) text.append(", ").append(domain);
-  text.append(" (default ").append(default_text);
-  if (field.note != nullptr) text.append("; ").append(field.note);
-  text.append(")");
-  return text;
+  return help_text(field.unit, field.domain, get_field(field, TuneSpec{}), field.default_text, field.note);
 }
 
 }  // namespace motortune
