@@ -81,15 +81,8 @@ GainsSections gains_sections_from_json(const nlohmann::json& document, const std
   GainsSections g;
   if (!document.is_object()) throw DataError(source + ": must be a JSON object");
   const SectionReader top(document, source, ": ");
-  const auto name = [&](const char* key) { return source + ": " + key; };
   if (top.has("satisfied")) g.satisfied = top.flag("satisfied");
-  if (document.contains("notes") && !document["notes"].is_null()) {
-    if (!document["notes"].is_array()) throw DataError(name("notes") + ": must be an array of strings");
-    for (const nlohmann::json& n : document["notes"]) {
-      if (!n.is_string()) throw DataError(name("notes") + ": must be an array of strings");
-      g.notes.push_back(n.get<std::string>());
-    }
-  }
+  if (top.has("notes") && !top.raw("notes").is_null()) g.notes = top.texts("notes");
   if (const auto m = top_section(document, "metrics", source)) g.metrics = step_figures_of(*m);
   if (const auto m = top_section(document, "margins", source))
     g.margins = MarginsSection{m->number("gain_margin", false), m->number("phase_margin", false),
