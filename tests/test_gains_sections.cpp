@@ -14,6 +14,7 @@
 #include "motortune/io/json_files.hpp"
 #include "motortune/io/tune_json.hpp"
 #include "motortune/tune.hpp"
+#include "support/error_message.hpp"
 
 namespace motortune {
 namespace {
@@ -218,12 +219,8 @@ TEST(GainsSections, ADesignOutputHasNoSections) {
 }
 
 void expect_error(const json& doc, const std::string& key) {
-  try {
-    io::gains_sections_from_json(doc, "g.json");
-    ADD_FAILURE() << "no error for " << key;
-  } catch (const DataError& e) {
-    EXPECT_NE(std::string(e.what()).find("g.json: " + key + ":"), std::string::npos) << e.what();
-  }
+  const std::string message = testing::data_error_message([&] { io::gains_sections_from_json(doc, "g.json"); });
+  EXPECT_NE(message.find("g.json: " + key + ":"), std::string::npos) << key << ": " << message;
 }
 
 TEST(GainsSections, RenamedOrMistypedKeyNamesFileAndKey) {

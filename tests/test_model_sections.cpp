@@ -13,6 +13,7 @@
 #include "motortune/error.hpp"
 #include "motortune/io/identify_json.hpp"
 #include "motortune/io/json_files.hpp"
+#include "support/error_message.hpp"
 
 namespace motortune {
 namespace {
@@ -218,13 +219,9 @@ TEST(ModelSections, OlderValidationFormReads) {
 }
 
 // The error names the file and the key, so a renamed key is found, not shown as "—".
-void expect_error(json doc, const std::string& key) {
-  try {
-    io::model_sections_from_json(doc, "m.json");
-    ADD_FAILURE() << "no error for " << key;
-  } catch (const DataError& e) {
-    EXPECT_NE(std::string(e.what()).find("m.json: " + key + ":"), std::string::npos) << e.what();
-  }
+void expect_error(const json& doc, const std::string& key) {
+  const std::string message = testing::data_error_message([&] { io::model_sections_from_json(doc, "m.json"); });
+  EXPECT_NE(message.find("m.json: " + key + ":"), std::string::npos) << key << ": " << message;
 }
 
 TEST(ModelSections, RenamedOrMistypedKeyNamesFileAndKey) {
